@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because FindHDF5's C component needs a C compiler to probe the library.
+project(vibroheap VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VIBROHEAP_WERROR "Treat compiler warnings as errors" OFF)
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(VIBROHEAP_WERROR)
+  add_compile_options(-Werror)
+endif()
+# Plugins record __FILE__ as their source file; print it relative to the checkout.
+add_compile_options(-fmacro-prefix-map=${CMAKE_SOURCE_DIR}/=)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Ceres 2.1 REQUIRED)
+find_package(toml11 3.7 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+# Where `vibroheap plot` finds the one shared plotting script and its interpreter.
+set(VIBROHEAP_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with matplotlib and h5py")
+set(VIBROHEAP_PLOT_SCRIPT "${CMAKE_SOURCE_DIR}/scripts/plot_figures.py")
+
+add_subdirectory(framework)
+add_subdirectory(contact_laws)
+add_subdirectory(transport_laws)
+add_subdirectory(fitting)
+add_subdirectory(studies)
+add_subdirectory(framework/app)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+add_subdirectory(bench)

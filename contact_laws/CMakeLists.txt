@@ -1,0 +1,2 @@
+add_library(vibroheap_contact_laws register.cpp)
+target_link_libraries(vibroheap_contact_laws PUBLIC vibroheap_framework)

@@ -1,0 +1,37 @@
+# The framework: registry, parameters, study files, HDF5 I/O, progress, the study runner.
+add_custom_target(vibroheap_git_sha
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/git_sha.cpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/git_sha.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/git_sha.cpp
+  COMMENT "Stamping git SHA")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/version.cpp.in
+  "namespace vibroheap { extern const char* const kVersion = \"@PROJECT_VERSION@\"; }\n")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+
+add_library(vibroheap_framework
+  src/core/error.cpp
+  src/core/parameters.cpp
+  src/core/progress.cpp
+  src/core/registry.cpp
+  src/config/study_file.cpp
+  src/io/output_file.cpp
+  src/study/figure.cpp
+  src/study/run.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/git_sha.cpp)
+add_dependencies(vibroheap_framework vibroheap_git_sha)
+target_include_directories(vibroheap_framework PUBLIC include)
+target_compile_definitions(vibroheap_framework PRIVATE
+  VIBROHEAP_PYTHON="${VIBROHEAP_PYTHON}" VIBROHEAP_PLOT_SCRIPT="${VIBROHEAP_PLOT_SCRIPT}"
+  VIBROHEAP_TOML11_VERSION="${toml11_VERSION}" VIBROHEAP_CERES_VERSION="${Ceres_VERSION}")
+# HDF5 and toml11 stay private: only src/io and src/config include them.
+target_include_directories(vibroheap_framework PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(vibroheap_framework PRIVATE ${HDF5_C_LIBRARIES} toml11::toml11 Eigen3::Eigen)
+
+add_library(vibroheap_excitations
+  excitations/random_acoustic.cpp
+  excitations/seismic_decay.cpp
+  excitations/sinusoidal.cpp
+  excitations/register.cpp)
+target_include_directories(vibroheap_excitations PUBLIC excitations)
+target_link_libraries(vibroheap_excitations PUBLIC vibroheap_framework)

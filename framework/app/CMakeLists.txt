@@ -1,0 +1,9 @@
+# Every plugin library behind one registry, and the `vibroheap` executable.
+add_library(vibroheap_plugins plugins.cpp)
+target_link_libraries(vibroheap_plugins PUBLIC
+  vibroheap_framework vibroheap_contact_laws vibroheap_excitations vibroheap_transport_laws
+  vibroheap_fitting vibroheap_studies)
+
+add_executable(vibroheap main.cpp)
+target_link_libraries(vibroheap PRIVATE vibroheap_plugins CLI11::CLI11)
+set_target_properties(vibroheap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,147 @@
+#pragma once
+// Parameters are data: every plugin declares a schema of named, typed, unit-carrying, documented
+// parameters with a default (or "required") and a printable constraint. The schema drives
+// `vibroheap describe`, study-file validation, the resolved config stored in every HDF5 file and,
+// for fitted parameters, the Ceres bounds.
+
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "vibroheap/core/error.hpp"
+
+namespace vibroheap {
+
+enum class PluginKind { kContactLaw, kExcitation, kTransportLaw, kFittingModel, kStudy };
+inline constexpr PluginKind kAllPluginKinds[] = {PluginKind::kContactLaw, PluginKind::kExcitation,
+                                                 PluginKind::kTransportLaw,
+                                                 PluginKind::kFittingModel, PluginKind::kStudy};
+std::string kind_name(PluginKind kind);  // "contact_law", ...
+std::optional<PluginKind> parse_kind(const std::string& name);
+
+enum class ParamType { kBool, kInt, kReal, kString, kChoice, kRealList, kPlugin };
+std::string type_name(ParamType type);
+
+// A numeric interval with open or closed ends, printed the way users write constraints.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  bool hi_open = false;
+
+  bool contains(double x) const;
+  bool unbounded() const;
+  // "> 0", ">= 0", "0 < x <= 1", "" when unbounded; `symbol` names the quantity.
+  std::string str(const std::string& symbol = "x") const;
+};
+
+// Scalar values a parameter can hold once resolved. Plugin-valued parameters live in
+// ParameterSet::children instead.
+using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<double>>;
+std::string value_str(const Value& v);  // TOML-like rendering for messages and `describe`
+
+struct ParameterSpec {
+  std::string name;
+  ParamType type = ParamType::kReal;
+  std::string unit = "1";   // "1" for dimensionless; see docs/architecture.md for the vocabulary
+  std::string doc;
+  std::optional<Value> default_value;
+  bool optional = false;     // may stay unset with no default (checked by the plugin's own rule)
+  Range range;
+  std::vector<std::string> choices;  // kChoice
+  PluginKind plugin_kind = PluginKind::kStudy;  // kPlugin: the kind of nested plugin
+  std::string default_plugin;                   // kPlugin: used when the table is absent
+
+  bool required() const {
+    return !default_value && !optional && !(type == ParamType::kPlugin && !default_plugin.empty());
+  }
+  std::string constraint_str() const;  // range or choices, "" when unconstrained
+  std::string default_str() const;     // "required", "unset", or the default value
+
+  // Fluent setters used in plugin declarations.
+  ParameterSpec& defaults(Value v) { default_value = std::move(v); return *this; }
+  ParameterSpec& unset_by_default() { optional = true; return *this; }
+  ParameterSpec& greater_than(double x) { range.lo = x; range.lo_open = true; return *this; }
+  ParameterSpec& at_least(double x) { range.lo = x; range.lo_open = false; return *this; }
+  ParameterSpec& less_than(double x) { range.hi = x; range.hi_open = true; return *this; }
+  ParameterSpec& at_most(double x) { range.hi = x; range.hi_open = false; return *this; }
+};
+
+class Schema {
+ public:
+  ParameterSpec& real(std::string name, std::string unit, std::string doc);
+  ParameterSpec& integer(std::string name, std::string unit, std::string doc);
+  ParameterSpec& flag(std::string name, std::string doc);
+  ParameterSpec& text(std::string name, std::string doc);
+  ParameterSpec& choice(std::string name, std::vector<std::string> choices, std::string doc);
+  ParameterSpec& reals(std::string name, std::string unit, std::string doc);
+  ParameterSpec& plugin(std::string name, PluginKind kind, std::string doc);
+
+  const std::vector<ParameterSpec>& specs() const { return specs_; }
+  const ParameterSpec* find(const std::string& name) const;
+  std::vector<std::string> names() const;
+
+ private:
+  ParameterSpec& add(ParameterSpec spec);
+  std::vector<ParameterSpec> specs_;
+};
+
+// The resolved parameters of one plugin instance: every schema entry has its value (given or
+// default), each value remembers where it came from so later physics checks can point at it.
+class ParameterSet {
+ public:
+  ParameterSet() = default;
+  ParameterSet(PluginKind kind, std::string type, std::string path)
+      : kind_(kind), type_(std::move(type)), path_(std::move(path)) {}
+
+  PluginKind kind() const { return kind_; }
+  const std::string& type() const { return type_; }
+  // Dotted key path of this table in the study file ("" for the root, "excitation", ...).
+  const std::string& path() const { return path_; }
+  std::string key_path(const std::string& name) const { return path_.empty() ? name : path_ + "." + name; }
+  const Location& location() const { return location_; }
+  void set_location(Location loc) { location_ = std::move(loc); }
+
+  bool has(const std::string& name) const { return values_.count(name) || children_.count(name); }
+  double real(const std::string& name) const;
+  std::int64_t integer(const std::string& name) const;
+  bool flag(const std::string& name) const;
+  const std::string& text(const std::string& name) const;  // kString and kChoice
+  const std::vector<double>& reals(const std::string& name) const;
+  const ParameterSet& plugin(const std::string& name) const;
+  const Location& where(const std::string& name) const;  // the value's origin, or the table's
+
+  void set(const std::string& name, Value v, Location where = {});
+  void set_plugin(const std::string& name, ParameterSet child);
+
+  const std::map<std::string, Value>& values() const { return values_; }
+  const std::map<std::string, ParameterSet>& children() const { return children_; }
+
+  // {"type": ..., key: value, ...} with nested plugins as objects: the resolved config stored in
+  // every output file.
+  std::string to_json() const;
+
+ private:
+  const Value& value(const std::string& name) const;
+
+  PluginKind kind_ = PluginKind::kStudy;
+  std::string type_;
+  std::string path_;
+  Location location_;
+  std::map<std::string, Value> values_;
+  std::map<std::string, Location> origins_;
+  std::map<std::string, ParameterSet> children_;
+};
+
+// A physics-validation diagnostic pointing at the value that causes it, for plugin factories and
+// `check` rules: "error: study.toml:12:13: <key> = <value>: <message>".
+Diagnostic value_problem(const ParameterSet& params, const std::string& name, std::string message,
+                         ErrorCategory category = ErrorCategory::kUsage);
+
+std::string json_quote(const std::string& s);
+
+}  // namespace vibroheap

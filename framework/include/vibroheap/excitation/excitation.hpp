@@ -1,0 +1,47 @@
+#pragma once
+// Base excitations: the prescribed motion of the vibrated plate (SPEC §3).
+//
+// The DEM moves its base grains with z(t), ż(t) exactly; the continuum transport laws use the
+// vibration velocity v_vib(t) and the dimensionless acceleration Γ(t) (thesis (1.43)). All values
+// are SI: m, m/s, m/s². One virtual call per time step is the intended use.
+
+#include "vibroheap/core/parameters.hpp"
+
+namespace vibroheap {
+
+struct BaseMotion {
+  double position = 0;      // z [m]
+  double velocity = 0;      // ż [m/s]
+  double acceleration = 0;  // z̈ [m/s²]
+};
+
+class Excitation {
+ public:
+  static constexpr PluginKind kKind = PluginKind::kExcitation;
+  virtual ~Excitation() = default;
+
+  virtual BaseMotion motion(double t) const = 0;
+  // Amplitude of the plate velocity, v_vib = A·2πf for a sinusoid (3.8); for other signals the
+  // plugin documents its equivalent. [m/s]
+  virtual double vibration_velocity(double t) const = 0;
+  // Γ(t) = peak acceleration / g (1.43), the quantity compared with the fluidisation threshold Γ_c.
+  virtual double gamma(double t) const = 0;
+  // Gravity the plugin's Γ refers to. [m/s²]
+  virtual double gravity() const = 0;
+  // Earliest time at which the plate moves (the start of a ramp); t = 0 is "steady vibration".
+  virtual double start_time() const { return 0.0; }
+  // Highest frequency present in z(t), for sampling checks. [Hz]
+  virtual double max_frequency() const = 0;
+
+  // Shaking parameter S_Γ = Γ A/d = v_vib²/(g d) (1.44) for grain diameter d [m].
+  double shaking_parameter(double t, double grain_diameter) const {
+    const double v = vibration_velocity(t);
+    return v * v / (gravity() * grain_diameter);
+  }
+};
+
+// Standard gravity used by the thesis's lab experiments (g = 9800 mm/s²).
+inline constexpr double kLabGravity = 9.8;
+inline constexpr double kPi = 3.14159265358979323846;
+
+}  // namespace vibroheap

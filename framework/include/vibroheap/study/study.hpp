@@ -1,0 +1,58 @@
+#pragma once
+// Studies: a study file's root plugin. One config file, one command, one HDF5 file, figures.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "vibroheap/config/study_file.hpp"
+#include "vibroheap/core/parameters.hpp"
+#include "vibroheap/core/progress.hpp"
+#include "vibroheap/io/output_file.hpp"
+#include "vibroheap/study/figure.hpp"
+
+namespace vibroheap {
+
+class Registry;
+
+struct RunContext {
+  const ParameterSet& config;  // the study's resolved root table
+  const Registry& registry;
+  std::uint64_t seed;
+  OutputFile& out;
+  Progress& progress;
+  std::vector<Figure> figures;  // drawn after the file is committed
+};
+
+class Study {
+ public:
+  static constexpr PluginKind kKind = PluginKind::kStudy;
+  virtual ~Study() = default;
+  virtual void run(RunContext& ctx) = 0;
+};
+
+// The schema every study starts from: the run's master `seed`.
+Schema study_schema();
+
+struct RunOptions {
+  std::filesystem::path out_dir;
+  bool quiet = false;
+  bool plot = true;
+};
+
+struct RunResult {
+  std::filesystem::path data_file;
+  std::vector<std::filesystem::path> figures;
+};
+
+// Resolves and checks the whole study, then runs it: writes `<out_dir>/run.h5` (atomically, with
+// /parameters provenance) and draws its figures into `<out_dir>/figures/`.
+RunResult run_study(const StudyFile& file, const Registry& registry, const RunOptions& options);
+// Resolves the study and builds it (factories run their physics checks) without running it.
+ParameterSet validate_study(const StudyFile& file, const Registry& registry);
+
+// Draws the figures described in `<dir>/run.h5` into `<dir>/figures/`; returns the PNG paths.
+std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet);
+
+}  // namespace vibroheap

@@ -1,0 +1,432 @@
+#include "vibroheap/config/study_file.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <toml.hpp>
+
+#include "vibroheap/core/registry.hpp"
+
+namespace vibroheap {
+
+using TomlValue = toml::basic_value<toml::discard_comments, std::map, std::vector>;
+
+const ConfigNode* ConfigNode::get(const std::string& key) const {
+  for (const auto& [k, v] : table)
+    if (k == key) return &v;
+  return nullptr;
+}
+ConfigNode* ConfigNode::get(const std::string& key) {
+  for (auto& [k, v] : table)
+    if (k == key) return &v;
+  return nullptr;
+}
+
+std::string ConfigNode::kind_str() const {
+  switch (kind) {
+    case Kind::kTable: return "table";
+    case Kind::kBool: return "boolean";
+    case Kind::kInt: return "integer";
+    case Kind::kReal: return "real";
+    case Kind::kString: return "string";
+    case Kind::kArray: return "array";
+    case Kind::kOther: return "date/time";
+  }
+  return "?";
+}
+
+std::string ConfigNode::value_str() const {
+  switch (kind) {
+    case Kind::kBool: return boolean ? "true" : "false";
+    case Kind::kInt: return std::to_string(integer);
+    case Kind::kReal: return vibroheap::value_str(Value{real});
+    case Kind::kString: return json_quote(string);
+    case Kind::kArray: {
+      std::string s = "[";
+      for (std::size_t i = 0; i < array.size(); ++i) s += (i ? ", " : "") + array[i].value_str();
+      return s + "]";
+    }
+    case Kind::kTable: return "{...}";
+    case Kind::kOther: return string;
+  }
+  return "?";
+}
+
+namespace {
+
+Location location_of(const toml::source_location& loc) {
+  return Location{loc.file_name(), static_cast<int>(loc.line()), static_cast<int>(loc.column())};
+}
+
+// toml11 keeps the position of values, not of keys; find the key on its line so that errors about
+// keys point at the key.
+Location key_location(const std::string& key, const toml::source_location& value_loc) {
+  Location l = location_of(value_loc);
+  const std::string& line = value_loc.line_str();
+  std::size_t at = line.find(key);
+  while (at != std::string::npos) {
+    const bool starts = at == 0 || std::string(" \t.[\"'{,").find(line[at - 1]) != std::string::npos;
+    const std::size_t end = at + key.size();
+    const bool ends = end >= line.size() || std::string(" \t.=]\"'").find(line[end]) != std::string::npos;
+    if (starts && ends) break;
+    at = line.find(key, at + 1);
+  }
+  l.column = at == std::string::npos ? 1 : static_cast<int>(at) + 1;
+  return l;
+}
+
+ConfigNode convert(const TomlValue& v) {
+  ConfigNode n;
+  n.where = location_of(v.location());
+  switch (v.type()) {
+    case toml::value_t::boolean: n.kind = ConfigNode::Kind::kBool; n.boolean = v.as_boolean(); break;
+    case toml::value_t::integer: n.kind = ConfigNode::Kind::kInt; n.integer = v.as_integer(); break;
+    case toml::value_t::floating: n.kind = ConfigNode::Kind::kReal; n.real = v.as_floating(); break;
+    case toml::value_t::string: n.kind = ConfigNode::Kind::kString; n.string = v.as_string().str; break;
+    case toml::value_t::array:
+      n.kind = ConfigNode::Kind::kArray;
+      for (const auto& x : v.as_array()) n.array.push_back(convert(x));
+      break;
+    case toml::value_t::table: {
+      n.kind = ConfigNode::Kind::kTable;
+      for (const auto& [k, x] : v.as_table()) {
+        ConfigNode child = convert(x);
+        child.key_where = key_location(k, x.location());
+        n.table.emplace_back(k, std::move(child));
+      }
+      // std::map sorts keys by name; users read files top to bottom.
+      std::stable_sort(n.table.begin(), n.table.end(), [](const auto& a, const auto& b) {
+        return std::pair(a.second.key_where.line, a.second.key_where.column) <
+               std::pair(b.second.key_where.line, b.second.key_where.column);
+      });
+      break;
+    }
+    default:
+      n.kind = ConfigNode::Kind::kOther;
+      n.string = toml::format(v);
+      break;
+  }
+  return n;
+}
+
+[[noreturn]] void throw_syntax_error(const toml::syntax_error& e, const std::string& name) {
+  Diagnostic d;
+  d.where = location_of(e.location());
+  if (d.where.file.empty() || d.where.file == "unknown file") d.where.file = name;
+  // toml11's text is "[error] toml::parse_x: message\n --> file\n  | caret block". Keep the
+  // message and the caret block; drop the internal function name.
+  std::string text = e.what();
+  std::istringstream lines(text);
+  std::string first;
+  std::getline(lines, first);
+  if (auto colon = first.find(": "); first.rfind("[error] ", 0) == 0 && colon != std::string::npos)
+    first = first.substr(colon + 2);
+  d.message = "TOML syntax error: " + first;
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty()) d.notes.push_back(line);
+  d.notes.push_back("hint: TOML reference at https://toml.io; strings need quotes, tables [name]");
+  Diagnostics all;
+  all.add(std::move(d));
+  throw ConfigError(std::move(all));
+}
+
+StudyFile parse_stream(std::istream& in, const std::string& name) {
+  StudyFile study;
+  study.path = name;
+  try {
+    study.root = convert(toml::parse<toml::discard_comments, std::map, std::vector>(in, name));
+  } catch (const toml::syntax_error& e) {
+    throw_syntax_error(e, name);
+  }
+  study.root.where = Location{name, 1, 1};
+  return study;
+}
+
+}  // namespace
+
+StudyFile load_study_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    Diagnostic d;
+    d.category = ErrorCategory::kIo;
+    std::error_code ec;
+    const bool exists = std::filesystem::exists(path, ec);
+    d.message = "cannot open study file '" + path.string() + "': " +
+                (exists ? "permission denied or not a regular file" : "no such file");
+    if (!exists) {
+      std::vector<std::string> nearby;
+      const auto dir = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+      for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
+        if (entry.path().extension() == ".toml") nearby.push_back(entry.path().filename().string());
+      if (auto hint = did_you_mean(path.filename().string(), nearby); !hint.empty())
+        d.notes.push_back(hint);
+      d.notes.push_back("hint: the shipped studies are studies/<name>/study.toml; `vibroheap list study` names them");
+    }
+    Diagnostics all;
+    all.add(std::move(d));
+    throw ConfigError(std::move(all));
+  }
+  return parse_stream(in, path.string());
+}
+
+StudyFile parse_study_text(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  return parse_stream(in, name);
+}
+
+void apply_override(StudyFile& study, const std::string& assignment) {
+  const Location origin{"--set " + assignment, 0, 0};
+  auto fail = [&](std::string message, std::vector<std::string> notes = {}) {
+    Diagnostics all;
+    all.add(Diagnostic{origin, std::move(message), std::move(notes), ErrorCategory::kUsage});
+    throw ConfigError(std::move(all));
+  };
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    fail("expected key.path=value", {"example: --set excitation.amplitude=0.05"});
+  const std::string key_path = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+
+  ConfigNode value;
+  try {
+    std::istringstream in("value = " + text);
+    const auto doc = toml::parse<toml::discard_comments, std::map, std::vector>(in, origin.file);
+    value = convert(doc.as_table().at("value"));
+  } catch (const toml::syntax_error&) {
+    value.kind = ConfigNode::Kind::kString;  // a bare word such as a plugin name
+    value.string = text;
+  }
+  value.where = value.key_where = origin;
+
+  std::vector<std::string> keys;
+  for (std::size_t start = 0;;) {
+    const auto dot = key_path.find('.', start);
+    keys.push_back(key_path.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  ConfigNode* table = &study.root;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i].empty()) fail("empty key in '" + key_path + "'");
+    ConfigNode* next = table->get(keys[i]);
+    if (i + 1 == keys.size()) {
+      if (next) {
+        *next = std::move(value);
+      } else {
+        table->table.emplace_back(keys[i], std::move(value));
+      }
+      break;
+    }
+    if (!next) {
+      ConfigNode t;
+      t.where = t.key_where = origin;
+      table->table.emplace_back(keys[i], std::move(t));
+      next = &table->table.back().second;
+    } else if (next->kind != ConfigNode::Kind::kTable) {
+      fail("'" + keys[i] + "' is a " + next->kind_str() + ", not a table, so '" + key_path + "' cannot be set");
+    }
+    table = next;
+  }
+  study.overrides.push_back(assignment);
+}
+
+namespace {
+
+std::string plugin_note(const PluginInfo& info) {
+  return "in " + kind_name(info.kind) + " '" + info.name + "' (" + info.source_file + ")";
+}
+
+std::string expected_str(const ParameterSpec& spec) {
+  switch (spec.type) {
+    case ParamType::kBool: return "true or false";
+    case ParamType::kInt: return "an integer" + (spec.unit == "1" ? "" : " (" + spec.unit + ")");
+    case ParamType::kReal: return "a number" + (spec.unit == "1" ? "" : " (" + spec.unit + ")");
+    case ParamType::kString: return "a string";
+    case ParamType::kChoice: return "one of " + join(spec.choices);
+    case ParamType::kRealList: return "an array of numbers" + (spec.unit == "1" ? "" : " (" + spec.unit + ")");
+    case ParamType::kPlugin: return "a table with type = <" + kind_name(spec.plugin_kind) + " name>";
+  }
+  return "?";
+}
+
+// Converts one present value against its spec, or reports why it cannot.
+std::optional<Value> convert_value(const ConfigNode& node, const ParameterSpec& spec, const std::string& key_path,
+                                   const PluginInfo& info, Diagnostics& out) {
+  auto wrong_type = [&] {
+    out.add(Diagnostic{node.where,
+                       key_path + ": expected " + expected_str(spec) + ", got " + node.kind_str() + " " + node.value_str(),
+                       {plugin_note(info), "doc: " + spec.doc}});
+    return std::nullopt;
+  };
+  auto out_of_range = [&](double x) -> bool {
+    if (spec.range.contains(x)) return false;
+    std::string msg = key_path + " = " + vibroheap::value_str(Value{x}) + " violates " + spec.range.str(spec.name);
+    if (std::isnan(x)) msg = key_path + " = nan is not a number; the constraint is " + spec.range.str(spec.name);
+    out.add(Diagnostic{node.where, msg, {plugin_note(info), "doc: " + spec.doc + " [" + spec.unit + "]"}});
+    return true;
+  };
+  using K = ConfigNode::Kind;
+  switch (spec.type) {
+    case ParamType::kBool:
+      if (node.kind != K::kBool) return wrong_type();
+      return Value{node.boolean};
+    case ParamType::kInt: {
+      std::int64_t v = 0;
+      if (node.kind == K::kInt) {
+        v = node.integer;
+      } else if (node.kind == K::kReal && std::isfinite(node.real) && std::floor(node.real) == node.real &&
+                 std::abs(node.real) < 9.0e15) {
+        v = static_cast<std::int64_t>(node.real);  // `steps = 1e5` is what people write
+      } else {
+        return wrong_type();
+      }
+      if (out_of_range(static_cast<double>(v))) return std::nullopt;
+      return Value{v};
+    }
+    case ParamType::kReal: {
+      double v = 0;
+      if (node.kind == K::kInt) v = static_cast<double>(node.integer);
+      else if (node.kind == K::kReal) v = node.real;
+      else return wrong_type();
+      if (out_of_range(v)) return std::nullopt;
+      return Value{v};
+    }
+    case ParamType::kString:
+      if (node.kind != K::kString) return wrong_type();
+      return Value{node.string};
+    case ParamType::kChoice: {
+      if (node.kind != K::kString) return wrong_type();
+      for (const auto& c : spec.choices)
+        if (c == node.string) return Value{node.string};
+      std::string msg = key_path + " = " + node.value_str() + " is not one of " + join(spec.choices);
+      if (auto hint = did_you_mean(node.string, spec.choices); !hint.empty()) msg += "; " + hint;
+      out.add(Diagnostic{node.where, msg, {plugin_note(info), "doc: " + spec.doc}});
+      return std::nullopt;
+    }
+    case ParamType::kRealList: {
+      if (node.kind != K::kArray) return wrong_type();
+      std::vector<double> xs;
+      for (const auto& e : node.array) {
+        if (e.kind == K::kInt) xs.push_back(static_cast<double>(e.integer));
+        else if (e.kind == K::kReal) xs.push_back(e.real);
+        else return wrong_type();
+        if (out_of_range(xs.back())) return std::nullopt;
+      }
+      return Value{std::move(xs)};
+    }
+    case ParamType::kPlugin: break;
+  }
+  return std::nullopt;
+}
+
+std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location table_where, PluginKind kind,
+                                          const std::string& path, const std::string& default_type,
+                                          const Registry& registry, Diagnostics& out) {
+  const std::string shown_path = path.empty() ? "type" : path + ".type";
+  std::string type = default_type;
+  Location type_where = table_where;
+  if (table && table->kind != ConfigNode::Kind::kTable) {
+    out.add(Diagnostic{table->where,
+                       path + ": expected a table with type = <" + kind_name(kind) + " name>, got " +
+                           table->kind_str() + " " + table->value_str(),
+                       {"available: " + join(registry.names(kind))}});
+    return std::nullopt;
+  }
+  if (const ConfigNode* t = table ? table->get("type") : nullptr) {
+    type_where = t->where;
+    if (t->kind != ConfigNode::Kind::kString) {
+      out.add(Diagnostic{t->where, shown_path + ": expected a " + kind_name(kind) + " name in quotes, got " +
+                                       t->kind_str() + " " + t->value_str(),
+                         {"available: " + join(registry.names(kind))}});
+      return std::nullopt;
+    }
+    type = t->string;
+  }
+  if (type.empty()) {
+    out.add(Diagnostic{table_where, "missing key '" + shown_path + "': which " + kind_name(kind) + " to use",
+                       {"available: " + join(registry.names(kind)),
+                        "add: type = \"" + (registry.names(kind).empty() ? std::string("...") : registry.names(kind).front()) + "\""}});
+    return std::nullopt;
+  }
+  const PluginInfo* info = registry.find(kind, type);
+  if (!info) {
+    std::string msg = "unknown " + kind_name(kind) + " '" + type + "'";
+    if (auto hint = did_you_mean(type, registry.names(kind)); !hint.empty()) msg += "; " + hint;
+    out.add(Diagnostic{type_where, msg, {"available: " + join(registry.names(kind))}});
+    return std::nullopt;
+  }
+
+  ParameterSet params(kind, type, path);
+  params.set_location(table_where);
+  const std::size_t errors_before = out.items().size();
+  auto key_path = [&](const std::string& k) { return path.empty() ? k : path + "." + k; };
+
+  if (table) {
+    for (const auto& [key, node] : table->table) {
+      if (key == "type" || info->parameters.find(key)) continue;
+      std::string msg = "unknown key '" + key_path(key) + "' in " + kind_name(kind) + " '" + type + "'";
+      if (auto hint = did_you_mean(key, info->parameters.names()); !hint.empty()) msg += "; " + hint;
+      out.add(Diagnostic{node.key_where, msg,
+                         {"valid keys: " + join(info->parameters.names()), plugin_note(*info)}});
+    }
+  }
+  for (const ParameterSpec& spec : info->parameters.specs()) {
+    const ConfigNode* node = table ? table->get(spec.name) : nullptr;
+    if (spec.type == ParamType::kPlugin) {
+      Location where = node ? node->where : table_where;
+      if (!node && spec.default_plugin.empty()) {
+        out.add(Diagnostic{table_where, "missing required table '" + key_path(spec.name) + "' (" +
+                                            kind_name(spec.plugin_kind) + "): " + spec.doc,
+                           {plugin_note(*info), "add: [" + key_path(spec.name) + "] with type = one of " +
+                                                    join(registry.names(spec.plugin_kind))}});
+        continue;
+      }
+      if (auto child = resolve_table(node, where, spec.plugin_kind, key_path(spec.name), spec.default_plugin,
+                                     registry, out))
+        params.set_plugin(spec.name, std::move(*child));
+      continue;
+    }
+    if (!node) {
+      if (spec.default_value) {
+        params.set(spec.name, *spec.default_value);
+      } else if (spec.required()) {
+        out.add(Diagnostic{table_where,
+                           "missing required key '" + key_path(spec.name) + "' (" + type_name(spec.type) +
+                               (spec.unit == "1" ? "" : ", " + spec.unit) + "): " + spec.doc,
+                           {plugin_note(*info), "add: " + spec.name + " = <" + expected_str(spec) + ">" +
+                                                    (spec.constraint_str().empty() ? "" : " with " + spec.constraint_str())}});
+      }
+      continue;
+    }
+    if (auto v = convert_value(*node, spec, key_path(spec.name), *info, out)) params.set(spec.name, std::move(*v), node->where);
+  }
+  if (out.items().size() != errors_before) return std::nullopt;
+  if (info->check) {
+    Diagnostics local;
+    info->check(params, local);
+    for (auto d : local.items()) {
+      d.notes.push_back(plugin_note(*info));
+      out.add(std::move(d));
+    }
+    if (!local.empty()) return std::nullopt;
+  }
+  return params;
+}
+
+}  // namespace
+
+ParameterSet resolve_plugin(const ConfigNode& table, PluginKind kind, const std::string& path,
+                            const Registry& registry, Diagnostics& out) {
+  auto p = resolve_table(&table, table.where, kind, path, "", registry, out);
+  return p ? std::move(*p) : ParameterSet(kind, "", path);
+}
+
+ParameterSet resolve_study(const StudyFile& study, const Registry& registry) {
+  Diagnostics out;
+  auto params = resolve_table(&study.root, Location{study.path, 1, 1}, PluginKind::kStudy, "", "", registry, out);
+  if (!out.empty() || !params) throw ConfigError(std::move(out));
+  return std::move(*params);
+}
+
+}  // namespace vibroheap

@@ -1,0 +1,87 @@
+#include "vibroheap/core/error.hpp"
+
+#include <algorithm>
+#include <tuple>
+
+namespace vibroheap {
+
+std::string Location::str() const {
+  std::string s = file;
+  if (line > 0) s.append(":").append(std::to_string(line));
+  if (line > 0 && column > 0) s.append(":").append(std::to_string(column));
+  return s;
+}
+
+bool Location::operator<(const Location& other) const {
+  return std::tie(file, line, column) < std::tie(other.file, other.line, other.column);
+}
+
+std::string Diagnostic::str() const {
+  std::string s = "error: ";
+  if (!where.file.empty()) s += where.str() + ": ";
+  s += message + "\n";
+  for (const auto& note : notes) s += "  " + note + "\n";
+  return s;
+}
+
+std::string Diagnostics::str() const {
+  std::vector<const Diagnostic*> sorted;
+  for (const auto& d : items_) sorted.push_back(&d);
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const Diagnostic* a, const Diagnostic* b) { return a->where < b->where; });
+  std::string s;
+  for (const auto* d : sorted) s += d->str();
+  return s;
+}
+
+ErrorCategory Diagnostics::category() const {
+  for (const auto& d : items_)
+    if (d.category == ErrorCategory::kUsage) return ErrorCategory::kUsage;
+  return items_.empty() ? ErrorCategory::kUsage : items_.front().category;
+}
+
+namespace {
+// Optimal-string-alignment distance: transpositions count once, as typos usually are.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i) {
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  }
+  return d[n][m];
+}
+}  // namespace
+
+std::vector<std::string> closest_names(const std::string& wanted,
+                                       const std::vector<std::string>& candidates) {
+  const std::size_t limit = std::max<std::size_t>(2, wanted.size() / 3);
+  std::vector<std::pair<std::size_t, std::string>> scored;
+  for (const auto& c : candidates) {
+    const std::size_t dist = edit_distance(wanted, c);
+    if (dist <= limit) scored.emplace_back(dist, c);
+  }
+  std::sort(scored.begin(), scored.end());
+  std::vector<std::string> out;
+  for (auto& [dist, name] : scored) out.push_back(name);
+  return out;
+}
+
+std::string did_you_mean(const std::string& wanted, const std::vector<std::string>& candidates) {
+  const auto close = closest_names(wanted, candidates);
+  return close.empty() ? "" : "did you mean '" + close.front() + "'?";
+}
+
+std::string join(const std::vector<std::string>& items, const std::string& separator) {
+  std::string s;
+  for (std::size_t i = 0; i < items.size(); ++i) s += (i ? separator : "") + items[i];
+  return s;
+}
+
+}  // namespace vibroheap

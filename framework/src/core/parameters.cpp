@@ -1,0 +1,245 @@
+#include "vibroheap/core/parameters.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace vibroheap {
+
+std::string kind_name(PluginKind kind) {
+  switch (kind) {
+    case PluginKind::kContactLaw: return "contact_law";
+    case PluginKind::kExcitation: return "excitation";
+    case PluginKind::kTransportLaw: return "transport_law";
+    case PluginKind::kFittingModel: return "fitting_model";
+    case PluginKind::kStudy: return "study";
+  }
+  return "?";
+}
+
+std::optional<PluginKind> parse_kind(const std::string& name) {
+  for (PluginKind k : kAllPluginKinds)
+    if (kind_name(k) == name) return k;
+  return std::nullopt;
+}
+
+std::string type_name(ParamType type) {
+  switch (type) {
+    case ParamType::kBool: return "bool";
+    case ParamType::kInt: return "integer";
+    case ParamType::kReal: return "real";
+    case ParamType::kString: return "string";
+    case ParamType::kChoice: return "choice";
+    case ParamType::kRealList: return "real list";
+    case ParamType::kPlugin: return "plugin";
+  }
+  return "?";
+}
+
+namespace {
+std::string number_str(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", x);
+  std::string s = buf;
+  // Keep reals recognisable as reals in TOML-like output.
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+std::string bound_str(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", x);
+  return buf;
+}
+}  // namespace
+
+bool Range::contains(double x) const {
+  if (std::isnan(x)) return false;
+  const bool above = lo_open ? x > lo : x >= lo;
+  const bool below = hi_open ? x < hi : x <= hi;
+  return above && below;
+}
+
+bool Range::unbounded() const { return std::isinf(lo) && std::isinf(hi); }
+
+std::string Range::str(const std::string& symbol) const {
+  const bool has_lo = !std::isinf(lo), has_hi = !std::isinf(hi);
+  const std::string lo_op = lo_open ? " < " : " <= ";
+  const std::string hi_op = hi_open ? " < " : " <= ";
+  if (has_lo && has_hi) return bound_str(lo) + lo_op + symbol + hi_op + bound_str(hi);
+  if (has_lo) return symbol + (lo_open ? " > " : " >= ") + bound_str(lo);
+  if (has_hi) return symbol + hi_op + bound_str(hi);
+  return "";
+}
+
+std::string value_str(const Value& v) {
+  struct Visitor {
+    std::string operator()(bool b) const { return b ? "true" : "false"; }
+    std::string operator()(std::int64_t i) const { return std::to_string(i); }
+    std::string operator()(double d) const { return number_str(d); }
+    std::string operator()(const std::string& s) const { return json_quote(s); }
+    std::string operator()(const std::vector<double>& xs) const {
+      std::string s = "[";
+      for (std::size_t i = 0; i < xs.size(); ++i) s += (i ? ", " : "") + number_str(xs[i]);
+      return s + "]";
+    }
+  };
+  return std::visit(Visitor{}, v);
+}
+
+std::string ParameterSpec::constraint_str() const {
+  if (type == ParamType::kChoice) return "one of " + join(choices);
+  if (type == ParamType::kPlugin) return "a " + kind_name(plugin_kind) + " table";
+  return range.str(name);
+}
+
+std::string ParameterSpec::default_str() const {
+  if (type == ParamType::kPlugin) return default_plugin.empty() ? "required" : "'" + default_plugin + "'";
+  if (default_value) return value_str(*default_value);
+  return optional ? "unset" : "required";
+}
+
+namespace {
+ParameterSpec make_spec(std::string name, ParamType type, std::string unit, std::string doc) {
+  ParameterSpec s;
+  s.name = std::move(name);
+  s.type = type;
+  s.unit = std::move(unit);
+  s.doc = std::move(doc);
+  return s;
+}
+}  // namespace
+
+ParameterSpec& Schema::add(ParameterSpec spec) {
+  specs_.push_back(std::move(spec));
+  return specs_.back();
+}
+ParameterSpec& Schema::real(std::string name, std::string unit, std::string doc) {
+  return add(make_spec(std::move(name), ParamType::kReal, std::move(unit), std::move(doc)));
+}
+ParameterSpec& Schema::integer(std::string name, std::string unit, std::string doc) {
+  return add(make_spec(std::move(name), ParamType::kInt, std::move(unit), std::move(doc)));
+}
+ParameterSpec& Schema::flag(std::string name, std::string doc) {
+  return add(make_spec(std::move(name), ParamType::kBool, "1", std::move(doc)));
+}
+ParameterSpec& Schema::text(std::string name, std::string doc) {
+  return add(make_spec(std::move(name), ParamType::kString, "1", std::move(doc)));
+}
+ParameterSpec& Schema::choice(std::string name, std::vector<std::string> choices, std::string doc) {
+  auto& s = add(make_spec(std::move(name), ParamType::kChoice, "1", std::move(doc)));
+  s.choices = std::move(choices);
+  return s;
+}
+ParameterSpec& Schema::reals(std::string name, std::string unit, std::string doc) {
+  return add(make_spec(std::move(name), ParamType::kRealList, std::move(unit), std::move(doc)));
+}
+ParameterSpec& Schema::plugin(std::string name, PluginKind kind, std::string doc) {
+  auto& s = add(make_spec(std::move(name), ParamType::kPlugin, "1", std::move(doc)));
+  s.plugin_kind = kind;
+  return s;
+}
+
+const ParameterSpec* Schema::find(const std::string& name) const {
+  for (const auto& s : specs_)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+std::vector<std::string> Schema::names() const {
+  std::vector<std::string> out;
+  for (const auto& s : specs_) out.push_back(s.name);
+  return out;
+}
+
+const Value& ParameterSet::value(const std::string& name) const {
+  auto it = values_.find(name);
+  if (it == values_.end())
+    throw Error(ErrorCategory::kRuntime, "internal: parameter '" + key_path(name) + "' of " +
+                                             kind_name(kind_) + " '" + type_ + "' was not resolved");
+  return it->second;
+}
+
+double ParameterSet::real(const std::string& name) const {
+  const Value& v = value(name);
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
+  return std::get<double>(v);
+}
+std::int64_t ParameterSet::integer(const std::string& name) const { return std::get<std::int64_t>(value(name)); }
+bool ParameterSet::flag(const std::string& name) const { return std::get<bool>(value(name)); }
+const std::string& ParameterSet::text(const std::string& name) const { return std::get<std::string>(value(name)); }
+const std::vector<double>& ParameterSet::reals(const std::string& name) const {
+  return std::get<std::vector<double>>(value(name));
+}
+const ParameterSet& ParameterSet::plugin(const std::string& name) const {
+  auto it = children_.find(name);
+  if (it == children_.end())
+    throw Error(ErrorCategory::kRuntime, "internal: plugin parameter '" + key_path(name) + "' was not resolved");
+  return it->second;
+}
+const Location& ParameterSet::where(const std::string& name) const {
+  if (auto it = origins_.find(name); it != origins_.end() && !it->second.file.empty()) return it->second;
+  if (auto it = children_.find(name); it != children_.end()) return it->second.location();
+  return location_;
+}
+
+void ParameterSet::set(const std::string& name, Value v, Location where) {
+  values_[name] = std::move(v);
+  origins_[name] = std::move(where);
+}
+void ParameterSet::set_plugin(const std::string& name, ParameterSet child) {
+  children_[name] = std::move(child);
+}
+
+std::string json_quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string ParameterSet::to_json() const {
+  // Non-finite numbers are not JSON; they cannot come from TOML either except as inf/nan literals,
+  // which the validator rejects for ranged values. Write them as strings to stay parseable.
+  auto json_value = [](const Value& v) -> std::string {
+    if (const auto* d = std::get_if<double>(&v); d && !std::isfinite(*d)) return json_quote(number_str(*d));
+    if (const auto* xs = std::get_if<std::vector<double>>(&v)) {
+      std::string s = "[";
+      for (std::size_t i = 0; i < xs->size(); ++i)
+        s += (i ? ", " : "") + (std::isfinite((*xs)[i]) ? number_str((*xs)[i]) : json_quote(number_str((*xs)[i])));
+      return s + "]";
+    }
+    return value_str(v);
+  };
+  std::string s = "{\"type\": " + json_quote(type_);
+  for (const auto& [name, v] : values_) s += ", " + json_quote(name) + ": " + json_value(v);
+  for (const auto& [name, child] : children_) s += ", " + json_quote(name) + ": " + child.to_json();
+  return s + "}";
+}
+
+Diagnostic value_problem(const ParameterSet& params, const std::string& name, std::string message,
+                         ErrorCategory category) {
+  Diagnostic d;
+  d.where = params.where(name);
+  d.category = category;
+  std::string shown;
+  if (auto it = params.values().find(name); it != params.values().end()) shown = " = " + value_str(it->second);
+  d.message = params.key_path(name) + shown + ": " + std::move(message);
+  return d;
+}
+
+}  // namespace vibroheap

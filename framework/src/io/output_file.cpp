@@ -1,0 +1,299 @@
+#include "vibroheap/io/output_file.hpp"
+
+#include <fcntl.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+
+#include "vibroheap/core/error.hpp"
+#include "vibroheap/core/version.hpp"
+
+namespace vibroheap {
+
+namespace {
+
+[[noreturn]] void io_fail(const std::string& what, const std::filesystem::path& file) {
+  throw Error(ErrorCategory::kIo, "HDF5: " + what + " in '" + file.string() + "'");
+}
+
+// RAII for one HDF5 identifier.
+class Id {
+ public:
+  Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Id() { if (id_ >= 0) close_(id_); }
+  Id(const Id&) = delete;
+  Id& operator=(const Id&) = delete;
+  operator hid_t() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void fsync_path(const std::filesystem::path& p, bool directory) {
+  const int fd = ::open(p.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+std::pair<std::string, std::string> split_parent(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  if (slash == std::string::npos || slash == 0) return {"/", path.substr(slash == 0 ? 1 : 0)};
+  return {path.substr(0, slash), path.substr(slash + 1)};
+}
+
+}  // namespace
+
+struct OutputFile::Handle {
+  hid_t id = -1;
+};
+struct InputFile::Handle {
+  hid_t id = -1;
+};
+
+namespace {
+
+// Opens `path` as a group, creating it and its parents when absent.
+hid_t open_or_create_group(hid_t file, const std::string& path) {
+  if (path == "/") return H5Gopen2(file, "/", H5P_DEFAULT);
+  if (H5Lexists(file, path.c_str(), H5P_DEFAULT) > 0) return H5Oopen(file, path.c_str(), H5P_DEFAULT);
+  Id lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  H5Pset_create_intermediate_group(lcpl, 1);
+  return H5Gcreate2(file, path.c_str(), lcpl, H5P_DEFAULT, H5P_DEFAULT);
+}
+
+void put_string_attribute(hid_t object, const std::string& name, const std::string& value) {
+  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type, value.empty() ? 1 : value.size());
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  H5Tset_strpad(type, H5T_STR_NULLPAD);
+  Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  if (H5Aexists(object, name.c_str()) > 0) H5Adelete(object, name.c_str());
+  Id attr(H5Acreate2(object, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H5Awrite(attr, type, value.empty() ? "" : value.data());
+}
+
+template <class T>
+void put_numeric_attribute(hid_t object, const std::string& name, hid_t type, const T* values, hsize_t n) {
+  Id space(n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose);
+  if (H5Aexists(object, name.c_str()) > 0) H5Adelete(object, name.c_str());
+  Id attr(H5Acreate2(object, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H5Awrite(attr, type, values);
+}
+
+void write_dataset(hid_t file, const std::filesystem::path& where, const std::string& path, hid_t type,
+                   const void* data, std::size_t count, std::vector<std::size_t> shape, const std::string& unit) {
+  if (shape.empty()) shape = {count};
+  std::size_t total = 1;
+  std::vector<hsize_t> dims;
+  for (auto s : shape) {
+    total *= s;
+    dims.push_back(s);
+  }
+  if (total != count) io_fail("dataset '" + path + "' shape does not match its data", where);
+  const auto [parent, name] = split_parent(path);
+  Id group(open_or_create_group(file, parent), H5Oclose);
+  if (!group.ok()) io_fail("cannot create group '" + parent + "'", where);
+  Id space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  // Compress larger datasets; chunk along the first (time) axis.
+  if (total >= 4096) {
+    std::vector<hsize_t> chunk = dims;
+    std::size_t rest = total / std::max<std::size_t>(dims[0], 1);
+    chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(dims[0], 65536 / std::max<std::size_t>(rest, 1)));
+    H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data());
+    H5Pset_deflate(dcpl, 4);
+  }
+  Id dset(H5Dcreate2(group, name.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
+  if (!dset.ok()) io_fail("cannot create dataset '" + path + "'", where);
+  if (count > 0 && H5Dwrite(dset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    io_fail("cannot write dataset '" + path + "'", where);
+  put_string_attribute(dset, "unit", unit);
+}
+
+}  // namespace
+
+OutputFile::OutputFile(std::filesystem::path final_path)
+    : file_(std::make_unique<Handle>()), final_path_(std::move(final_path)) {
+  partial_path_ = final_path_;
+  partial_path_ += ".partial";
+  std::error_code ec;
+  if (!final_path_.parent_path().empty()) std::filesystem::create_directories(final_path_.parent_path(), ec);
+  if (ec) throw Error(ErrorCategory::kIo, "cannot create directory '" + final_path_.parent_path().string() + "': " + ec.message());
+  // A result from an earlier run under the same name would look current; it goes once this
+  // file is committed, not before, so an interrupted rerun keeps the old result.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  file_->id = H5Fcreate(partial_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file_->id < 0)
+    throw Error(ErrorCategory::kIo, "cannot create '" + partial_path_.string() + "': " + std::strerror(errno));
+  const std::int64_t h5md_version[2] = {1, 1};
+  {
+    Id h5md(open_or_create_group(file_->id, "/h5md"), H5Oclose);
+    put_numeric_attribute(h5md, "version", H5T_NATIVE_INT64, h5md_version, 2);
+  }
+  set_attribute("/h5md/author", "name", std::string("vibroheap user"));
+  set_attribute("/h5md/creator", "name", std::string("vibroheap"));
+  set_attribute("/h5md/creator", "version", std::string(kVersion));
+}
+
+OutputFile::~OutputFile() {
+  if (file_ && file_->id >= 0) H5Fclose(file_->id);
+  if (!committed_) {
+    std::error_code ec;
+    std::filesystem::remove(partial_path_, ec);
+  }
+}
+
+void OutputFile::write(const std::string& path, std::span<const double> data, const std::string& unit,
+                       std::vector<std::size_t> shape) {
+  write_dataset(file_->id, partial_path_, path, H5T_NATIVE_DOUBLE, data.data(), data.size(), std::move(shape), unit);
+}
+
+void OutputFile::write(const std::string& path, std::span<const std::int64_t> data, const std::string& unit,
+                       std::vector<std::size_t> shape) {
+  write_dataset(file_->id, partial_path_, path, H5T_NATIVE_INT64, data.data(), data.size(), std::move(shape), unit);
+}
+
+void OutputFile::write_strings(const std::string& path, const std::vector<std::string>& data) {
+  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  std::vector<const char*> ptrs;
+  for (const auto& s : data) ptrs.push_back(s.c_str());
+  write_dataset(file_->id, partial_path_, path, type, ptrs.data(), ptrs.size(), {}, "1");
+}
+
+void OutputFile::write_series(const std::string& group, std::span<const double> time, std::span<const double> value,
+                              const std::string& unit, std::vector<std::size_t> value_shape) {
+  std::vector<std::int64_t> step(time.size());
+  for (std::size_t i = 0; i < step.size(); ++i) step[i] = static_cast<std::int64_t>(i);
+  std::vector<std::size_t> shape{time.size()};
+  shape.insert(shape.end(), value_shape.begin(), value_shape.end());
+  write(group + "/step", std::span<const std::int64_t>(step), "1");
+  write(group + "/time", time, "s");
+  write(group + "/value", value, unit, shape);
+}
+
+void OutputFile::set_attribute(const std::string& object, const std::string& name, const std::string& value) {
+  hid_t id = H5Lexists(file_->id, object.c_str(), H5P_DEFAULT) > 0 || object == "/"
+                 ? H5Oopen(file_->id, object.c_str(), H5P_DEFAULT)
+                 : open_or_create_group(file_->id, object);
+  Id obj(id, H5Oclose);
+  if (!obj.ok()) io_fail("cannot open '" + object + "'", partial_path_);
+  put_string_attribute(obj, name, value);
+}
+
+void OutputFile::set_attribute(const std::string& object, const std::string& name, double value) {
+  Id obj(open_or_create_group(file_->id, object), H5Oclose);
+  put_numeric_attribute(obj, name, H5T_NATIVE_DOUBLE, &value, 1);
+}
+
+void OutputFile::set_attribute(const std::string& object, const std::string& name, std::int64_t value) {
+  Id obj(open_or_create_group(file_->id, object), H5Oclose);
+  put_numeric_attribute(obj, name, H5T_NATIVE_INT64, &value, 1);
+}
+
+void OutputFile::commit() {
+  if (committed_) return;
+  if (H5Fflush(file_->id, H5F_SCOPE_GLOBAL) < 0 || H5Fclose(file_->id) < 0) {
+    file_->id = -1;
+    io_fail("cannot flush and close", partial_path_);
+  }
+  file_->id = -1;
+  fsync_path(partial_path_, false);
+  std::error_code ec;
+  std::filesystem::rename(partial_path_, final_path_, ec);
+  if (ec) throw Error(ErrorCategory::kIo, "cannot rename '" + partial_path_.string() + "' to '" + final_path_.string() + "': " + ec.message());
+  fsync_path(final_path_.parent_path().empty() ? "." : final_path_.parent_path(), true);
+  committed_ = true;
+}
+
+InputFile::InputFile(const std::filesystem::path& path) : file_(std::make_unique<Handle>()), path_(path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  file_->id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file_->id < 0) throw Error(ErrorCategory::kIo, "cannot open HDF5 file '" + path.string() + "'");
+}
+
+InputFile::~InputFile() {
+  if (file_->id >= 0) H5Fclose(file_->id);
+}
+
+bool InputFile::exists(const std::string& path) const {
+  // H5Lexists needs every parent to exist; walk down.
+  std::size_t pos = 1;
+  while (true) {
+    pos = path.find('/', pos);
+    const std::string prefix = path.substr(0, pos);
+    if (H5Lexists(file_->id, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (pos == std::string::npos) return true;
+    ++pos;
+  }
+}
+
+std::vector<double> InputFile::read_reals(const std::string& path, std::vector<std::size_t>* shape) const {
+  Id dset(H5Dopen2(file_->id, path.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!dset.ok()) io_fail("no dataset '" + path + "'", path_);
+  Id space(H5Dget_space(dset), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
+  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  std::size_t total = 1;
+  if (shape) shape->clear();
+  for (auto d : dims) {
+    total *= d;
+    if (shape) shape->push_back(d);
+  }
+  std::vector<double> out(total);
+  if (total && H5Dread(dset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    io_fail("cannot read '" + path + "'", path_);
+  return out;
+}
+
+std::string InputFile::string_attribute(const std::string& object, const std::string& name) const {
+  Id obj(H5Oopen(file_->id, object.c_str(), H5P_DEFAULT), H5Oclose);
+  if (!obj.ok()) io_fail("no object '" + object + "'", path_);
+  Id attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose);
+  if (!attr.ok()) io_fail("no attribute '" + name + "' on '" + object + "'", path_);
+  Id type(H5Aget_type(attr), H5Tclose);
+  if (H5Tis_variable_str(type) > 0) {
+    char* s = nullptr;
+    Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem, H5T_VARIABLE);
+    H5Aread(attr, mem, &s);
+    std::string out = s ? s : "";
+    H5free_memory(s);
+    return out;
+  }
+  std::string out(H5Tget_size(type), '\0');
+  H5Aread(attr, type, out.data());
+  while (!out.empty() && out.back() == '\0') out.pop_back();
+  return out;
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& bytes) {
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!out) throw Error(ErrorCategory::kIo, "cannot write '" + tmp.string() + "'");
+  }
+  fsync_path(tmp, false);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error(ErrorCategory::kIo, "cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
+  fsync_path(path.parent_path().empty() ? "." : path.parent_path(), true);
+}
+
+std::string hdf5_version() {
+  unsigned maj = 0, min = 0, rel = 0;
+  H5get_libversion(&maj, &min, &rel);
+  return std::to_string(maj) + "." + std::to_string(min) + "." + std::to_string(rel);
+}
+
+}  // namespace vibroheap

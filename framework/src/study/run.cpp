@@ -1,0 +1,100 @@
+#include <algorithm>
+#include <Eigen/Core>
+#include <cstdlib>
+
+#include "vibroheap/core/registry.hpp"
+#include "vibroheap/core/version.hpp"
+#include "vibroheap/study/study.hpp"
+
+namespace vibroheap {
+
+Schema study_schema() {
+  Schema s;
+  s.integer("seed", "1", "master seed of the run; every random plugin derives its stream from it and its key path")
+      .defaults(std::int64_t{1}).at_least(0);
+  return s;
+}
+
+namespace {
+
+std::unique_ptr<Study> build(const ParameterSet& config, const Registry& registry) {
+  return registry.create<Study>(config, static_cast<std::uint64_t>(config.integer("seed")));
+}
+
+std::string library_versions() {
+  return std::string("{\"hdf5\": \"") + hdf5_version() + "\", \"eigen\": \"" + std::to_string(EIGEN_WORLD_VERSION) +
+         "." + std::to_string(EIGEN_MAJOR_VERSION) + "." + std::to_string(EIGEN_MINOR_VERSION) +
+         "\", \"toml11\": \"" VIBROHEAP_TOML11_VERSION "\", \"ceres\": \"" VIBROHEAP_CERES_VERSION "\"}";
+}
+
+}  // namespace
+
+ParameterSet validate_study(const StudyFile& file, const Registry& registry) {
+  ParameterSet config = resolve_study(file, registry);
+  build(config, registry);  // factories throw ConfigError for physics problems
+  return config;
+}
+
+RunResult run_study(const StudyFile& file, const Registry& registry, const RunOptions& options) {
+  const ParameterSet config = resolve_study(file, registry);
+  auto study = build(config, registry);
+  install_interrupt_handlers();
+
+  RunResult result;
+  result.data_file = options.out_dir / "run.h5";
+  {
+    OutputFile out(result.data_file);
+    std::string overrides = "[";
+    for (std::size_t i = 0; i < file.overrides.size(); ++i) overrides += (i ? ", " : "") + json_quote(file.overrides[i]);
+    overrides += "]";
+    out.set_attribute("/parameters", "config", config.to_json());
+    out.set_attribute("/parameters", "study", config.type());
+    out.set_attribute("/parameters", "study_file", file.path);
+    out.set_attribute("/parameters", "overrides", overrides);
+    out.set_attribute("/parameters", "seed", config.integer("seed"));
+    out.set_attribute("/parameters", "vibroheap_version", std::string(kVersion));
+    out.set_attribute("/parameters", "git_sha", std::string(kGitSha));
+    out.set_attribute("/parameters", "libraries", library_versions());
+
+    Progress progress(options.quiet);
+    RunContext ctx{config, registry, static_cast<std::uint64_t>(config.integer("seed")), out, progress, {}};
+    study->run(ctx);
+    throw_if_interrupted();
+    if (!ctx.figures.empty()) out.set_attribute("/figures", "spec", figures_to_json(ctx.figures));
+    out.commit();
+  }
+  if (options.plot) result.figures = plot_run(options.out_dir, options.quiet);
+  return result;
+}
+
+std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet) {
+  const auto data_file = dir / "run.h5";
+  if (!std::filesystem::exists(data_file))
+    throw Error(ErrorCategory::kIo, "no run file '" + data_file.string() + "'; run a study with --out " + dir.string() + " first");
+  const char* python = std::getenv("VIBROHEAP_PYTHON");
+  const char* script = std::getenv("VIBROHEAP_PLOT_SCRIPT");
+  const std::string py = python ? python : VIBROHEAP_PYTHON;
+  const std::string sc = script ? script : VIBROHEAP_PLOT_SCRIPT;
+  auto quote = [](const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  const auto fig_dir = dir / "figures";
+  const std::string cmd = quote(py) + " " + quote(sc) + " " + quote(data_file.string()) + " " + quote(fig_dir.string()) +
+                          (quiet ? " --quiet" : "");
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0)
+    throw Error(ErrorCategory::kIo, "plotting failed (" + cmd + " exited with " + std::to_string(rc) +
+                                        "); the data in '" + data_file.string() +
+                                        "' is complete. Install matplotlib and h5py with scripts/setup.sh, then run "
+                                        "`vibroheap plot " + dir.string() + "`");
+  std::vector<std::filesystem::path> pngs;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(fig_dir, ec))
+    if (e.path().extension() == ".png") pngs.push_back(e.path());
+  std::sort(pngs.begin(), pngs.end());
+  return pngs;
+}
+
+}  // namespace vibroheap

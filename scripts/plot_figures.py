@@ -1,0 +1,79 @@
+#!/usr/bin/python3
+"""Draw every figure a vibroheap run describes.
+
+The one plotting path of vibroheap: each study stores its figures as data (panels of series that
+name datasets of the same run file) in the `spec` attribute of /figures; this script draws them as
+PNG and SVG. Studies carry no plotting code of their own.
+
+usage: plot_figures.py RUN.h5 OUT_DIR [--quiet]
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import h5py  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+STYLES = {"line": dict(linestyle="-"), "dashed": dict(linestyle="--", linewidth=0.9),
+          "points": dict(linestyle="none", marker="o", markersize=3)}
+
+
+def draw(h5, fig_spec, out_dir):
+    panels = fig_spec["panels"]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(7.0, 2.6 * len(panels) + 0.6),
+                             sharex=fig_spec.get("share_x", False), squeeze=False)
+    for ax, panel in zip(axes[:, 0], panels):
+        for s in panel["series"]:
+            x = np.asarray(h5[s["x"]][()], dtype=float) * s["x_scale"]
+            y = np.asarray(h5[s["y"]][()], dtype=float)
+            if s["row"] >= 0:
+                y = y[s["row"]]
+            y = y * s["y_scale"]
+            kwargs = dict(STYLES.get(s["style"], STYLES["line"]))
+            if s["color"]:
+                kwargs["color"] = s["color"]
+            ax.plot(x, y, label=s["label"] or None, **kwargs)
+        if panel["logx"]:
+            ax.set_xscale("log")
+        if panel["logy"]:
+            ax.set_yscale("log")
+        ax.set_title(panel["title"], fontsize=10)
+        ax.set_xlabel(panel["xlabel"])
+        ax.set_ylabel(panel["ylabel"])
+        ax.grid(alpha=0.3)
+        if any(s["label"] for s in panel["series"]):
+            ax.legend(fontsize=8, loc="best")
+    fig.suptitle(fig_spec["title"])
+    fig.tight_layout()
+    paths = []
+    for ext in ("png", "svg"):
+        path = os.path.join(out_dir, fig_spec["name"] + "." + ext)
+        fig.savefig(path, dpi=130)
+        paths.append(path)
+    plt.close(fig)
+    return paths
+
+
+def main(argv):
+    if len(argv) < 3:
+        print(__doc__, file=sys.stderr)
+        return 2
+    run_file, out_dir = argv[1], argv[2]
+    os.makedirs(out_dir, exist_ok=True)
+    with h5py.File(run_file, "r") as h5:
+        if "figures" not in h5 or "spec" not in h5["figures"].attrs:
+            print(f"{run_file}: this run describes no figures", file=sys.stderr)
+            return 0
+        spec = h5["figures"].attrs["spec"]
+        spec = json.loads(spec.decode() if isinstance(spec, bytes) else spec)
+        for fig_spec in spec:
+            draw(h5, fig_spec, out_dir)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

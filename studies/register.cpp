@@ -1,0 +1,15 @@
+// Every study plugin, listed by hand (DESIGN §1); tests/unit/registry_contract_test.cpp checks
+// that each VIBROHEAP_PLUGIN(study, ...) under studies/ appears here.
+#include "vibroheap/app/plugins.hpp"
+
+#include "vibroheap/core/registry.hpp"
+
+namespace vibroheap {
+
+VIBROHEAP_DECLARE_PLUGIN(study, excitation_trace)
+
+void register_studies(Registry& registry) {
+  VIBROHEAP_CALL_PLUGIN(study, excitation_trace)
+}
+
+}  // namespace vibroheap

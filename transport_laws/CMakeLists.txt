@@ -1,0 +1,2 @@
+add_library(vibroheap_transport_laws register.cpp)
+target_link_libraries(vibroheap_transport_laws PUBLIC vibroheap_framework)
