@@ -1,1 +1,24 @@
+include(GoogleTest)
 
+# One executable per test folder; each file's first comment names the requirement it protects.
+function(vibroheap_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    VIBROHEAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    VIBROHEAP_BINARY="$<TARGET_FILE:vibroheap>"
+    VIBROHEAP_TEST_PYTHON="${VIBROHEAP_PYTHON}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+vibroheap_test(unit_tests
+  SOURCES unit/registry_contract_test.cpp unit/study_file_test.cpp unit/output_file_test.cpp
+  LIBS vibroheap_plugins)
+vibroheap_test(excitation_tests
+  SOURCES excitation/excitation_test.cpp
+  LIBS vibroheap_plugins vibroheap_excitations)
+vibroheap_test(cli_tests
+  SOURCES cli/cli_test.cpp
+  LIBS vibroheap_framework)
+add_dependencies(cli_tests vibroheap)

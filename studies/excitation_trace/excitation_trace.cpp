@@ -91,7 +91,7 @@ VIBROHEAP_PLUGIN(study, excitation_trace) {
   Schema s = study_schema();
   s.plugin("excitation", PluginKind::kExcitation, "the base excitation to sample").default_plugin = "sinusoidal";
   s.real("start_time", "s", "first sample (unset: the excitation's own start, e.g. −T_a)").unset_by_default();
-  s.real("end_time", "s", "last sample").defaults(0.05);
+  s.real("end_time", "s", "last sample (no default: 50 ms suits a 200 Hz plate, minutes an asteroid)");
   s.real("sample_rate", "Hz", "samples per second (unset: 50 × the highest frequency of the excitation)")
       .unset_by_default().greater_than(0);
   registry.add<Study>(

@@ -68,14 +68,15 @@ hid_t open_or_create_group(hid_t file, const std::string& path) {
 }
 
 void put_string_attribute(hid_t object, const std::string& name, const std::string& value) {
+  // Variable-length UTF-8: h5py reads it as str, h5dump prints it whole.
   Id type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type, value.empty() ? 1 : value.size());
+  H5Tset_size(type, H5T_VARIABLE);
   H5Tset_cset(type, H5T_CSET_UTF8);
-  H5Tset_strpad(type, H5T_STR_NULLPAD);
   Id space(H5Screate(H5S_SCALAR), H5Sclose);
   if (H5Aexists(object, name.c_str()) > 0) H5Adelete(object, name.c_str());
   Id attr(H5Acreate2(object, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  H5Awrite(attr, type, value.empty() ? "" : value.data());
+  const char* text = value.c_str();
+  H5Awrite(attr, type, &text);
 }
 
 template <class T>
@@ -262,9 +263,7 @@ std::string InputFile::string_attribute(const std::string& object, const std::st
   Id type(H5Aget_type(attr), H5Tclose);
   if (H5Tis_variable_str(type) > 0) {
     char* s = nullptr;
-    Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(mem, H5T_VARIABLE);
-    H5Aread(attr, mem, &s);
+    H5Aread(attr, type, &s);  // the file's own type: HDF5 will not convert between character sets
     std::string out = s ? s : "";
     H5free_memory(s);
     return out;

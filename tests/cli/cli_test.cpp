@@ -1,0 +1,249 @@
+// Requirement (issue 2, DESIGN §3, docs/errors.md): the `vibroheap` CLI reports bad input with
+// exact, located texts and a suggestion, exits with the documented code, and leaves no output
+// file behind; a valid study writes run.h5 (readable by h5dump and h5py) and its PNG.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("vibroheap_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  // Runs `vibroheap ARGS` inside the test directory, so paths in messages are short and stable.
+  Result run(const std::string& args) {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" VIBROHEAP_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(dir_ / "stdout.txt");
+    r.err = slurp(dir_ / "stderr.txt");
+    return r;
+  }
+  void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
+  // A failed run must leave no run file, complete or partial.
+  void expect_no_output(const std::string& out = "out") {
+    EXPECT_FALSE(fs::exists(dir_ / out / "run.h5"));
+    EXPECT_FALSE(fs::exists(dir_ / out / "run.h5.partial"));
+  }
+
+  fs::path dir_;
+};
+
+const char* const kSinusoidalNote = "  in excitation 'sinusoidal' (framework/excitations/sinusoidal.cpp)\n";
+
+TEST_F(Cli, MisspelledKey) {
+  write("s.toml", "type = \"excitation_trace\"\nend_time = 0.01\n\n[excitation]\ntype = \"sinusoidal\"\namplitud = 0.04\n");
+  const Result r = run("run s.toml --out out");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, std::string("error: s.toml:6:1: unknown key 'excitation.amplitud' in excitation 'sinusoidal'; "
+                               "did you mean 'amplitude'?\n"
+                               "  valid keys: amplitude, frequency, ramp_time, gravity\n") +
+                       kSinusoidalNote);
+  expect_no_output();
+}
+
+TEST_F(Cli, UnknownPlugin) {
+  write("s.toml", "type = \"excitation_trace\"\nend_time = 0.01\n\n[excitation]\ntype = \"sinusoidl\"\n");
+  const Result r = run("run s.toml --out out");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err,
+            "error: s.toml:5:8: unknown excitation 'sinusoidl'; did you mean 'sinusoidal'?\n"
+            "  available: random_acoustic, seismic_decay, sinusoidal\n");
+  expect_no_output();
+}
+
+TEST_F(Cli, UnknownStudyType) {
+  write("s.toml", "type = \"excitation_trac\"\n");
+  const Result r = run("validate s.toml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.substr(0, r.err.find('\n')),
+            "error: s.toml:1:8: unknown study 'excitation_trac'; did you mean 'excitation_trace'?");
+}
+
+TEST_F(Cli, OutOfRangeValue) {
+  write("s.toml", "type = \"excitation_trace\"\nend_time = 0.01\n\n[excitation]\ntype = \"sinusoidal\"\namplitude = -0.04\n");
+  const Result r = run("run s.toml --out out");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, std::string("error: s.toml:6:13: excitation.amplitude = -0.04 violates amplitude > 0\n") +
+                       kSinusoidalNote + "  doc: A: displacement amplitude of the plate [mm]\n");
+  expect_no_output();
+}
+
+TEST_F(Cli, WrongType) {
+  write("s.toml", "type = \"excitation_trace\"\nend_time = 0.01\n\n[excitation]\ntype = \"sinusoidal\"\nfrequency = \"200\"\n");
+  const Result r = run("run s.toml --out out");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, std::string("error: s.toml:6:13: excitation.frequency: expected a number (Hz), got string \"200\"\n") +
+                       kSinusoidalNote + "  doc: f: vibration frequency\n");
+  expect_no_output();
+}
+
+TEST_F(Cli, MissingRequiredKey) {
+  write("s.toml", "type = \"excitation_trace\"\n");
+  const Result r = run("run s.toml --out out");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err,
+            "error: s.toml:1:1: missing required key 'end_time' (real, s): last sample (no default: 50 ms suits a "
+            "200 Hz plate, minutes an asteroid)\n"
+            "  in study 'excitation_trace' (studies/excitation_trace/excitation_trace.cpp)\n"
+            "  add: end_time = <a number (s)>\n");
+  expect_no_output();
+}
+
+TEST_F(Cli, FileThatDoesNotExist) {
+  write("stduy.toml", "type = \"excitation_trace\"\n");
+  const Result r = run("run study.toml --out out");
+  EXPECT_EQ(r.code, 5);
+  EXPECT_EQ(r.err,
+            "error: cannot open study file 'study.toml': no such file\n"
+            "  did you mean 'stduy.toml'?\n"
+            "  hint: the shipped studies are studies/<name>/study.toml; `vibroheap list study` names them\n");
+  expect_no_output();
+}
+
+TEST_F(Cli, TomlSyntaxError) {
+  write("s.toml", "type = \"excitation_trace\"\nend_time = 0.01 0.02\n");
+  const Result r = run("run s.toml --out out");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.substr(0, r.err.find('\n')),
+            "error: s.toml:2:17: TOML syntax error: invalid line format");
+  // toml11's caret block follows: the line, and what was expected at the caret.
+  EXPECT_NE(r.err.find("   2 | end_time = 0.01 0.02\n     |                 ^--- expected newline, but got '0'."),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("hint: TOML reference at https://toml.io"), std::string::npos) << r.err;
+  expect_no_output();
+}
+
+TEST_F(Cli, AllErrorsAtOnce) {
+  write("s.toml", "type = \"excitation_trace\"\nend_tim = 0.01\n[excitation]\nfrequency = 0\n");
+  const Result r = run("validate s.toml");
+  EXPECT_EQ(r.code, 2);
+  std::size_t blocks = 0;
+  for (std::size_t at = r.err.find("error: "); at != std::string::npos; at = r.err.find("error: ", at + 1)) ++blocks;
+  EXPECT_EQ(blocks, 3u) << r.err;  // missing end_time, unknown end_tim, frequency = 0
+}
+
+TEST_F(Cli, PhysicsValidationErrorHasItsOwnExitCode) {
+  write("s.toml", "type = \"excitation_trace\"\nend_time = 0.01\nsample_rate = 300.0\n");
+  const Result r = run("run s.toml --out out");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_EQ(r.err.substr(0, r.err.find('\n')),
+            "error: s.toml:3:15: sample_rate = 300.0: cannot resolve the excitation: it contains 200.0 Hz and needs "
+            "sample_rate >= 2 × that (Nyquist); 50 × is the default");
+  expect_no_output();
+}
+
+TEST_F(Cli, BadOverrideIsLocatedAtTheCommandLine) {
+  write("s.toml", "type = \"excitation_trace\"\nend_time = 0.01\n");
+  const Result r = run("run s.toml --out out --set excitation.amplitud=1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, std::string("error: --set excitation.amplitud=1: unknown key 'excitation.amplitud' in excitation "
+                               "'sinusoidal'; did you mean 'amplitude'?\n"
+                               "  valid keys: amplitude, frequency, ramp_time, gravity\n") +
+                       kSinusoidalNote);
+}
+
+TEST_F(Cli, UnknownKindAndPluginInDescribe) {
+  Result r = run("describe excitaton/sinusoidal");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "error: unknown plugin kind 'excitaton'; did you mean 'excitation'?\n"
+                   "  kinds: contact_law, excitation, transport_law, fitting_model, study\n");
+  r = run("describe excitation/seismic");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.substr(0, r.err.find('\n')), "error: unknown excitation 'seismic'");
+}
+
+TEST_F(Cli, UsageErrorExitsWithTwo) {
+  EXPECT_EQ(run("frobnicate").code, 2);
+  EXPECT_EQ(run("run").code, 2);
+}
+
+TEST_F(Cli, DescribeListsEveryParameterWithUnitDefaultAndConstraint) {
+  const Result r = run("describe excitation/seismic_decay");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* row : {"impactor_diameter        real      m             4.0            impactor_diameter > 0",
+                          "quality_factor           real      1             2000.0         quality_factor > 0",
+                          "frequency                real      Hz            20.0           frequency > 0",
+                          "peak_velocity            real      m/s           unset          peak_velocity > 0",
+                          "seismic_efficiency       real      1             0.0001         0 < seismic_efficiency <= 1"})
+    EXPECT_NE(r.out.find(row), std::string::npos) << "missing row: " << row << "\n" << r.out;
+}
+
+TEST_F(Cli, ListShowsEveryKind) {
+  const Result r = run("list");
+  ASSERT_EQ(r.code, 0);
+  for (const char* k : {"contact_law\n", "excitation\n", "transport_law\n", "fitting_model\n", "study\n"})
+    EXPECT_NE(r.out.find(k), std::string::npos) << k;
+  EXPECT_NE(r.out.find("  sinusoidal "), std::string::npos);
+}
+
+TEST_F(Cli, RunWritesReadableHdf5WithProvenanceAndAFigure) {
+  const std::string study = std::string(VIBROHEAP_SOURCE_DIR) + "/studies/excitation_trace/study.toml";
+  const Result r = run("run '" + study + "' --out out --quiet --set excitation.frequency=100");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(dir_ / "out/run.h5"));
+  EXPECT_TRUE(fs::exists(dir_ / "out/figures/excitation.png"));
+  EXPECT_NE(r.out.find("wrote out/run.h5"), std::string::npos) << r.out;
+  EXPECT_EQ(std::system(("h5dump -H '" + (dir_ / "out/run.h5").string() + "' >/dev/null").c_str()), 0);
+  // h5py sees /parameters with the resolved config, the override, and units on every dataset.
+  write("check.py",
+        "import h5py, json, sys\n"
+        "f = h5py.File('out/run.h5', 'r')\n"
+        "p = f['parameters'].attrs\n"
+        "cfg = json.loads(p['config'])\n"
+        "assert cfg['excitation']['frequency'] == 100.0, cfg\n"
+        "assert json.loads(p['overrides']) == ['excitation.frequency=100'], p['overrides']\n"
+        "assert p['seed'] == 1 and p['vibroheap_version'] and p['git_sha']\n"
+        "missing = []\n"
+        "f.visititems(lambda n, o: missing.append(n) if isinstance(o, h5py.Dataset) and 'unit' not in o.attrs else None)\n"
+        "assert not missing, missing\n"
+        "assert f['observables/gamma/value'].attrs['unit'] == '1'\n"
+        "assert f['observables/base_position/value'].attrs['unit'] == 'm'\n"
+        "print('ok')\n");
+  const Result py = {std::system(("cd '" + dir_.string() + "' && " VIBROHEAP_TEST_PYTHON " check.py >py.txt 2>&1").c_str()),
+                     slurp(dir_ / "py.txt"), ""};
+  EXPECT_EQ(py.code, 0) << py.out;
+}
+
+TEST_F(Cli, ValidateAcceptsEveryShippedStudy) {
+  for (const auto& e : fs::directory_iterator(fs::path(VIBROHEAP_SOURCE_DIR) / "studies")) {
+    if (!fs::exists(e.path() / "study.toml")) continue;
+    const Result r = run("validate '" + (e.path() / "study.toml").string() + "'");
+    EXPECT_EQ(r.code, 0) << e.path() << ": " << r.err;
+  }
+}
+
+}  // namespace

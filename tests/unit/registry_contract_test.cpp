@@ -1,0 +1,129 @@
+// Requirement (issue 2, DESIGN §1–§2): every plugin defined in the source tree is listed in its
+// folder's register.cpp and so reaches the registry; its file is named after it; every parameter
+// has a doc and a unit; duplicate names are rejected naming both source files.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "vibroheap/app/plugins.hpp"
+
+namespace vibroheap {
+namespace {
+
+struct Defined {
+  std::string kind, name, file;
+};
+
+// Every `VIBROHEAP_PLUGIN(kind, name)` that opens a definition in the checkout.
+std::vector<Defined> plugins_defined_in_sources() {
+  const std::filesystem::path root = VIBROHEAP_SOURCE_DIR;
+  const std::regex def(R"(^VIBROHEAP_PLUGIN\((\w+),\s*(\w+)\))");
+  std::vector<Defined> out;
+  for (const char* folder : {"framework", "contact_laws", "transport_laws", "fitting", "studies"}) {
+    for (const auto& e : std::filesystem::recursive_directory_iterator(root / folder)) {
+      if (e.path().extension() != ".cpp") continue;
+      std::ifstream in(e.path());
+      for (std::string line; std::getline(in, line);) {
+        std::smatch m;
+        if (std::regex_search(line, m, def))
+          out.push_back({m[1], m[2], std::filesystem::relative(e.path(), root).string()});
+      }
+    }
+  }
+  return out;
+}
+
+TEST(RegistryContract, EveryDefinedPluginIsRegistered) {
+  const Registry registry = make_registry();
+  const auto defined = plugins_defined_in_sources();
+  ASSERT_FALSE(defined.empty()) << "no plugin definitions found under " << VIBROHEAP_SOURCE_DIR;
+  for (const auto& d : defined) {
+    const auto kind = parse_kind(d.kind);
+    ASSERT_TRUE(kind) << d.file << ": VIBROHEAP_PLUGIN names unknown kind '" << d.kind << "'";
+    const PluginInfo* info = registry.find(*kind, d.name);
+    EXPECT_TRUE(info) << d.file << " defines " << d.kind << " '" << d.name
+                      << "' but its folder's register.cpp does not list it";
+    if (info) {
+      EXPECT_EQ(info->source_file, d.file) << "the registered source file must be the defining file";
+    }
+  }
+}
+
+TEST(RegistryContract, EveryRegisteredPluginIsDefinedInAFileOfItsName) {
+  const Registry registry = make_registry();
+  std::set<std::string> defined;
+  for (const auto& d : plugins_defined_in_sources()) defined.insert(d.kind + "/" + d.name);
+  for (PluginKind k : kAllPluginKinds) {
+    for (const PluginInfo* info : registry.list(k)) {
+      EXPECT_TRUE(defined.count(kind_name(k) + "/" + info->name)) << info->name;
+      EXPECT_EQ(std::filesystem::path(info->source_file).stem().string(), info->name)
+          << "file name = registered name (DESIGN §6)";
+    }
+  }
+}
+
+TEST(RegistryContract, EveryPluginAndParameterIsDocumentedWithAUnit) {
+  const Registry registry = make_registry();
+  for (PluginKind k : kAllPluginKinds) {
+    for (const PluginInfo* info : registry.list(k)) {
+      const std::string who = kind_name(k) + "/" + info->name;
+      EXPECT_FALSE(info->summary.empty()) << who;
+      EXPECT_FALSE(info->doc.empty()) << who;
+      std::set<std::string> seen;
+      for (const ParameterSpec& p : info->parameters.specs()) {
+        EXPECT_TRUE(seen.insert(p.name).second) << who << " declares '" << p.name << "' twice";
+        EXPECT_FALSE(p.doc.empty()) << who << "." << p.name << " has no doc";
+        EXPECT_FALSE(p.unit.empty()) << who << "." << p.name << " has no unit (use \"1\" for dimensionless)";
+        EXPECT_NE(p.name, "type") << who << ": 'type' is reserved for the plugin name";
+        if (p.default_value && p.type == ParamType::kReal) {
+          EXPECT_TRUE(p.range.contains(std::get<double>(*p.default_value)))
+              << who << "." << p.name << " default violates its own constraint " << p.range.str(p.name);
+        }
+        if (p.type == ParamType::kPlugin && !p.default_plugin.empty()) {
+          EXPECT_TRUE(registry.find(p.plugin_kind, p.default_plugin))
+              << who << "." << p.name << " defaults to unknown plugin '" << p.default_plugin << "'";
+        }
+      }
+    }
+  }
+}
+
+TEST(RegistryContract, EveryStudyHasTheMasterSeed) {
+  const Registry registry = make_registry();
+  for (const PluginInfo* info : registry.list(PluginKind::kStudy))
+    EXPECT_TRUE(info->parameters.find("seed")) << "study '" << info->name << "' must start from study_schema()";
+}
+
+struct Dummy {
+  static constexpr PluginKind kKind = PluginKind::kExcitation;
+};
+
+TEST(RegistryContract, DuplicateNamesAreRejectedNamingBothFiles) {
+  Registry registry;
+  auto factory = Factory<Dummy>([](const ParameterSet&, const PluginContext&) { return std::make_unique<Dummy>(); });
+  registry.add<Dummy>(PluginInfo{.name = "twin", .summary = "s", .doc = "d", .source_file = "a/twin.cpp", .parameters = {}}, factory);
+  try {
+    registry.add<Dummy>(PluginInfo{.name = "twin", .summary = "s", .doc = "d", .source_file = "b/twin.cpp", .parameters = {}}, factory);
+    FAIL() << "a duplicate name was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "duplicate excitation 'twin': registered by a/twin.cpp and by b/twin.cpp; rename one of them");
+    EXPECT_EQ(e.category(), ErrorCategory::kUsage);
+  }
+}
+
+TEST(RegistryContract, ATestCanBuildARegistryWithOnlyThePluginsItNeeds) {
+  Registry registry;
+  register_excitations(registry);
+  EXPECT_EQ(registry.names(PluginKind::kExcitation),
+            (std::vector<std::string>{"random_acoustic", "seismic_decay", "sinusoidal"}));
+  EXPECT_TRUE(registry.names(PluginKind::kStudy).empty());
+}
+
+}  // namespace
+}  // namespace vibroheap
