@@ -12,6 +12,11 @@ endif()
 
 option(VIBROHEAP_WERROR "Treat compiler warnings as errors" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12 reports -Wrestrict inside std::string concatenation at -O2 (GCC bug 105329): a false
+# positive in the standard library, not in our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 if(VIBROHEAP_WERROR)
   add_compile_options(-Werror)
 endif()

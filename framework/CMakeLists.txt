@@ -15,6 +15,8 @@ add_library(vibroheap_framework
   src/core/registry.cpp
   src/config/study_file.cpp
   src/io/output_file.cpp
+  src/continuum/solver.cpp
+  src/continuum/steady_profile.cpp
   src/study/figure.cpp
   src/study/run.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
@@ -35,3 +37,11 @@ add_library(vibroheap_excitations
   excitations/register.cpp)
 target_include_directories(vibroheap_excitations PUBLIC excitations)
 target_link_libraries(vibroheap_excitations PUBLIC vibroheap_framework)
+
+add_library(vibroheap_initial_profiles
+  initial_profiles/cone.cpp
+  initial_profiles/crater.cpp
+  initial_profiles/power_law.cpp
+  initial_profiles/profile_file.cpp
+  initial_profiles/register.cpp)
+target_link_libraries(vibroheap_initial_profiles PUBLIC vibroheap_framework)

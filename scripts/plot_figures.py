@@ -24,7 +24,9 @@ STYLES = {"line": dict(linestyle="-"), "dashed": dict(linestyle="--", linewidth=
 
 def draw(h5, fig_spec, out_dir):
     panels = fig_spec["panels"]
-    fig, axes = plt.subplots(len(panels), 1, figsize=(7.0, 2.6 * len(panels) + 0.6),
+    crowded = max(sum(1 for s in p["series"] if s["label"]) for p in panels) > 6
+    height = 2.6 * len(panels) + 0.6 if len(panels) > 1 else 4.2
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9.5 if crowded else 7.0, height),
                              sharex=fig_spec.get("share_x", False), squeeze=False)
     for ax, panel in zip(axes[:, 0], panels):
         for s in panel["series"]:
@@ -46,7 +48,10 @@ def draw(h5, fig_spec, out_dir):
         ax.set_ylabel(panel["ylabel"])
         ax.grid(alpha=0.3)
         if any(s["label"] for s in panel["series"]):
-            ax.legend(fontsize=8, loc="best")
+            if crowded:  # many curves: keep the legend beside the axes, not on the data
+                ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), ncol=1 + len(panel["series"]) // 16)
+            else:
+                ax.legend(fontsize=8, loc="best")
     fig.suptitle(fig_spec["title"])
     fig.tight_layout()
     paths = []

@@ -6,9 +6,11 @@
 
 namespace vibroheap {
 
+VIBROHEAP_DECLARE_PLUGIN(study, continuum_relaxation)
 VIBROHEAP_DECLARE_PLUGIN(study, excitation_trace)
 
 void register_studies(Registry& registry) {
+  VIBROHEAP_CALL_PLUGIN(study, continuum_relaxation)
   VIBROHEAP_CALL_PLUGIN(study, excitation_trace)
 }
 

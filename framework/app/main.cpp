@@ -68,7 +68,9 @@ int describe_plugin(const Registry& registry, const std::string& what) {
   std::printf("  %s %s %s %s %s %s\n", pad("name", 24).c_str(), pad("type", 9).c_str(), pad("unit", 13).c_str(),
               pad("default", 14).c_str(), pad("constraint", 28).c_str(), "description");
   for (const ParameterSpec& p : info->parameters.specs()) {
-    const std::string type = p.type == ParamType::kPlugin ? kind_name(p.plugin_kind) : type_name(p.type);
+    const std::string type = p.type == ParamType::kPlugin       ? kind_name(p.plugin_kind)
+                             : p.type == ParamType::kPluginList ? "[[" + kind_name(p.plugin_kind) + "]]"
+                                                                : type_name(p.type);
     std::printf("  %s %s %s %s %s %s\n", pad(p.name, 24).c_str(), pad(type, 9).c_str(), pad(p.unit, 13).c_str(),
                 pad(p.default_str(), 14).c_str(), pad(p.constraint_str().empty() ? "-" : p.constraint_str(), 28).c_str(),
                 p.doc.c_str());

@@ -6,6 +6,7 @@ Registry make_registry() {
   Registry registry;
   register_contact_laws(registry);
   register_excitations(registry);
+  register_initial_profiles(registry);
   register_transport_laws(registry);
   register_fitting_models(registry);
   register_studies(registry);

@@ -246,6 +246,7 @@ std::string expected_str(const ParameterSpec& spec) {
     case ParamType::kChoice: return "one of " + join(spec.choices);
     case ParamType::kRealList: return "an array of numbers" + (spec.unit == "1" ? "" : " (" + spec.unit + ")");
     case ParamType::kPlugin: return "a table with type = <" + kind_name(spec.plugin_kind) + " name>";
+    case ParamType::kPluginList: return "an array of tables [[" + spec.name + "]], each with type = <" + kind_name(spec.plugin_kind) + " name>";
   }
   return "?";
 }
@@ -315,7 +316,8 @@ std::optional<Value> convert_value(const ConfigNode& node, const ParameterSpec& 
       }
       return Value{std::move(xs)};
     }
-    case ParamType::kPlugin: break;
+    case ParamType::kPlugin:
+    case ParamType::kPluginList: break;
   }
   return std::nullopt;
 }
@@ -385,6 +387,32 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
       if (auto child = resolve_table(node, where, spec.plugin_kind, key_path(spec.name), spec.default_plugin,
                                      registry, out))
         params.set_plugin(spec.name, std::move(*child));
+      continue;
+    }
+    if (spec.type == ParamType::kPluginList) {
+      const std::string list_path = key_path(spec.name);
+      if (!node && spec.default_plugin.empty()) {
+        out.add(Diagnostic{table_where, "missing required tables '[[" + list_path + "]]' (" + kind_name(spec.plugin_kind) + "): " + spec.doc,
+                           {plugin_note(*info), "add: [[" + list_path + "]] with type = one of " + join(registry.names(spec.plugin_kind))}});
+        continue;
+      }
+      if (node && (node->kind != ConfigNode::Kind::kArray || node->array.empty())) {
+        out.add(Diagnostic{node->where, list_path + ": expected " + expected_str(spec) + ", got " + node->kind_str() + " " + node->value_str(),
+                           {plugin_note(*info), "example: [[" + list_path + "]]\n    type = \"" +
+                                                    (spec.default_plugin.empty() ? std::string("...") : spec.default_plugin) + "\""}});
+        continue;
+      }
+      std::vector<ParameterSet> children;
+      bool ok = true;
+      const std::size_t count = node ? node->array.size() : 1;
+      for (std::size_t i = 0; i < count; ++i) {
+        const ConfigNode* element = node ? &node->array[i] : nullptr;
+        auto child = resolve_table(element, element ? element->where : table_where, spec.plugin_kind,
+                                   list_path + "." + std::to_string(i), spec.default_plugin, registry, out);
+        if (child) children.push_back(std::move(*child));
+        else ok = false;
+      }
+      if (ok) params.set_plugins(spec.name, std::move(children));
       continue;
     }
     if (!node) {

@@ -10,6 +10,7 @@ std::string kind_name(PluginKind kind) {
   switch (kind) {
     case PluginKind::kContactLaw: return "contact_law";
     case PluginKind::kExcitation: return "excitation";
+    case PluginKind::kInitialProfile: return "initial_profile";
     case PluginKind::kTransportLaw: return "transport_law";
     case PluginKind::kFittingModel: return "fitting_model";
     case PluginKind::kStudy: return "study";
@@ -32,6 +33,7 @@ std::string type_name(ParamType type) {
     case ParamType::kChoice: return "choice";
     case ParamType::kRealList: return "real list";
     case ParamType::kPlugin: return "plugin";
+    case ParamType::kPluginList: return "plugin list";
   }
   return "?";
 }
@@ -90,11 +92,13 @@ std::string value_str(const Value& v) {
 std::string ParameterSpec::constraint_str() const {
   if (type == ParamType::kChoice) return "one of " + join(choices);
   if (type == ParamType::kPlugin) return "a " + kind_name(plugin_kind) + " table";
+  if (type == ParamType::kPluginList) return "[[" + name + "]] " + kind_name(plugin_kind) + " tables";
   return range.str(name);
 }
 
 std::string ParameterSpec::default_str() const {
-  if (type == ParamType::kPlugin) return default_plugin.empty() ? "required" : "'" + default_plugin + "'";
+  if (type == ParamType::kPlugin || type == ParamType::kPluginList)
+    return default_plugin.empty() ? "required" : "'" + default_plugin + "'";
   if (default_value) return value_str(*default_value);
   return optional ? "unset" : "required";
 }
@@ -140,6 +144,12 @@ ParameterSpec& Schema::plugin(std::string name, PluginKind kind, std::string doc
   return s;
 }
 
+ParameterSpec& Schema::plugins(std::string name, PluginKind kind, std::string doc) {
+  auto& s = add(make_spec(std::move(name), ParamType::kPluginList, "1", std::move(doc)));
+  s.plugin_kind = kind;
+  return s;
+}
+
 const ParameterSpec* Schema::find(const std::string& name) const {
   for (const auto& s : specs_)
     if (s.name == name) return &s;
@@ -177,6 +187,13 @@ const ParameterSet& ParameterSet::plugin(const std::string& name) const {
     throw Error(ErrorCategory::kRuntime, "internal: plugin parameter '" + key_path(name) + "' was not resolved");
   return it->second;
 }
+const std::vector<ParameterSet>& ParameterSet::plugins(const std::string& name) const {
+  auto it = lists_.find(name);
+  if (it == lists_.end())
+    throw Error(ErrorCategory::kRuntime, "internal: plugin list '" + key_path(name) + "' was not resolved");
+  return it->second;
+}
+
 const Location& ParameterSet::where(const std::string& name) const {
   if (auto it = origins_.find(name); it != origins_.end() && !it->second.file.empty()) return it->second;
   if (auto it = children_.find(name); it != children_.end()) return it->second.location();
@@ -189,6 +206,9 @@ void ParameterSet::set(const std::string& name, Value v, Location where) {
 }
 void ParameterSet::set_plugin(const std::string& name, ParameterSet child) {
   children_[name] = std::move(child);
+}
+void ParameterSet::set_plugins(const std::string& name, std::vector<ParameterSet> children) {
+  lists_[name] = std::move(children);
 }
 
 std::string json_quote(const std::string& s) {
@@ -228,6 +248,11 @@ std::string ParameterSet::to_json() const {
   std::string s = "{\"type\": " + json_quote(type_);
   for (const auto& [name, v] : values_) s += ", " + json_quote(name) + ": " + json_value(v);
   for (const auto& [name, child] : children_) s += ", " + json_quote(name) + ": " + child.to_json();
+  for (const auto& [name, list] : lists_) {
+    s += ", " + json_quote(name) + ": [";
+    for (std::size_t i = 0; i < list.size(); ++i) s += (i ? ", " : "") + list[i].to_json();
+    s += "]";
+  }
   return s + "}";
 }
 

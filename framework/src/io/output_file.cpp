@@ -199,6 +199,13 @@ void OutputFile::set_attribute(const std::string& object, const std::string& nam
   put_numeric_attribute(obj, name, H5T_NATIVE_INT64, &value, 1);
 }
 
+void OutputFile::link(const std::string& existing, const std::string& alias) {
+  const auto [parent, name] = split_parent(alias);
+  Id group(open_or_create_group(file_->id, parent), H5Oclose);
+  if (H5Lcreate_hard(file_->id, existing.c_str(), group, name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+    io_fail("cannot link '" + alias + "' to '" + existing + "'", partial_path_);
+}
+
 void OutputFile::commit() {
   if (committed_) return;
   if (H5Fflush(file_->id, H5F_SCOPE_GLOBAL) < 0 || H5Fclose(file_->id) < 0) {

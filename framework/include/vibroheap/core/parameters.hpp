@@ -16,14 +16,14 @@
 
 namespace vibroheap {
 
-enum class PluginKind { kContactLaw, kExcitation, kTransportLaw, kFittingModel, kStudy };
-inline constexpr PluginKind kAllPluginKinds[] = {PluginKind::kContactLaw, PluginKind::kExcitation,
-                                                 PluginKind::kTransportLaw,
-                                                 PluginKind::kFittingModel, PluginKind::kStudy};
+enum class PluginKind { kContactLaw, kExcitation, kInitialProfile, kTransportLaw, kFittingModel, kStudy };
+inline constexpr PluginKind kAllPluginKinds[] = {PluginKind::kContactLaw,    PluginKind::kExcitation,
+                                                 PluginKind::kInitialProfile, PluginKind::kTransportLaw,
+                                                 PluginKind::kFittingModel,  PluginKind::kStudy};
 std::string kind_name(PluginKind kind);  // "contact_law", ...
 std::optional<PluginKind> parse_kind(const std::string& name);
 
-enum class ParamType { kBool, kInt, kReal, kString, kChoice, kRealList, kPlugin };
+enum class ParamType { kBool, kInt, kReal, kString, kChoice, kRealList, kPlugin, kPluginList };
 std::string type_name(ParamType type);
 
 // A numeric interval with open or closed ends, printed the way users write constraints.
@@ -53,11 +53,12 @@ struct ParameterSpec {
   bool optional = false;     // may stay unset with no default (checked by the plugin's own rule)
   Range range;
   std::vector<std::string> choices;  // kChoice
-  PluginKind plugin_kind = PluginKind::kStudy;  // kPlugin: the kind of nested plugin
-  std::string default_plugin;                   // kPlugin: used when the table is absent
+  PluginKind plugin_kind = PluginKind::kStudy;  // kPlugin, kPluginList: the kind of nested plugin
+  std::string default_plugin;                   // used when the table (or array of tables) is absent
 
   bool required() const {
-    return !default_value && !optional && !(type == ParamType::kPlugin && !default_plugin.empty());
+    const bool is_plugin = type == ParamType::kPlugin || type == ParamType::kPluginList;
+    return is_plugin ? default_plugin.empty() : !default_value && !optional;
   }
   std::string constraint_str() const;  // range or choices, "" when unconstrained
   std::string default_str() const;     // "required", "unset", or the default value
@@ -80,6 +81,8 @@ class Schema {
   ParameterSpec& choice(std::string name, std::vector<std::string> choices, std::string doc);
   ParameterSpec& reals(std::string name, std::string unit, std::string doc);
   ParameterSpec& plugin(std::string name, PluginKind kind, std::string doc);
+  // A TOML array of tables ([[name]]), each a plugin of `kind`: several laws compared in one run.
+  ParameterSpec& plugins(std::string name, PluginKind kind, std::string doc);
 
   const std::vector<ParameterSpec>& specs() const { return specs_; }
   const ParameterSpec* find(const std::string& name) const;
@@ -106,17 +109,21 @@ class ParameterSet {
   const Location& location() const { return location_; }
   void set_location(Location loc) { location_ = std::move(loc); }
 
-  bool has(const std::string& name) const { return values_.count(name) || children_.count(name); }
+  bool has(const std::string& name) const {
+    return values_.count(name) || children_.count(name) || lists_.count(name);
+  }
   double real(const std::string& name) const;
   std::int64_t integer(const std::string& name) const;
   bool flag(const std::string& name) const;
   const std::string& text(const std::string& name) const;  // kString and kChoice
   const std::vector<double>& reals(const std::string& name) const;
   const ParameterSet& plugin(const std::string& name) const;
+  const std::vector<ParameterSet>& plugins(const std::string& name) const;
   const Location& where(const std::string& name) const;  // the value's origin, or the table's
 
   void set(const std::string& name, Value v, Location where = {});
   void set_plugin(const std::string& name, ParameterSet child);
+  void set_plugins(const std::string& name, std::vector<ParameterSet> children);
 
   const std::map<std::string, Value>& values() const { return values_; }
   const std::map<std::string, ParameterSet>& children() const { return children_; }
@@ -135,6 +142,7 @@ class ParameterSet {
   std::map<std::string, Value> values_;
   std::map<std::string, Location> origins_;
   std::map<std::string, ParameterSet> children_;
+  std::map<std::string, std::vector<ParameterSet>> lists_;
 };
 
 // A physics-validation diagnostic pointing at the value that causes it, for plugin factories and

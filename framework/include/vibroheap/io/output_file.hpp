@@ -38,6 +38,10 @@ class OutputFile {
   void set_attribute(const std::string& object, const std::string& name, double value);
   void set_attribute(const std::string& object, const std::string& name, std::int64_t value);
 
+  // A second name for an existing group or dataset (an HDF5 hard link), e.g. /profiles/h for the
+  // first of several compared laws.
+  void link(const std::string& existing, const std::string& alias);
+
   // Flush, close, fsync, rename to the final name, fsync the directory.
   void commit();
   const std::filesystem::path& final_path() const { return final_path_; }

@@ -1,0 +1,129 @@
+#pragma once
+// Transport laws and the operator that evaluates them on every face of the continuum grid.
+//
+// A law gives the downslope flux of a heap surface as q(h, S) = D(h)·V(S), S = |∇h|, with
+// D(h) = h for depth-averaged-velocity laws (NDT family, Sánchez: V is v̄) and D ≡ 1 for
+// geomorphic flux laws (Roering1999, linear diffusion: V is q itself). A law is a small struct:
+//
+//   struct MyLaw {
+//     static constexpr bool kDepthWeighted = true;          // D(h) = h
+//     template <class T> T velocity(const T& S, double v_vib) const;   // V(S) >= 0, V(0) = 0
+//     double critical_slope() const;                        // where V diverges (μ, S_c), or +inf
+//   };
+//
+// templated on its scalar so that the solver differentiates it with Dual and Ceres with Jets.
+// TransportOperator<Law> runs the whole face loop with the law inlined: one virtual call per
+// flux evaluation of the grid, none per face (DESIGN §4).
+//
+// Singular laws (V → ∞ as S → S_c) are continued linearly (C¹) above S* = (1 − δ)S_c:
+//   V(S) = V(S*) + V'(S*)(S − S*)  for S > S*.
+// A slope at or beyond S_c (a cone steeper than the law allows) then relaxes very fast but
+// finitely, as an avalanche would, instead of producing infinities; the faces that used the
+// continuation are counted so that a study can report how often the law was left.
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "vibroheap/continuum/dual.hpp"
+#include "vibroheap/core/parameters.hpp"
+
+namespace vibroheap {
+
+struct FaceStats {
+  long continued_faces = 0;  // faces with S > S* that used the linear continuation
+  double max_slope_ratio = 0;  // max S/S_c over faces (0 for non-singular laws)
+};
+
+class TransportModel {
+ public:
+  static constexpr PluginKind kKind = PluginKind::kTransportLaw;
+  virtual ~TransportModel() = default;
+
+  // Signed face fluxes (positive towards +r) from the heights on either side of each face:
+  //   h_f = max(0, (left + right)/2),  g_f = (right − left)/spacing,  q_f = −D(h_f) V(|g_f|) sign(g_f)
+  // dq_dleft/dq_dright, when not empty, receive ∂q_f/∂left and ∂q_f/∂right. [m, m/s, m²/s]
+  virtual FaceStats fluxes(std::span<const double> left, std::span<const double> right, double spacing,
+                           double v_vib, std::span<double> q, std::span<double> dq_dleft,
+                           std::span<double> dq_dright) const = 0;
+  // Flux magnitude at one point (steady profiles, analysis, docs). [m²/s]
+  virtual double flux(double h, double slope, double v_vib) const = 0;
+  // V(S): the depth-averaged velocity for depth-weighted laws [m/s], the flux otherwise [m²/s].
+  virtual double velocity(double slope, double v_vib) const = 0;
+  virtual double critical_slope() const = 0;
+  virtual bool depth_weighted() const = 0;
+};
+
+template <class Law>
+class TransportOperator final : public TransportModel {
+ public:
+  TransportOperator(Law law, double singular_margin) : law_(law), margin_(singular_margin) {}
+
+  FaceStats fluxes(std::span<const double> left, std::span<const double> right, double spacing, double v_vib,
+                   std::span<double> q, std::span<double> dq_dleft, std::span<double> dq_dright) const override {
+    FaceStats stats;
+    const double s_c = law_.critical_slope();
+    const double s_star = (1 - margin_) * s_c;
+    const bool singular = std::isfinite(s_c);
+    const Dual at_star = singular ? law_.velocity(Dual(s_star, 1.0), v_vib) : Dual();
+    const bool derivatives = !dq_dleft.empty();
+    const double inv_spacing = 1.0 / spacing;
+    for (std::size_t f = 0; f < q.size(); ++f) {
+      const double g = (right[f] - left[f]) * inv_spacing;
+      const double slope = std::abs(g);
+      const double sign = g > 0 ? 1.0 : (g < 0 ? -1.0 : 0.0);
+      Dual v;
+      if (singular && slope > s_star) {
+        v = Dual(at_star.v + at_star.d * (slope - s_star), at_star.d);
+        ++stats.continued_faces;
+      } else {
+        v = law_.velocity(Dual(slope, 1.0), v_vib);
+      }
+      if (singular) stats.max_slope_ratio = std::max(stats.max_slope_ratio, slope / s_c);
+      double depth = 1.0, d_depth = 0.0;
+      if constexpr (Law::kDepthWeighted) {
+        const double mean = 0.5 * (left[f] + right[f]);
+        depth = mean > 0 ? mean : 0.0;
+        d_depth = mean > 0 ? 0.5 : 0.0;
+      }
+      q[f] = -depth * v.v * sign;
+      if (derivatives) {
+        // ∂|g|/∂left = −sign/spacing, and sign² = 1 wherever V'(0) matters (V(|g|)sign(g) ≈ V'(0)g).
+        const double diffusive = depth * v.d * inv_spacing;
+        dq_dleft[f] = -d_depth * v.v * sign + diffusive;
+        dq_dright[f] = -d_depth * v.v * sign - diffusive;
+      }
+    }
+    return stats;
+  }
+
+  double velocity(double slope, double v_vib) const override {
+    const double s_c = law_.critical_slope(), s_star = (1 - margin_) * s_c;
+    if (std::isfinite(s_c) && slope > s_star) {
+      const Dual at = law_.velocity(Dual(s_star, 1.0), v_vib);
+      return at.v + at.d * (slope - s_star);
+    }
+    return law_.velocity(Dual(slope, 0.0), v_vib).v;
+  }
+  double flux(double h, double slope, double v_vib) const override {
+    return (Law::kDepthWeighted ? std::max(h, 0.0) : 1.0) * velocity(slope, v_vib);
+  }
+  double critical_slope() const override { return law_.critical_slope(); }
+  bool depth_weighted() const override { return Law::kDepthWeighted; }
+  const Law& law() const { return law_; }
+
+ private:
+  Law law_;
+  double margin_;
+};
+
+// The `singular_margin` parameter δ every singular law declares.
+inline void add_singular_margin(Schema& s) {
+  s.real("singular_margin", "1",
+         "δ: above S* = (1 − δ)·S_c the law is continued linearly (C¹) so slopes at or beyond S_c relax fast but finitely")
+      .defaults(1e-3).greater_than(0).less_than(0.5);
+}
+
+}  // namespace vibroheap

@@ -1,0 +1,184 @@
+// continuum_relaxation — a vibrated heap relaxing under one or more transport laws (thesis §3.4,
+// fig 3.7; §6.1.2, fig 6.1 inset): the same initial heap, excitation and grid for every law, the
+// profiles at the requested times in /profiles/h_<law>, and one figure comparing them.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "vibroheap/continuum/initial_profile.hpp"
+#include "vibroheap/continuum/solver.hpp"
+#include "vibroheap/core/registry.hpp"
+#include "vibroheap/study/study.hpp"
+
+namespace vibroheap {
+namespace {
+
+struct LawRun {
+  std::string label;
+  ParameterSet params;
+  std::unique_ptr<TransportModel> model;
+};
+
+class ContinuumRelaxation final : public Study {
+ public:
+  ContinuumRelaxation(ContinuumSetup setup, std::unique_ptr<Excitation> excitation, std::unique_ptr<InitialProfile> initial,
+                      std::vector<LawRun> laws, std::vector<double> times)
+      : setup_(setup), excitation_(std::move(excitation)), initial_(std::move(initial)), laws_(std::move(laws)),
+        times_(std::move(times)) {}
+
+  void run(RunContext& ctx) override {
+    Figure fig{.name = "profiles",
+               .title = "Heap relaxation, " + geometry_name(setup_.geometry) + " (thesis fig 3.7)",
+               .panels = {Panel{.title = "", .xlabel = geometry_name(setup_.geometry) == "planar" ? "x [mm]" : "r [mm]",
+                                .ylabel = "h [mm]"}}};
+    const double total = times_.back() * double(laws_.size());
+    ctx.progress.start("continuum_relaxation", total);
+    for (std::size_t k = 0; k < laws_.size(); ++k) {
+      LawRun& law = laws_[k];
+      ContinuumSolver solver(setup_, *law.model, *excitation_);
+      const ProfileFrame frame{setup_.radius, setup_.edge_height};
+      std::vector<double> h(solver.centres().size());
+      for (std::size_t i = 0; i < h.size(); ++i) h[i] = initial_->height(solver.centres()[i], frame);
+      const double volume0 = solver.volume(h);
+      std::vector<double> saved, volume, boundary;
+      double t = 0, worst_budget = 0;
+      const auto started = std::chrono::steady_clock::now();
+      const double done_before = times_.back() * double(k);
+      for (double t_out : times_) {
+        solver.advance(h, t, t_out, [&](double tt, std::span<const double> hh) {
+          worst_budget = std::max(worst_budget, std::abs(solver.volume(hh) - volume0 - solver.net_boundary_volume()));
+          ctx.progress.update(done_before + tt, static_cast<std::uint64_t>(solver.stats().steps));
+        });
+        saved.insert(saved.end(), h.begin(), h.end());
+        volume.push_back(solver.volume(h));
+        boundary.push_back(solver.net_boundary_volume());
+      }
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      const std::string group = "/profiles/h_" + law.label;
+      ctx.out.write(group + "/time", std::span<const double>(times_), "s");
+      ctx.out.write(group + "/r", std::span<const double>(solver.centres()), "m");
+      ctx.out.write(group + "/value", std::span<const double>(saved), "m", {times_.size(), h.size()});
+      ctx.out.set_attribute(group, "geometry", geometry_name(setup_.geometry));
+      ctx.out.set_attribute(group, "transport_law", law.params.type());
+      ctx.out.set_attribute(group, "transport_law_parameters", law.params.to_json());
+      const ContinuumStats& st = solver.stats();
+      ctx.out.set_attribute(group, "steps", std::int64_t{st.steps});
+      ctx.out.set_attribute(group, "rejected_steps", std::int64_t{st.rejected});
+      ctx.out.set_attribute(group, "rhs_evaluations", std::int64_t{st.rhs_evaluations});
+      ctx.out.set_attribute(group, "continued_faces", std::int64_t{st.continued_faces});
+      ctx.out.set_attribute(group, "max_slope_over_critical", st.max_slope_ratio);
+      ctx.out.set_attribute(group, "wall_time", wall);
+      ctx.out.set_attribute(group, "volume_budget_error", worst_budget / volume0);
+      const std::string unit = setup_.geometry == Geometry::kPlanar ? "m^2" : "m^3";
+      ctx.out.write_series("/observables/volume_" + law.label, times_, volume, unit);
+      ctx.out.write_series("/observables/boundary_volume_" + law.label, times_, boundary, unit);
+      if (k == 0) ctx.out.link(group, "/profiles/h");
+      std::printf("%s: %ld steps (%ld rejected), %.3g s wall; h(0) %.4g → %.4g mm; volume %.6g → %.6g %s, "
+                  "budget error %.1e; slopes reached %.3g of the critical slope%s\n",
+                  law.label.c_str(), st.steps, st.rejected, wall, saved[0] * 1e3, h[0] * 1e3, volume0,
+                  volume.back(), unit.c_str(), worst_budget / volume0, st.max_slope_ratio,
+                  st.continued_faces ? " (singular continuation used)" : "");
+      static const char* const kColours[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02",
+                                             "#a6761d", "#666666", "#1f78b4", "#b2df8a"};
+      for (std::size_t j = 0; j < times_.size(); ++j) {
+        char label[64];
+        std::snprintf(label, sizeof label, "%s t = %g s", law.label.c_str(), times_[j]);
+        fig.panels[0].series.push_back(Series{.x = group + "/r", .y = group + "/value", .label = label,
+                                              .row = static_cast<int>(j), .x_scale = 1e3, .y_scale = 1e3,
+                                              .style = k == 0 ? "line" : "dashed", .color = kColours[j % 10]});
+      }
+    }
+    ctx.progress.finish();
+    ctx.figures.push_back(std::move(fig));
+  }
+
+ private:
+  ContinuumSetup setup_;
+  std::unique_ptr<Excitation> excitation_;
+  std::unique_ptr<InitialProfile> initial_;
+  std::vector<LawRun> laws_;
+  std::vector<double> times_;
+};
+
+}  // namespace
+
+VIBROHEAP_PLUGIN(study, continuum_relaxation) {
+  Schema s = study_schema();
+  s.plugin("excitation", PluginKind::kExcitation, "the vibration: v_vib(t) and Γ(t) drive the transport laws").default_plugin =
+      "sinusoidal";
+  s.plugins("laws", PluginKind::kTransportLaw, "transport laws to run on the same heap, each as [[laws]]").default_plugin = "ndt";
+  s.plugin("initial", PluginKind::kInitialProfile, "initial heap shape").default_plugin = "power_law";
+  s.choice("geometry", {"axisymmetric", "planar"}, "axisymmetric heap h(r) (3D) or planar heap h(x) (2D)")
+      .defaults(std::string("axisymmetric"));
+  s.real("radius", "mm", "R: plate radius (planar: half-width)").defaults(40.0).greater_than(0);
+  s.real("cell_size", "mm", "dr: grid spacing (thesis: 0.5 mm)").defaults(0.5).greater_than(0);
+  s.choice("edge", {"outflow", "wall"}, "edge r = R: thin outflow layer h(R) = h_R (§3.4), or a wall (q = 0)")
+      .defaults(std::string("outflow"));
+  s.real("edge_height", "mm", "h_R: thickness of the layer flowing out over the edge (a few grain diameters)").defaults(1.0).at_least(0);
+  s.real("influx", "mm^2/s or mm^3/s", "feed at the centre: planar q_in per unit width [mm²/s], axisymmetric Q_in [mm³/s]")
+      .defaults(0.0).at_least(0);
+  s.reals("output_times", "s", "times at which profiles are saved (increasing, from 0)").defaults(std::vector<double>{0, 0.26, 0.5, 1, 2, 3, 5});
+  s.choice("scheme", {"implicit", "explicit"}, "implicit adaptive TR-BDF2, or the thesis's explicit reference scheme")
+      .defaults(std::string("implicit"));
+  s.real("rtol", "1", "relative tolerance of the implicit scheme").defaults(1e-6).greater_than(0).less_than(1);
+  s.real("atol", "mm", "absolute tolerance of the implicit scheme").defaults(1e-6).greater_than(0);
+  s.real("time_step", "s", "dt of the explicit scheme (thesis: 1e-5 s)").defaults(1e-5).greater_than(0);
+  s.real("fluidisation_threshold", "1", "Γ_c: no transport while Γ(t) < Γ_c (3.7)").defaults(1.0).at_least(0);
+  registry.add<Study>(
+      PluginInfo{.name = "continuum_relaxation",
+                 .summary = "a heap relaxing under one or more transport laws: profiles h(r, t) and a fig 3.7-like figure",
+                 .doc = "Solves ∂h/∂t = −∇·q (thesis 3.13, 6.6) for each law in [[laws]] from the same initial heap and\n"
+                        "excitation. Writes /profiles/h_<law>/{time,r,value} (and /profiles/h for the first law), the volume\n"
+                        "and boundary budget in /observables, solver statistics as attributes, and figures/profiles.png.",
+                 .source_file = __FILE__,
+                 .parameters = std::move(s),
+                 .check =
+                     [](const ParameterSet& p, Diagnostics& out) {
+                       const auto& times = p.reals("output_times");
+                       bool ordered = !times.empty() && times.front() >= 0;
+                       for (std::size_t i = 1; i < times.size(); ++i) ordered = ordered && times[i] > times[i - 1];
+                       if (!ordered) out.add(value_problem(p, "output_times", "must be non-empty, start at t >= 0 and increase"));
+                       const double cells = p.real("radius") / p.real("cell_size");
+                       if (std::abs(cells - std::round(cells)) > 1e-9 * cells || cells < 4)
+                         out.add(value_problem(p, "cell_size", "must divide radius = " + value_str(p.values().at("radius")) +
+                                                                   " mm into at least 4 whole cells"));
+                     }},
+      Factory<Study>([](const ParameterSet& p, const PluginContext& ctx) {
+        ContinuumSetup setup;
+        setup.geometry = p.text("geometry") == "planar" ? Geometry::kPlanar : Geometry::kAxisymmetric;
+        setup.radius = p.real("radius") * 1e-3;
+        setup.cells = static_cast<int>(std::lround(p.real("radius") / p.real("cell_size")));
+        setup.edge = p.text("edge") == "wall" ? EdgeCondition::kWall : EdgeCondition::kOutflow;
+        setup.edge_height = p.real("edge_height") * 1e-3;
+        setup.influx = p.real("influx") * (setup.geometry == Geometry::kPlanar ? 1e-6 : 1e-9);
+        setup.scheme = p.text("scheme") == "explicit" ? TimeScheme::kExplicit : TimeScheme::kImplicit;
+        setup.rtol = p.real("rtol");
+        setup.atol = p.real("atol") * 1e-3;
+        setup.explicit_dt = p.real("time_step");
+        setup.gamma_c = p.real("fluidisation_threshold");
+        std::vector<LawRun> laws;
+        for (const ParameterSet& law : p.plugins("laws")) {
+          std::string label = law.type();
+          for (const auto& other : laws)
+            if (other.label == label) label += "_" + std::to_string(laws.size());
+          laws.push_back({label, law, ctx.registry.create<TransportModel>(law, ctx.seed)});
+        }
+        if (setup.edge == EdgeCondition::kOutflow && setup.edge_height == 0) {
+          for (const auto& law : laws)
+            if (law.model->depth_weighted()) {
+              Diagnostics d;
+              d.add(value_problem(p, "edge_height",
+                                  "a depth-weighted law (" + law.label + ") carries no flux through an edge of zero height, so "
+                                  "the outflow edge would act as a wall; give h_R > 0 (a few grain diameters) or edge = \"wall\"",
+                                  ErrorCategory::kPhysics));
+              throw ConfigError(std::move(d));
+            }
+        }
+        return std::make_unique<ContinuumRelaxation>(setup, ctx.registry.create<Excitation>(p.plugin("excitation"), ctx.seed),
+                                                     ctx.registry.create<InitialProfile>(p.plugin("initial"), ctx.seed),
+                                                     std::move(laws), p.reals("output_times"));
+      }));
+}
+
+}  // namespace vibroheap

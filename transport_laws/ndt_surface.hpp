@@ -1,0 +1,29 @@
+#pragma once
+// ndt_surface — the NDT law written for the surface velocity (thesis (3.10))
+//
+//   v_t0 = (c₀ v_vib/μ²) · S/(1 − (S/μ)²),   q = h · r · v_t0
+//
+// c₀: surface energy conversion efficiency, 0.11 ± 0.022 (3.11). The flux needs the depth average,
+// v̄ = r v_t0; the thesis finds c₀ ≈ 2c (3.12), i.e. r ≈ 1/2, the default.
+
+namespace vibroheap {
+
+struct NdtSurface {
+  static constexpr bool kDepthWeighted = true;
+  double surface_efficiency = 0.11;  // c₀
+  double friction = 0.45;            // μ
+  double depth_average_ratio = 0.5;  // v̄/v_t0
+
+  template <class T>
+  static T surface_velocity(const T& slope, const T& c0, const T& mu, double v_vib) {
+    const T s = slope / mu;
+    return c0 * v_vib / (mu * mu) * slope / (1.0 - s * s);
+  }
+  template <class T>
+  T velocity(const T& slope, double v_vib) const {
+    return depth_average_ratio * surface_velocity(slope, T(surface_efficiency), T(friction), v_vib);
+  }
+  double critical_slope() const { return friction; }
+};
+
+}  // namespace vibroheap

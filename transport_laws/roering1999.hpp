@@ -1,0 +1,30 @@
+#pragma once
+// roering1999 — the nonlinear hillslope flux law of Roering, Kirchner & Dietrich (1999) (thesis (1.54))
+//
+//   q = K_d S / (1 − (S/S_c)²)
+//
+// K_d: transport coefficient (a diffusivity, m²/s); S_c: critical slope where q diverges (not
+// necessarily tan θ_c). Independent of the layer thickness: a constant-thickness shear band.
+// Roering et al. (2001) acoustic experiments: K_d = 0.77 g cm⁻¹ s⁻¹ (mass flux), S_c = 0.56;
+// thesis fig 6.4 fit to NDT steady flows: K_d = 1.0×10³ mm²/s, S_c = 0.38.
+
+namespace vibroheap {
+
+struct Roering1999 {
+  static constexpr bool kDepthWeighted = false;
+  double diffusivity = 1.0e-3;  // K_d [m²/s]
+  double critical = 0.38;       // S_c
+
+  template <class T>
+  static T flux(const T& slope, const T& kd, const T& sc) {
+    const T s = slope / sc;
+    return kd * slope / (1.0 - s * s);
+  }
+  template <class T>
+  T velocity(const T& slope, double) const {
+    return flux(slope, T(diffusivity), T(critical));
+  }
+  double critical_slope() const { return critical; }
+};
+
+}  // namespace vibroheap
