@@ -22,3 +22,6 @@ vibroheap_test(cli_tests
   SOURCES cli/cli_test.cpp
   LIBS vibroheap_framework)
 add_dependencies(cli_tests vibroheap)
+vibroheap_test(continuum_tests
+  SOURCES continuum/analytic_test.cpp continuum/steady_and_singular_test.cpp
+  LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)

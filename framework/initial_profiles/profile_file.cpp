@@ -41,7 +41,7 @@ std::unique_ptr<InitialProfile> read_csv(const std::string& path, double unit_sc
   std::ifstream in(path);
   if (!in) fail(path, 0, 0, "cannot open profile file", {"hint: paths are relative to the directory vibroheap runs in"});
   std::vector<double> r, h;
-  std::string line;
+  std::string line, previous_r;
   for (int number = 1; std::getline(in, line); ++number) {
     if (line.empty() || line[0] == '#') continue;
     std::stringstream cells(line);
@@ -58,8 +58,9 @@ std::unique_ptr<InitialProfile> read_csv(const std::string& path, double unit_sc
     }
     if (!std::isfinite(x) || !std::isfinite(y) || y < 0)
       fail(path, number, 1, "r and h must be finite and h >= 0, got '" + line + "'");
-    if (!r.empty() && x <= r.back())
-      fail(path, number, 1, "r must increase from row to row: " + a + " follows " + std::to_string(r.back() / unit_scale));
+    if (!r.empty() && x * unit_scale <= r.back())
+      fail(path, number, 1, "r must increase from row to row: " + a + " follows " + previous_r);
+    previous_r = a;
     r.push_back(x * unit_scale);
     h.push_back(y * unit_scale);
   }

@@ -180,7 +180,7 @@ TEST_F(Cli, UnknownKindAndPluginInDescribe) {
   Result r = run("describe excitaton/sinusoidal");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "error: unknown plugin kind 'excitaton'; did you mean 'excitation'?\n"
-                   "  kinds: contact_law, excitation, transport_law, fitting_model, study\n");
+                   "  kinds: contact_law, excitation, initial_profile, transport_law, fitting_model, study\n");
   r = run("describe excitation/seismic");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err.substr(0, r.err.find('\n')), "error: unknown excitation 'seismic'");
@@ -236,6 +236,63 @@ TEST_F(Cli, RunWritesReadableHdf5WithProvenanceAndAFigure) {
   const Result py = {std::system(("cd '" + dir_.string() + "' && " VIBROHEAP_TEST_PYTHON " check.py >py.txt 2>&1").c_str()),
                      slurp(dir_ / "py.txt"), ""};
   EXPECT_EQ(py.code, 0) << py.out;
+}
+
+TEST_F(Cli, ContinuumStudyReducedRunWritesProfilesForEachLaw) {
+  const std::string study = std::string(VIBROHEAP_SOURCE_DIR) + "/studies/continuum_relaxation/study.toml";
+  const Result r = run("run '" + study + "' --out out --quiet --set 'output_times=[0.0, 0.1, 0.2]' --set cell_size=1.0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "out/figures/profiles.png"));
+  write("check.py",
+        "import h5py, numpy as np\n"
+        "f = h5py.File('out/run.h5', 'r')\n"
+        "for g in ('profiles/h', 'profiles/h_ndt', 'profiles/h_ndt_shear_band'):\n"
+        "    assert f[g + '/value'].shape == (3, 40), f[g + '/value'].shape\n"
+        "    assert f[g].attrs['geometry'] == 'axisymmetric'\n"
+        "    assert f[g + '/r'].attrs['unit'] == 'm' and f[g + '/time'].attrs['unit'] == 's'\n"
+        "assert f['profiles/h'].attrs['transport_law'] == 'ndt'\n"
+        "h = f['profiles/h/value'][()]\n"
+        "assert abs(h[0, 0] - 0.01) < 1e-4 and h[2, 0] < h[0, 0]\n"
+        "v = f['observables/volume_ndt/value'][()] - f['observables/boundary_volume_ndt/value'][()]\n"
+        "assert np.ptp(v) < 1e-13 * v[0], v\n"
+        "print('ok')\n");
+  EXPECT_EQ(std::system(("cd '" + dir_.string() + "' && " VIBROHEAP_TEST_PYTHON " check.py >py.txt 2>&1").c_str()), 0)
+      << slurp(dir_ / "py.txt");
+}
+
+TEST_F(Cli, ExplicitSchemeRefusesAnUnstableConeWithAPhysicsError) {
+  write("s.toml",
+        "type = \"continuum_relaxation\"\nscheme = \"explicit\"\noutput_times = [0.0, 0.05]\n"
+        "[initial]\ntype = \"cone\"\nslope = 0.45\n");
+  const Result r = run("run s.toml --out out --quiet");
+  EXPECT_EQ(r.code, 3) << r.err;
+  const std::string prefix = "error: explicit scheme: time_step = 1e-05 s exceeds the stability bound 1/max|J_ii| = ";
+  ASSERT_EQ(r.err.substr(0, prefix.size()), prefix);
+  EXPECT_LT(std::stod(r.err.substr(prefix.size())), 1e-5);  // the bound it names is the one violated
+  EXPECT_NE(r.err.find("use scheme = \"implicit\" or a time_step below the bound"), std::string::npos) << r.err;
+  expect_no_output();
+}
+
+TEST_F(Cli, MalformedProfileCsvIsReportedWithItsLine) {
+  write("heap.csv", "r,h\n0,10\n5,9.x\n");
+  write("s.toml", "type = \"continuum_relaxation\"\n[initial]\ntype = \"profile_file\"\nfile = \"heap.csv\"\n");
+  Result r = run("run s.toml --out out --quiet");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "error: heap.csv:3:1: expected two numbers 'r,h', got '5,9.x'\n");
+  write("heap.csv", "r,h\n0,10\n5,9\n4,8\n");
+  r = run("run s.toml --out out --quiet");
+  EXPECT_EQ(r.err, "error: heap.csv:4:1: r must increase from row to row: 4 follows 5\n");
+  expect_no_output();
+}
+
+TEST_F(Cli, InterruptedRunExitsWith130AndLeavesNoFile) {
+  write("s.toml", "type = \"continuum_relaxation\"\nscheme = \"explicit\"\noutput_times = [0.0, 1000.0]\n");
+  const std::string cmd = "cd '" + dir_.string() + "' && ('" VIBROHEAP_BINARY "' run s.toml --out out --quiet 2>err.txt & "
+                          "pid=$!; sleep 1; kill -INT $pid; wait $pid; echo $? >code.txt)";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(slurp(dir_ / "code.txt"), "130\n") << slurp(dir_ / "err.txt");
+  EXPECT_EQ(slurp(dir_ / "err.txt"), "error: interrupted by signal; partial output removed\n");
+  expect_no_output();
 }
 
 TEST_F(Cli, ValidateAcceptsEveryShippedStudy) {

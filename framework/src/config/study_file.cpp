@@ -1,6 +1,7 @@
 #include "vibroheap/config/study_file.hpp"
 
 #include <cmath>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -197,6 +198,15 @@ void apply_override(StudyFile& study, const std::string& assignment) {
     value.kind = ConfigNode::Kind::kString;  // a bare word such as a plugin name
     value.string = text;
   }
+  // Positions inside the value count from the start of the assignment's value, not of "value = ".
+  const std::function<void(ConfigNode&)> shift = [&](ConfigNode& n) {
+    if (n.where.line == 1 && n.where.column > 8) n.where.column -= 8;
+    n.where.file = origin.file;
+    n.key_where = n.where;
+    for (auto& e : n.array) shift(e);
+    for (auto& [k, e] : n.table) shift(e);
+  };
+  shift(value);
   value.where = value.key_where = origin;
 
   std::vector<std::string> keys;

@@ -2,12 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "vibroheap/core/error.hpp"
 
 namespace vibroheap {
 
 namespace {
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
 // TR-BDF2 constants (Bank et al. 1985; Hosea & Shampine 1996).
 const double kGamma = 2.0 - std::sqrt(2.0);
 const double kD = kGamma / 2;                                   // both stages: y − d·dt·f(y) = b
@@ -226,7 +233,7 @@ void ContinuumSolver::step_implicit(std::vector<double>& h, double& t, double t_
       landing = false;
       if (dt < 1e-14 * std::max(1.0, std::abs(t)))
         throw Error(ErrorCategory::kRuntime, "continuum solver: Newton iteration fails for every step size at t = " +
-                                                 std::to_string(t) + " s");
+                                                 num(t) + " s");
       continue;
     }
     const double factor = err > 0 ? std::clamp(0.9 * std::pow(err, -1.0 / 3.0), 0.2, 4.0) : 4.0;
@@ -247,7 +254,7 @@ void ContinuumSolver::step_implicit(std::vector<double>& h, double& t, double t_
     if (on_step) on_step(t, h);
     return;
   }
-  throw Error(ErrorCategory::kRuntime, "continuum solver: too many rejected steps at t = " + std::to_string(t) + " s");
+  throw Error(ErrorCategory::kRuntime, "continuum solver: too many rejected steps at t = " + num(t) + " s");
 }
 
 void ContinuumSolver::step_explicit(std::vector<double>& h, double& t, double t_end, const StepObserver& on_step) {
@@ -262,9 +269,9 @@ void ContinuumSolver::step_explicit(std::vector<double>& h, double& t, double t_
     for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, std::abs(diag_[i]));
     if (worst > 0 && dt > 1.0 / worst)
       throw Error(ErrorCategory::kPhysics,
-                  "explicit scheme: time_step = " + std::to_string(setup_.explicit_dt) +
-                      " s exceeds the stability bound 1/max|J_ii| = " + std::to_string(1.0 / worst) + " s at t = " +
-                      std::to_string(t) + " s (slopes near the law's critical slope make the problem stiff); use "
+                  "explicit scheme: time_step = " + num(setup_.explicit_dt) +
+                      " s exceeds the stability bound 1/max|J_ii| = " + num(1.0 / worst) + " s at t = " +
+                      num(t) + " s (slopes near the law's critical slope make the problem stiff); use "
                       "scheme = \"implicit\" or a time_step below the bound");
   }
   for (std::size_t i = 0; i < n; ++i) h[i] += dt * f0_[i];

@@ -91,8 +91,8 @@ std::string value_str(const Value& v) {
 
 std::string ParameterSpec::constraint_str() const {
   if (type == ParamType::kChoice) return "one of " + join(choices);
-  if (type == ParamType::kPlugin) return "a " + kind_name(plugin_kind) + " table";
-  if (type == ParamType::kPluginList) return "[[" + name + "]] " + kind_name(plugin_kind) + " tables";
+  if (type == ParamType::kPlugin) return "[" + name + "] table";
+  if (type == ParamType::kPluginList) return "[[" + name + "]] tables";
   return range.str(name);
 }
 
