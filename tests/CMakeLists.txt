@@ -23,5 +23,5 @@ vibroheap_test(cli_tests
   LIBS vibroheap_framework)
 add_dependencies(cli_tests vibroheap)
 vibroheap_test(continuum_tests
-  SOURCES continuum/analytic_test.cpp continuum/steady_and_singular_test.cpp
+  SOURCES continuum/analytic_test.cpp continuum/steady_and_singular_test.cpp continuum/jacobian_test.cpp
   LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)

@@ -260,6 +260,24 @@ TEST_F(Cli, ContinuumStudyReducedRunWritesProfilesForEachLaw) {
       << slurp(dir_ / "py.txt");
 }
 
+TEST_F(Cli, ARunFileCanStartTheNextRun) {
+  // profile_file reads /profiles/h of an earlier run: relaxing 0.2 s, then 0.2 s more, equals 0.4 s.
+  write("a.toml", "type = \"continuum_relaxation\"\ncell_size = 1.0\noutput_times = [0.0, 0.2, 0.4]\nrtol = 1e-9\n");
+  write("b.toml", "type = \"continuum_relaxation\"\ncell_size = 1.0\noutput_times = [0.0, 0.2]\nrtol = 1e-9\n"
+                  "[initial]\ntype = \"profile_file\"\nfile = \"first/run.h5\"\ntime = 0.2\n");
+  ASSERT_EQ(run("run a.toml --out first --quiet --no-plot").code, 0);
+  const Result r = run("run b.toml --out second --quiet --no-plot");
+  ASSERT_EQ(r.code, 0) << r.err;
+  write("check.py",
+        "import h5py, numpy as np\n"
+        "a = h5py.File('first/run.h5')['profiles/h/value'][()]\n"
+        "b = h5py.File('second/run.h5')['profiles/h/value'][()]\n"
+        "assert np.max(np.abs(b[0] - a[1])) < 1e-15, 'initial profile not read back exactly'\n"
+        "assert np.max(np.abs(b[1] - a[2])) < 1e-8, np.max(np.abs(b[1] - a[2]))\n");
+  EXPECT_EQ(std::system(("cd '" + dir_.string() + "' && " VIBROHEAP_TEST_PYTHON " check.py >py.txt 2>&1").c_str()), 0)
+      << slurp(dir_ / "py.txt");
+}
+
 TEST_F(Cli, ExplicitSchemeRefusesAnUnstableConeWithAPhysicsError) {
   write("s.toml",
         "type = \"continuum_relaxation\"\nscheme = \"explicit\"\noutput_times = [0.0, 0.05]\n"
