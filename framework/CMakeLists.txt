@@ -10,11 +10,14 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/version.cpp.in ${CMAKE_CURRENT_BINARY
 
 add_library(vibroheap_framework
   src/core/error.cpp
+  src/core/geometry.cpp
   src/core/parameters.cpp
   src/core/progress.cpp
   src/core/registry.cpp
   src/config/study_file.cpp
   src/io/output_file.cpp
+  src/analysis/profile_analysis.cpp
+  src/analysis/profile_sequence.cpp
   src/continuum/solver.cpp
   src/continuum/steady_profile.cpp
   src/study/figure.cpp
@@ -45,3 +48,8 @@ add_library(vibroheap_initial_profiles
   initial_profiles/profile_file.cpp
   initial_profiles/register.cpp)
 target_link_libraries(vibroheap_initial_profiles PUBLIC vibroheap_framework)
+
+add_library(vibroheap_analyses
+  analyses/profile_analysis.cpp
+  analyses/register.cpp)
+target_link_libraries(vibroheap_analyses PUBLIC vibroheap_framework)

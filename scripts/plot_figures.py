@@ -30,10 +30,13 @@ def draw(h5, fig_spec, out_dir):
                              sharex=fig_spec.get("share_x", False), squeeze=False)
     for ax, panel in zip(axes[:, 0], panels):
         for s in panel["series"]:
-            x = np.asarray(h5[s["x"]][()], dtype=float) * s["x_scale"]
+            x = np.asarray(h5[s["x"]][()], dtype=float)
             y = np.asarray(h5[s["y"]][()], dtype=float)
-            if s["row"] >= 0:
+            if s["row"] >= 0:  # one row of a 2-D dataset: a profile in time, or a position's bins
                 y = y[s["row"]]
+                if x.ndim == 2:
+                    x = x[s["row"]]
+            x = x * s["x_scale"]
             y = y * s["y_scale"]
             kwargs = dict(STYLES.get(s["style"], STYLES["line"]))
             if s["color"]:

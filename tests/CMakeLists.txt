@@ -25,3 +25,6 @@ add_dependencies(cli_tests vibroheap)
 vibroheap_test(continuum_tests
   SOURCES continuum/analytic_test.cpp continuum/steady_and_singular_test.cpp continuum/jacobian_test.cpp
   LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)
+vibroheap_test(analysis_tests
+  SOURCES analysis/estimators_test.cpp analysis/csv_test.cpp
+  LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)

@@ -124,6 +124,7 @@ int main(int argc, char** argv) {
   validate->add_option("--set", overrides, "override a key: key.path=value (repeatable)");
 
   std::string out_dir;
+  std::vector<double> analyze_positions;
   bool no_plot = false;
   int threads = 0;
   auto* run = app.add_subcommand("run", "run a study: writes DIR/run.h5 and DIR/figures/*.png");
@@ -134,9 +135,20 @@ int main(int argc, char** argv) {
   run->add_flag("--no-plot", no_plot, "write the HDF5 file only");
   run->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
+  std::string analyze_file_path, analyze_group = "/profiles/h";
+  auto* analyze = app.add_subcommand("analyze", "run the profile analysis on a run file or a profile CSV");
+  analyze->add_option("FILE", analyze_file_path, "a vibroheap run file (.h5) or a lab profile CSV (docs/profile-csv.md)")->required();
+  analyze->add_option("--group", analyze_group, "the profile group in a run file (default /profiles/h)");
+  analyze->add_option("--positions", analyze_positions, "analysis positions in mm, e.g. 10,20,30")->delimiter(',');
+  analyze->add_option("--set", overrides, "override a key of the analysis, e.g. slope_window=8");
+  analyze->add_option("--out", out_dir, "output directory (default runs/<file stem>_analysis)");
+  analyze->add_flag("--no-plot", no_plot, "write the HDF5 file only");
+  analyze->add_flag("-q,--quiet", quiet, "no progress output on stderr");
+
   std::string plot_dir;
   auto* plot = app.add_subcommand("plot", "(re)draw the figures of a finished run");
   plot->add_option("DIR", plot_dir, "a run directory holding run.h5")->required();
+  plot->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
   try {
     app.parse(argc, argv);
@@ -163,6 +175,37 @@ int main(int argc, char** argv) {
       options.plot = !no_plot;
       options.out_dir = out_dir.empty() ? default_out_dir(study_path, resolve_study(file, registry).type()) : std::filesystem::path(out_dir);
       const RunResult result = run_study(file, registry, options);
+      std::printf("wrote %s\n", result.data_file.c_str());
+      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
+      return 0;
+    }
+    if (*analyze) {
+      // The analysis is configured like a study table, so the same schema checks and messages apply.
+      std::string table = "type = \"profile_analysis\"\n";
+      if (!analyze_positions.empty()) {
+        table += "positions = [";
+        for (std::size_t i = 0; i < analyze_positions.size(); ++i)
+          table += (i ? ", " : "") + std::to_string(analyze_positions[i]);
+        table += "]\n";
+      }
+      StudyFile file = parse_study_text(table, "vibroheap analyze");
+      Diagnostics problems;
+      for (const auto& o : overrides) {
+        try {
+          apply_override(file, o);
+        } catch (const ConfigError& e) {
+          for (const auto& d : e.diagnostics().items()) problems.add(d);
+        }
+      }
+      const ParameterSet config = resolve_plugin(file.root, PluginKind::kAnalysis, "", registry, problems);
+      if (!problems.empty()) throw ConfigError(std::move(problems));
+      RunOptions options;
+      options.quiet = quiet;
+      options.plot = !no_plot;
+      options.out_dir = out_dir.empty() ? std::filesystem::path("runs") /
+                                              (std::filesystem::path(analyze_file_path).stem().string() + "_analysis")
+                                        : std::filesystem::path(out_dir);
+      const RunResult result = analyze_file(analyze_file_path, analyze_group, config, registry, options);
       std::printf("wrote %s\n", result.data_file.c_str());
       for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
       return 0;

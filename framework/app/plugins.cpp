@@ -8,6 +8,7 @@ Registry make_registry() {
   register_excitations(registry);
   register_initial_profiles(registry);
   register_transport_laws(registry);
+  register_analyses(registry);
   register_fitting_models(registry);
   register_studies(registry);
   return registry;

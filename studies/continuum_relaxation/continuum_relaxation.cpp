@@ -2,6 +2,7 @@
 // fig 3.7; §6.1.2, fig 6.1 inset): the same initial heap, excitation and grid for every law, the
 // profiles at the requested times in /profiles/h_<law>, and one figure comparing them.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,14 +24,27 @@ struct LawRun {
 class ContinuumRelaxation final : public Study {
  public:
   ContinuumRelaxation(ContinuumSetup setup, std::unique_ptr<Excitation> excitation, std::unique_ptr<InitialProfile> initial,
-                      std::vector<LawRun> laws, std::vector<double> times)
+                      std::vector<LawRun> laws, std::vector<double> times, double frame_interval)
       : setup_(setup), excitation_(std::move(excitation)), initial_(std::move(initial)), laws_(std::move(laws)),
-        times_(std::move(times)) {}
+        times_(std::move(times)), frame_interval_(frame_interval) {}
 
   void run(RunContext& ctx) override {
+    // Saved frames: the output times, plus every frame_interval if one is set (a laser profiler
+    // records at 50 Hz; the pattern-matching analysis needs such frames).
+    std::vector<double> frames = times_;
+    if (frame_interval_ > 0)
+      for (double t = 0; t <= times_.back() * (1 + 1e-12); t += frame_interval_) frames.push_back(t);
+    std::sort(frames.begin(), frames.end());
+    frames.erase(std::unique(frames.begin(), frames.end(),
+                             [](double x, double y) { return std::abs(x - y) <= 1e-12 * std::max(1.0, std::abs(y)); }),
+                 frames.end());
+    std::vector<int> output_rows;  // rows of the saved sequence that are output times (for the figure)
+    for (double t : times_)
+      output_rows.push_back(int(std::lower_bound(frames.begin(), frames.end(), t * (1 - 1e-12) - 1e-15) - frames.begin()));
+
     Figure fig{.name = "profiles",
                .title = "Heap relaxation, " + geometry_name(setup_.geometry) + " (thesis fig 3.7)",
-               .panels = {Panel{.title = "", .xlabel = geometry_name(setup_.geometry) == "planar" ? "x [mm]" : "r [mm]",
+               .panels = {Panel{.title = "", .xlabel = setup_.geometry == Geometry::kPlanar ? "x [mm]" : "r [mm]",
                                 .ylabel = "h [mm]"}}};
     const double total = times_.back() * double(laws_.size());
     ctx.progress.start("continuum_relaxation", total);
@@ -41,25 +55,24 @@ class ContinuumRelaxation final : public Study {
       std::vector<double> h(solver.centres().size());
       for (std::size_t i = 0; i < h.size(); ++i) h[i] = initial_->height(solver.centres()[i], frame);
       const double volume0 = solver.volume(h);
-      std::vector<double> saved, volume, boundary;
+      ProfileSequence seq{.geometry = setup_.geometry, .r = solver.centres(), .times = {}, .h = {}};
+      std::vector<double> volume, boundary;
       double t = 0, worst_budget = 0;
       const auto started = std::chrono::steady_clock::now();
       const double done_before = times_.back() * double(k);
-      for (double t_out : times_) {
+      for (double t_out : frames) {
         solver.advance(h, t, t_out, [&](double tt, std::span<const double> hh) {
           worst_budget = std::max(worst_budget, std::abs(solver.volume(hh) - volume0 - solver.net_boundary_volume()));
           ctx.progress.update(done_before + tt, static_cast<std::uint64_t>(solver.stats().steps));
         });
-        saved.insert(saved.end(), h.begin(), h.end());
+        seq.add_frame(t_out, h);
         volume.push_back(solver.volume(h));
         boundary.push_back(solver.net_boundary_volume());
       }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      const std::string group = "/profiles/h_" + law.label;
-      ctx.out.write(group + "/time", std::span<const double>(times_), "s");
-      ctx.out.write(group + "/r", std::span<const double>(solver.centres()), "m");
-      ctx.out.write(group + "/value", std::span<const double>(saved), "m", {times_.size(), h.size()});
-      ctx.out.set_attribute(group, "geometry", geometry_name(setup_.geometry));
+      const std::string label = "h_" + law.label, group = "/profiles/" + label;
+      const double h_start = seq.frame(0)[0];
+      ctx.publish_profiles(label, std::move(seq));
       ctx.out.set_attribute(group, "transport_law", law.params.type());
       ctx.out.set_attribute(group, "transport_law_parameters", law.params.to_json());
       const ContinuumStats& st = solver.stats();
@@ -71,21 +84,21 @@ class ContinuumRelaxation final : public Study {
       ctx.out.set_attribute(group, "wall_time", wall);
       ctx.out.set_attribute(group, "volume_budget_error", worst_budget / volume0);
       const std::string unit = setup_.geometry == Geometry::kPlanar ? "m^2" : "m^3";
-      ctx.out.write_series("/observables/volume_" + law.label, times_, volume, unit);
-      ctx.out.write_series("/observables/boundary_volume_" + law.label, times_, boundary, unit);
+      ctx.out.write_series("/observables/volume_" + law.label, frames, volume, unit);
+      ctx.out.write_series("/observables/boundary_volume_" + law.label, frames, boundary, unit);
       if (k == 0) ctx.out.link(group, "/profiles/h");
       std::printf("%s: %ld steps (%ld rejected), %.3g s wall; h(0) %.4g → %.4g mm; volume %.6g → %.6g %s, "
                   "budget error %.1e; slopes reached %.3g of the critical slope%s\n",
-                  law.label.c_str(), st.steps, st.rejected, wall, saved[0] * 1e3, h[0] * 1e3, volume0,
-                  volume.back(), unit.c_str(), worst_budget / volume0, st.max_slope_ratio,
+                  law.label.c_str(), st.steps, st.rejected, wall, h_start * 1e3, h[0] * 1e3, volume0, volume.back(),
+                  unit.c_str(), worst_budget / volume0, st.max_slope_ratio,
                   st.continued_faces ? " (singular continuation used)" : "");
       static const char* const kColours[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02",
                                              "#a6761d", "#666666", "#1f78b4", "#b2df8a"};
       for (std::size_t j = 0; j < times_.size(); ++j) {
-        char label[64];
-        std::snprintf(label, sizeof label, "%s t = %g s", law.label.c_str(), times_[j]);
-        fig.panels[0].series.push_back(Series{.x = group + "/r", .y = group + "/value", .label = label,
-                                              .row = static_cast<int>(j), .x_scale = 1e3, .y_scale = 1e3,
+        char name[64];
+        std::snprintf(name, sizeof name, "%s t = %g s", law.label.c_str(), times_[j]);
+        fig.panels[0].series.push_back(Series{.x = group + "/r", .y = group + "/value", .label = name,
+                                              .row = output_rows[j], .x_scale = 1e3, .y_scale = 1e3,
                                               .style = k == 0 ? "line" : "dashed", .color = kColours[j % 10]});
       }
     }
@@ -99,6 +112,7 @@ class ContinuumRelaxation final : public Study {
   std::unique_ptr<InitialProfile> initial_;
   std::vector<LawRun> laws_;
   std::vector<double> times_;
+  double frame_interval_;
 };
 
 }  // namespace
@@ -118,7 +132,10 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
   s.real("edge_height", "mm", "h_R: thickness of the layer flowing out over the edge (a few grain diameters)").defaults(1.0).at_least(0);
   s.real("influx", "mm^2/s or mm^3/s", "feed at the centre: planar q_in per unit width [mm²/s], axisymmetric Q_in [mm³/s]")
       .defaults(0.0).at_least(0);
-  s.reals("output_times", "s", "times at which profiles are saved (increasing, from 0)").defaults(std::vector<double>{0, 0.26, 0.5, 1, 2, 3, 5});
+  s.reals("output_times", "s", "times at which profiles are saved and drawn (increasing, from 0)")
+      .defaults(std::vector<double>{0, 0.26, 0.5, 1, 2, 3, 5});
+  s.real("frame_interval", "s", "also save a profile every this often, like a laser profiler (0: only output_times)")
+      .defaults(0.0).at_least(0);
   s.choice("scheme", {"implicit", "explicit"}, "implicit adaptive TR-BDF2, or the thesis's explicit reference scheme")
       .defaults(std::string("implicit"));
   s.real("rtol", "1", "relative tolerance of the implicit scheme").defaults(1e-6).greater_than(0).less_than(1);
@@ -130,7 +147,8 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
                  .summary = "a heap relaxing under one or more transport laws: profiles h(r, t) and a fig 3.7-like figure",
                  .doc = "Solves ∂h/∂t = −∇·q (thesis 3.13, 6.6) for each law in [[laws]] from the same initial heap and\n"
                         "excitation. Writes /profiles/h_<law>/{time,r,value} (and /profiles/h for the first law), the volume\n"
-                        "and boundary budget in /observables, solver statistics as attributes, and figures/profiles.png.",
+                        "and boundary budget in /observables, solver statistics as attributes, and figures/profiles.png.\n"
+                        "With an [analysis] table each law's profiles are analysed into /analysis/h_<law>.",
                  .source_file = __FILE__,
                  .parameters = std::move(s),
                  .check =
@@ -177,7 +195,7 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
         }
         return std::make_unique<ContinuumRelaxation>(setup, ctx.registry.create<Excitation>(p.plugin("excitation"), ctx.seed),
                                                      ctx.registry.create<InitialProfile>(p.plugin("initial"), ctx.seed),
-                                                     std::move(laws), p.reals("output_times"));
+                                                     std::move(laws), p.reals("output_times"), p.real("frame_interval"));
       }));
 }
 

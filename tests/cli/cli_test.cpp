@@ -180,7 +180,7 @@ TEST_F(Cli, UnknownKindAndPluginInDescribe) {
   Result r = run("describe excitaton/sinusoidal");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "error: unknown plugin kind 'excitaton'; did you mean 'excitation'?\n"
-                   "  kinds: contact_law, excitation, initial_profile, transport_law, fitting_model, study\n");
+                   "  kinds: contact_law, excitation, initial_profile, transport_law, analysis, fitting_model, study\n");
   r = run("describe excitation/seismic");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err.substr(0, r.err.find('\n')), "error: unknown excitation 'seismic'");
@@ -240,19 +240,21 @@ TEST_F(Cli, RunWritesReadableHdf5WithProvenanceAndAFigure) {
 
 TEST_F(Cli, ContinuumStudyReducedRunWritesProfilesForEachLaw) {
   const std::string study = std::string(VIBROHEAP_SOURCE_DIR) + "/studies/continuum_relaxation/study.toml";
-  const Result r = run("run '" + study + "' --out out --quiet --set 'output_times=[0.0, 0.1, 0.2]' --set cell_size=1.0");
+  const Result r = run("run '" + study + "' --out out --quiet --set 'output_times=[0.0, 0.1, 0.2]' --set cell_size=1.0 "
+                       "--set frame_interval=0.05");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir_ / "out/figures/profiles.png"));
   write("check.py",
         "import h5py, numpy as np\n"
         "f = h5py.File('out/run.h5', 'r')\n"
         "for g in ('profiles/h', 'profiles/h_ndt', 'profiles/h_ndt_shear_band'):\n"
-        "    assert f[g + '/value'].shape == (3, 40), f[g + '/value'].shape\n"
+        "    assert f[g + '/value'].shape == (5, 40), f[g + '/value'].shape  # frames at 0, 0.05, ..., 0.2 s\n"
         "    assert f[g].attrs['geometry'] == 'axisymmetric'\n"
         "    assert f[g + '/r'].attrs['unit'] == 'm' and f[g + '/time'].attrs['unit'] == 's'\n"
         "assert f['profiles/h'].attrs['transport_law'] == 'ndt'\n"
         "h = f['profiles/h/value'][()]\n"
-        "assert abs(h[0, 0] - 0.01) < 1e-4 and h[2, 0] < h[0, 0]\n"
+        "assert abs(h[0, 0] - 0.01) < 1e-4 and h[4, 0] < h[0, 0]\n"
+        "assert f['analysis/h_ndt/flux'].shape[0] == 4  # the shipped [analysis]: four positions\n"
         "v = f['observables/volume_ndt/value'][()] - f['observables/boundary_volume_ndt/value'][()]\n"
         "assert np.ptp(v) < 1e-13 * v[0], v\n"
         "print('ok')\n");
@@ -311,6 +313,49 @@ TEST_F(Cli, InterruptedRunExitsWith130AndLeavesNoFile) {
   EXPECT_EQ(slurp(dir_ / "code.txt"), "130\n") << slurp(dir_ / "err.txt");
   EXPECT_EQ(slurp(dir_ / "err.txt"), "error: interrupted by signal; partial output removed\n");
   expect_no_output();
+}
+
+TEST_F(Cli, AnalyzeReadsARunFileOrALabCsvAndWritesTheSameAnalysis) {
+  write("s.toml", "type = \"continuum_relaxation\"\ncell_size = 1.0\nframe_interval = 0.02\noutput_times = [0.0, 1.0]\n");
+  ASSERT_EQ(run("run s.toml --out relax --quiet --no-plot").code, 0);
+  Result r = run("analyze relax/run.h5 --positions 10,20,30 --out from_h5 --quiet --set surface_velocity=false");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "from_h5/figures/velocity_slope_h.png"));
+  // The same profiles as a lab CSV give the same numbers.
+  write("export.py",
+        "import h5py\n"
+        "g = h5py.File('relax/run.h5')['profiles/h']\n"
+        "with open('lab.csv', 'w') as f:\n"
+        "    f.write('# geometry: axisymmetric\\n# units: time=s, r=m, h=m\\ntime,r,h\\n')\n"
+        "    for k, t in enumerate(g['time'][()]):\n"
+        "        for r, h in zip(g['r'][()], g['value'][k]):\n"
+        "            f.write('%.17g,%.17g,%.17g\\n' % (t, r, h))\n"
+        "print('ok')\n");
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && " VIBROHEAP_TEST_PYTHON " export.py >py.txt 2>&1").c_str()), 0)
+      << slurp(dir_ / "py.txt");
+  r = run("analyze lab.csv --positions 10,20,30 --out from_csv --quiet --no-plot --set surface_velocity=false");
+  ASSERT_EQ(r.code, 0) << r.err;
+  write("compare.py",
+        "import h5py, numpy as np\n"
+        "a = h5py.File('from_h5/run.h5')['analysis/h']\n"
+        "b = h5py.File('from_csv/run.h5')['analysis/h']\n"
+        "assert a['flux'].shape == (3, len(a['bin_start'])), a['flux'].shape\n"
+        "assert np.array_equal(a['flux'][()], b['flux'][()]) and np.array_equal(a['slope'][()], b['slope'][()])\n"
+        "assert a['flux'].attrs['unit'] == 'm^2/s'\n"
+        "v = a['mean_velocity'][()]\n"
+        "assert np.all(v[np.isfinite(v)] > 0)\n");
+  EXPECT_EQ(std::system(("cd '" + dir_.string() + "' && " VIBROHEAP_TEST_PYTHON " compare.py >py.txt 2>&1").c_str()), 0)
+      << slurp(dir_ / "py.txt");
+}
+
+TEST_F(Cli, AnalyzeReportsBadOptionsAndMissingProfiles) {
+  Result r = run("analyze nothing.csv --out x");
+  EXPECT_EQ(r.code, 5);
+  EXPECT_EQ(r.err, "error: nothing.csv: cannot open profile file\n");
+  r = run("analyze nothing.csv --set slope_windw=3");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.substr(0, r.err.find('\n')),
+            "error: --set slope_windw=3: unknown key 'slope_windw' in analysis 'profile_analysis'; did you mean 'slope_window'?");
 }
 
 TEST_F(Cli, ValidateAcceptsEveryShippedStudy) {

@@ -387,6 +387,7 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
     const ConfigNode* node = table ? table->get(spec.name) : nullptr;
     if (spec.type == ParamType::kPlugin) {
       Location where = node ? node->where : table_where;
+      if (!node && spec.default_plugin.empty() && spec.optional) continue;  // e.g. no [analysis]
       if (!node && spec.default_plugin.empty()) {
         out.add(Diagnostic{table_where, "missing required table '" + key_path(spec.name) + "' (" +
                                             kind_name(spec.plugin_kind) + "): " + spec.doc,

@@ -23,7 +23,6 @@ const double kErr = (-3 * kGamma * kGamma + 4 * kGamma - 2) / (12 * (2 - kGamma)
 constexpr int kMaxNewton = 8;
 }  // namespace
 
-std::string geometry_name(Geometry g) { return g == Geometry::kPlanar ? "planar" : "axisymmetric"; }
 
 void solve_tridiagonal(std::span<const double> lower, std::span<const double> diag, std::span<const double> upper,
                        std::span<double> rhs, std::span<double> work) {
@@ -57,7 +56,8 @@ ContinuumSolver::ContinuumSolver(ContinuumSetup setup, const TransportModel& law
     }
   }
   for (auto* v : {&left_, &right_, &q_, &dql_, &dqr_, &lower_, &diag_, &upper_, &m_lower_, &m_diag_, &m_upper_,
-                  &delta_, &work_, &f_iter_, &f0_, &fz_, &f1_, &z_, &y_, &b_, &est_})
+                  &delta_, &work_, &f_iter_, &f0_, &fz_, &f1_, &z_, &y_, &b_, &est_, &face_rate0_, &face_rate_z_,
+                  &face_rate1_, &face_transfer_})
     v->assign(n, 0.0);
   dt_ = setup_.first_step;
 }
@@ -141,6 +141,10 @@ double ContinuumSolver::rhs(double t, std::span<const double> h, std::span<doubl
   return setup_.influx - face_measure_[n - 1] * q_[n - 1];
 }
 
+void ContinuumSolver::store_face_rates(std::vector<double>& rates) const {
+  for (int i = 0; i < n_; ++i) rates[i] = active_ ? face_measure_[i] * q_[i] : 0.0;
+}
+
 double ContinuumSolver::error_norm(std::span<const double> e, std::span<const double> y0,
                                    std::span<const double> y1) const {
   double worst = 0;
@@ -200,6 +204,7 @@ void ContinuumSolver::step_implicit(std::vector<double>& h, double& t, double t_
   for (int attempt = 0; attempt < 60; ++attempt) {
     const double c = kD * dt;
     const double rate0 = rhs(t, h, f0_, false);
+    store_face_rates(face_rate0_);
     double rate_z = 0, rate_1 = 0;
     // Stage 1: trapezoidal rule to t + γ·dt.
     for (std::size_t i = 0; i < n; ++i) {
@@ -208,12 +213,14 @@ void ContinuumSolver::step_implicit(std::vector<double>& h, double& t, double t_
     }
     bool ok = solve_stage(t + kGamma * dt, c, b_, z_, fz_, rate_z);
     if (ok) {
+      store_face_rates(face_rate_z_);
       // Stage 2: BDF2 through t, t + γ·dt, t + dt.
       for (std::size_t i = 0; i < n; ++i) {
         b_[i] = kA * z_[i] - (kA - 1) * h[i];
         y_[i] = h[i] + (z_[i] - h[i]) / kGamma;
       }
       ok = solve_stage(t + dt, c, b_, y_, f1_, rate_1);
+      if (ok) store_face_rates(face_rate1_);
     }
     double err = 0;
     if (ok) {
@@ -245,6 +252,8 @@ void ContinuumSolver::step_implicit(std::vector<double>& h, double& t, double t_
     }
     // Accepted. The volume budget follows the two stages exactly (see solver.hpp).
     net_boundary_volume_ += kA * c * (rate0 + rate_z) + c * rate_1;
+    for (std::size_t i = 0; i < n; ++i)
+      face_transfer_[i] += kA * c * (face_rate0_[i] + face_rate_z_[i]) + c * face_rate1_[i];
     std::copy(y_.begin(), y_.end(), h.begin());
     t = landing ? t_end : t + dt;
     ++stats_.steps;
@@ -274,7 +283,10 @@ void ContinuumSolver::step_explicit(std::vector<double>& h, double& t, double t_
                       num(t) + " s (slopes near the law's critical slope make the problem stiff); use "
                       "scheme = \"implicit\" or a time_step below the bound");
   }
-  for (std::size_t i = 0; i < n; ++i) h[i] += dt * f0_[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    h[i] += dt * f0_[i];
+    face_transfer_[i] += dt * (active_ ? face_measure_[i] * q_[i] : 0.0);
+  }
   net_boundary_volume_ += dt * rate;
   t = (dt == t_end - t) ? t_end : t + dt;
   ++stats_.steps;

@@ -62,14 +62,16 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 std::vector<std::string> closest_names(const std::string& wanted,
                                        const std::vector<std::string>& candidates) {
   const std::size_t limit = std::max<std::size_t>(2, wanted.size() / 3);
-  std::vector<std::pair<std::size_t, std::string>> scored;
+  // Closest first; on a tie, the name of the same length (a typo, not a truncation): 'mn' → 'mm'.
+  std::vector<std::tuple<std::size_t, std::size_t, std::string>> scored;
   for (const auto& c : candidates) {
     const std::size_t dist = edit_distance(wanted, c);
-    if (dist <= limit) scored.emplace_back(dist, c);
+    const std::size_t length_gap = c.size() > wanted.size() ? c.size() - wanted.size() : wanted.size() - c.size();
+    if (dist <= limit) scored.emplace_back(dist, length_gap, c);
   }
   std::sort(scored.begin(), scored.end());
   std::vector<std::string> out;
-  for (auto& [dist, name] : scored) out.push_back(name);
+  for (auto& [dist, gap, name] : scored) out.push_back(name);
   return out;
 }
 

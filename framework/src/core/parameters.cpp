@@ -12,6 +12,7 @@ std::string kind_name(PluginKind kind) {
     case PluginKind::kExcitation: return "excitation";
     case PluginKind::kInitialProfile: return "initial_profile";
     case PluginKind::kTransportLaw: return "transport_law";
+    case PluginKind::kAnalysis: return "analysis";
     case PluginKind::kFittingModel: return "fitting_model";
     case PluginKind::kStudy: return "study";
   }
@@ -98,7 +99,7 @@ std::string ParameterSpec::constraint_str() const {
 
 std::string ParameterSpec::default_str() const {
   if (type == ParamType::kPlugin || type == ParamType::kPluginList)
-    return default_plugin.empty() ? "required" : "'" + default_plugin + "'";
+    return !default_plugin.empty() ? "'" + default_plugin + "'" : optional ? "none" : "required";
   if (default_value) return value_str(*default_value);
   return optional ? "unset" : "required";
 }

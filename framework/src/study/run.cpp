@@ -2,6 +2,7 @@
 #include <Eigen/Core>
 #include <cstdlib>
 
+#include "vibroheap/analysis/analysis.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/core/version.hpp"
 #include "vibroheap/study/study.hpp"
@@ -12,7 +13,14 @@ Schema study_schema() {
   Schema s;
   s.integer("seed", "1", "master seed of the run; every random plugin derives its stream from it and its key path")
       .defaults(std::int64_t{1}).at_least(0);
+  s.plugin("analysis", PluginKind::kAnalysis, "profile analysis run on every profile sequence the study writes")
+      .unset_by_default();
   return s;
+}
+
+void RunContext::publish_profiles(const std::string& label, ProfileSequence seq) {
+  write_profiles(out, "/profiles/" + label, seq);
+  profiles.emplace_back(label, std::move(seq));
 }
 
 namespace {
@@ -57,10 +65,39 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     out.set_attribute("/parameters", "libraries", library_versions());
 
     Progress progress(options.quiet);
-    RunContext ctx{config, registry, static_cast<std::uint64_t>(config.integer("seed")), out, progress, {}};
+    RunContext ctx{config, registry, static_cast<std::uint64_t>(config.integer("seed")), out, progress, {}, {}};
     study->run(ctx);
     throw_if_interrupted();
+    if (config.has("analysis")) {
+      const auto analysis = registry.create<Analysis>(config.plugin("analysis"), ctx.seed);
+      for (const auto& [label, seq] : ctx.profiles) analysis->analyze(seq, label, out, ctx.figures);
+    }
     if (!ctx.figures.empty()) out.set_attribute("/figures", "spec", figures_to_json(ctx.figures));
+    out.commit();
+  }
+  if (options.plot) result.figures = plot_run(options.out_dir, options.quiet);
+  return result;
+}
+
+RunResult analyze_file(const std::filesystem::path& file, const std::string& group, const ParameterSet& analysis,
+                       const Registry& registry, const RunOptions& options) {
+  const ProfileSequence seq = read_profiles(file, group);
+  const auto analyzer = registry.create<Analysis>(analysis, 1);
+  RunResult result;
+  result.data_file = options.out_dir / "run.h5";
+  {
+    OutputFile out(result.data_file);
+    out.set_attribute("/parameters", "config", analysis.to_json());
+    out.set_attribute("/parameters", "study", std::string("analyze"));
+    out.set_attribute("/parameters", "source", file.string() + (file.extension() == ".csv" ? "" : ":" + group));
+    out.set_attribute("/parameters", "seed", std::int64_t{1});
+    out.set_attribute("/parameters", "vibroheap_version", std::string(kVersion));
+    out.set_attribute("/parameters", "git_sha", std::string(kGitSha));
+    out.set_attribute("/parameters", "libraries", library_versions());
+    write_profiles(out, "/profiles/h", seq);
+    std::vector<Figure> figures;
+    analyzer->analyze(seq, "h", out, figures);
+    out.set_attribute("/figures", "spec", figures_to_json(figures));
     out.commit();
   }
   if (options.plot) result.figures = plot_run(options.out_dir, options.quiet);

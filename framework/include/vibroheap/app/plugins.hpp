@@ -7,6 +7,7 @@ void register_contact_laws(Registry& registry);
 void register_excitations(Registry& registry);
 void register_initial_profiles(Registry& registry);
 void register_transport_laws(Registry& registry);
+void register_analyses(Registry& registry);
 void register_fitting_models(Registry& registry);
 void register_studies(Registry& registry);
 

@@ -28,15 +28,13 @@
 #include <vector>
 
 #include "vibroheap/continuum/transport_law.hpp"
+#include "vibroheap/core/geometry.hpp"
 #include "vibroheap/excitation/excitation.hpp"
 
 namespace vibroheap {
 
-enum class Geometry { kPlanar, kAxisymmetric };
 enum class EdgeCondition { kOutflow, kWall };
 enum class TimeScheme { kImplicit, kExplicit };
-
-std::string geometry_name(Geometry g);  // "planar" | "axisymmetric"
 
 struct ContinuumSetup {
   Geometry geometry = Geometry::kAxisymmetric;
@@ -72,6 +70,9 @@ class ContinuumSolver {
   double volume(std::span<const double> h) const;
   // Volume that entered minus volume that left through the boundaries so far.
   double net_boundary_volume() const { return net_boundary_volume_; }
+  // Volume that has crossed face i (r_{i+½}) towards +r so far, a_f ∫q_f dt, integrated with the
+  // stage weights of the time scheme; the profile-analysis flux estimator is checked against it.
+  std::span<const double> face_transfer() const { return face_transfer_; }
   const ContinuumStats& stats() const { return stats_; }
 
   // Advances (t, h) to t_end exactly. `on_step` (optional) sees every accepted step.
@@ -94,6 +95,7 @@ class ContinuumSolver {
   // I − c·J of the last iteration in m_lower_/m_diag_/m_upper_. Returns false when it fails.
   bool solve_stage(double t, double c, std::span<const double> b, std::span<double> y, std::span<double> f_out,
                    double& boundary_rate);
+  void store_face_rates(std::vector<double>& rates) const;  // a_f q_f of the last rhs() call
   double error_norm(std::span<const double> e, std::span<const double> y0, std::span<const double> y1) const;
 
   ContinuumSetup setup_;
@@ -106,6 +108,7 @@ class ContinuumSolver {
   std::vector<double> left_, right_, q_, dql_, dqr_, lower_, diag_, upper_;
   std::vector<double> m_lower_, m_diag_, m_upper_, delta_, work_, f_iter_;
   std::vector<double> f0_, fz_, f1_, z_, y_, b_, est_;
+  std::vector<double> face_rate0_, face_rate_z_, face_rate1_, face_transfer_;  // a_f q_f per stage
   bool active_ = true;  // transport on during the current step
   double net_boundary_volume_ = 0;
   double dt_ = 0;

@@ -16,10 +16,13 @@
 
 namespace vibroheap {
 
-enum class PluginKind { kContactLaw, kExcitation, kInitialProfile, kTransportLaw, kFittingModel, kStudy };
+enum class PluginKind {
+  kContactLaw, kExcitation, kInitialProfile, kTransportLaw, kAnalysis, kFittingModel, kStudy
+};
 inline constexpr PluginKind kAllPluginKinds[] = {PluginKind::kContactLaw,    PluginKind::kExcitation,
                                                  PluginKind::kInitialProfile, PluginKind::kTransportLaw,
-                                                 PluginKind::kFittingModel,  PluginKind::kStudy};
+                                                 PluginKind::kAnalysis,       PluginKind::kFittingModel,
+                                                 PluginKind::kStudy};
 std::string kind_name(PluginKind kind);  // "contact_law", ...
 std::optional<PluginKind> parse_kind(const std::string& name);
 
@@ -58,7 +61,7 @@ struct ParameterSpec {
 
   bool required() const {
     const bool is_plugin = type == ParamType::kPlugin || type == ParamType::kPluginList;
-    return is_plugin ? default_plugin.empty() : !default_value && !optional;
+    return is_plugin ? default_plugin.empty() && !optional : !default_value && !optional;
   }
   std::string constraint_str() const;  // range or choices, "" when unconstrained
   std::string default_str() const;     // "required", "unset", or the default value

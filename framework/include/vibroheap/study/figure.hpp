@@ -12,7 +12,7 @@ struct Series {
   std::string x = {};          // dataset path, e.g. "/observables/gamma/time"
   std::string y = {};          // dataset path; a 2-D dataset needs `row`
   std::string label = {};
-  int row = -1;             // row of a 2-D y dataset (e.g. one time of /profiles/h/value)
+  int row = -1;             // row of 2-D datasets (one time of /profiles/h/value; one position of /analysis)
   double x_scale = 1.0;     // plotted x = x_scale * data (unit conversion for the axis label)
   double y_scale = 1.0;
   std::string style = "line";  // line | points | dashed

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "vibroheap/analysis/profile_sequence.hpp"
 #include "vibroheap/config/study_file.hpp"
 #include "vibroheap/core/parameters.hpp"
 #include "vibroheap/core/progress.hpp"
@@ -23,6 +24,10 @@ struct RunContext {
   OutputFile& out;
   Progress& progress;
   std::vector<Figure> figures;  // drawn after the file is committed
+  std::vector<std::pair<std::string, ProfileSequence>> profiles;  // published, for the [analysis]
+
+  // Writes /profiles/<label>/{time, r, value} and hands the sequence to the study's [analysis].
+  void publish_profiles(const std::string& label, ProfileSequence seq);
 };
 
 class Study {
@@ -32,7 +37,8 @@ class Study {
   virtual void run(RunContext& ctx) = 0;
 };
 
-// The schema every study starts from: the run's master `seed`.
+// The schema every study starts from: the run's master `seed` and an optional `[analysis]` table
+// run on every profile sequence the study publishes.
 Schema study_schema();
 
 struct RunOptions {
@@ -51,6 +57,11 @@ struct RunResult {
 RunResult run_study(const StudyFile& file, const Registry& registry, const RunOptions& options);
 // Resolves the study and builds it (factories run their physics checks) without running it.
 ParameterSet validate_study(const StudyFile& file, const Registry& registry);
+
+// `vibroheap analyze`: runs an analysis on the profiles in `<file>` (a run file's `group`, or a
+// profile CSV) and writes `<out_dir>/run.h5` (the profiles, /analysis, provenance) and figures.
+RunResult analyze_file(const std::filesystem::path& file, const std::string& group, const ParameterSet& analysis,
+                       const Registry& registry, const RunOptions& options);
 
 // Draws the figures described in `<dir>/run.h5` into `<dir>/figures/`; returns the PNG paths.
 std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet);
