@@ -1,9 +1,22 @@
-// Every fitting-model plugins (Ceres; issue 5), listed by hand (DESIGN §1). None is defined yet; each new plugin file ends with
-// VIBROHEAP_PLUGIN(<kind>, <name>) and is declared and called here.
+// Every fitting-model plugin, listed by hand (DESIGN §1).
 #include "vibroheap/app/plugins.hpp"
 
 namespace vibroheap {
 
-void register_fitting_models(Registry& registry) { (void)registry; }
+VIBROHEAP_DECLARE_PLUGIN(fitting_model, exponential_profile)
+VIBROHEAP_DECLARE_PLUGIN(fitting_model, ndt)
+VIBROHEAP_DECLARE_PLUGIN(fitting_model, ndt_shear_band)
+VIBROHEAP_DECLARE_PLUGIN(fitting_model, ndt_surface)
+VIBROHEAP_DECLARE_PLUGIN(fitting_model, roering1999)
+VIBROHEAP_DECLARE_PLUGIN(fitting_model, shear_band_ratio)
+
+void register_fitting_models(Registry& registry) {
+  VIBROHEAP_CALL_PLUGIN(fitting_model, exponential_profile)
+  VIBROHEAP_CALL_PLUGIN(fitting_model, ndt)
+  VIBROHEAP_CALL_PLUGIN(fitting_model, ndt_shear_band)
+  VIBROHEAP_CALL_PLUGIN(fitting_model, ndt_surface)
+  VIBROHEAP_CALL_PLUGIN(fitting_model, roering1999)
+  VIBROHEAP_CALL_PLUGIN(fitting_model, shear_band_ratio)
+}
 
 }  // namespace vibroheap

@@ -16,10 +16,12 @@ add_library(vibroheap_framework
   src/core/registry.cpp
   src/config/study_file.cpp
   src/io/output_file.cpp
+  src/analysis/data_table.cpp
   src/analysis/profile_analysis.cpp
   src/analysis/profile_sequence.cpp
   src/continuum/solver.cpp
   src/continuum/steady_profile.cpp
+  src/fitting/fit_result.cpp
   src/study/figure.cpp
   src/study/run.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp

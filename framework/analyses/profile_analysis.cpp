@@ -17,8 +17,8 @@ class ProfileAnalysis final : public Analysis {
  public:
   explicit ProfileAnalysis(ProfileAnalysisOptions options) : options_(std::move(options)) {}
 
-  void analyze(const ProfileSequence& seq, const std::string& label, OutputFile& out,
-               std::vector<Figure>& figures) const override {
+  DataTable analyze(const ProfileSequence& seq, const std::string& label, OutputFile& out,
+                    std::vector<Figure>& figures) const override {
     const ProfileAnalysisResult r = analyze_profiles(seq, options_);
     const std::string g = "/analysis/" + label;
     const std::size_t np = r.positions.size(), nb = r.bins();
@@ -67,6 +67,14 @@ class ProfileAnalysis final : public Analysis {
     figures.push_back(std::move(flux));
     figures.push_back(std::move(velocity));
     figures.push_back(std::move(tau));
+
+    DataTable table;
+    table.columns = {{"slope", r.slope}, {"height", r.height}, {"flux", r.flux}, {"mean_velocity", r.mean_velocity},
+                     {"surface_velocity", r.surface_velocity}, {"surface_correlation", r.correlation}};
+    table.units = {{"slope", "1"}, {"height", "m"}, {"flux", "m^2/s"}, {"mean_velocity", "m/s"},
+                   {"surface_velocity", "m/s"}, {"surface_correlation", "1"}, {"position", "m"}};
+    for (double x : r.positions) table.columns["position"].insert(table.columns["position"].end(), nb, x);
+    return table;
   }
 
  private:

@@ -92,6 +92,23 @@ StudyFile load_with_overrides(const std::string& path, const std::vector<std::st
   return file;
 }
 
+// A plugin table given on the command line (`analyze`, `fit`), checked like a study file's.
+ParameterSet resolve_command_table(const std::string& table, const std::string& origin, PluginKind kind,
+                                   const std::vector<std::string>& overrides, const Registry& registry) {
+  StudyFile file = parse_study_text(table, origin);
+  Diagnostics problems;
+  for (const auto& o : overrides) {
+    try {
+      apply_override(file, o);
+    } catch (const ConfigError& e) {
+      for (const auto& d : e.diagnostics().items()) problems.add(d);
+    }
+  }
+  const ParameterSet config = resolve_plugin(file.root, kind, "", registry, problems);
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  return config;
+}
+
 std::filesystem::path default_out_dir(const std::string& study_path, const std::string& type) {
   std::filesystem::path p(study_path);
   std::string name = p.stem().string();
@@ -145,6 +162,16 @@ int main(int argc, char** argv) {
   analyze->add_flag("--no-plot", no_plot, "write the HDF5 file only");
   analyze->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
+  std::string fit_model, fit_file_path, fit_label = "h";
+  auto* fit = app.add_subcommand("fit", "fit a model to a run file's /analysis or to a CSV of named columns");
+  fit->add_option("MODEL", fit_model, "a fitting_model, e.g. ndt, roering1999 (`vibroheap list fitting_model`)")->required();
+  fit->add_option("FILE", fit_file_path, "a run file with /analysis/<label>, or a CSV with a header of column names")->required();
+  fit->add_option("--label", fit_label, "the analysis in a run file (default h; a continuum run: h_ndt, ...)");
+  fit->add_option("--set", overrides, "a parameter of the model, e.g. fix_friction=false");
+  fit->add_option("--out", out_dir, "output directory (default runs/<file stem>_fit_<model>)");
+  fit->add_flag("--no-plot", no_plot, "write the HDF5 file only");
+  fit->add_flag("-q,--quiet", quiet, "no progress output on stderr");
+
   std::string plot_dir;
   auto* plot = app.add_subcommand("plot", "(re)draw the figures of a finished run");
   plot->add_option("DIR", plot_dir, "a run directory holding run.h5")->required();
@@ -179,6 +206,20 @@ int main(int argc, char** argv) {
       for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
       return 0;
     }
+    if (*fit) {
+      const ParameterSet config = resolve_command_table("type = " + json_quote(fit_model) + "\n", "vibroheap fit",
+                                                        PluginKind::kFittingModel, overrides, registry);
+      RunOptions options;
+      options.quiet = quiet;
+      options.plot = !no_plot;
+      options.out_dir = out_dir.empty() ? std::filesystem::path("runs") /
+                                              (std::filesystem::path(fit_file_path).stem().string() + "_fit_" + fit_model)
+                                        : std::filesystem::path(out_dir);
+      const RunResult result = fit_file(fit_file_path, fit_label, {config}, registry, options);
+      std::printf("wrote %s\n", result.data_file.c_str());
+      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
+      return 0;
+    }
     if (*analyze) {
       // The analysis is configured like a study table, so the same schema checks and messages apply.
       std::string table = "type = \"profile_analysis\"\n";
@@ -188,17 +229,8 @@ int main(int argc, char** argv) {
           table += (i ? ", " : "") + std::to_string(analyze_positions[i]);
         table += "]\n";
       }
-      StudyFile file = parse_study_text(table, "vibroheap analyze");
-      Diagnostics problems;
-      for (const auto& o : overrides) {
-        try {
-          apply_override(file, o);
-        } catch (const ConfigError& e) {
-          for (const auto& d : e.diagnostics().items()) problems.add(d);
-        }
-      }
-      const ParameterSet config = resolve_plugin(file.root, PluginKind::kAnalysis, "", registry, problems);
-      if (!problems.empty()) throw ConfigError(std::move(problems));
+      const ParameterSet config =
+          resolve_command_table(table, "vibroheap analyze", PluginKind::kAnalysis, overrides, registry);
       RunOptions options;
       options.quiet = quiet;
       options.plot = !no_plot;

@@ -402,6 +402,7 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
     }
     if (spec.type == ParamType::kPluginList) {
       const std::string list_path = key_path(spec.name);
+      if (!node && spec.default_plugin.empty() && spec.optional) continue;  // e.g. no [[fits]]
       if (!node && spec.default_plugin.empty()) {
         out.add(Diagnostic{table_where, "missing required tables '[[" + list_path + "]]' (" + kind_name(spec.plugin_kind) + "): " + spec.doc,
                            {plugin_note(*info), "add: [[" + list_path + "]] with type = one of " + join(registry.names(spec.plugin_kind))}});

@@ -1,8 +1,11 @@
 #include <algorithm>
 #include <Eigen/Core>
+#include <cstdio>
 #include <cstdlib>
+#include <map>
 
 #include "vibroheap/analysis/analysis.hpp"
+#include "vibroheap/fitting/fitting_model.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/core/version.hpp"
 #include "vibroheap/study/study.hpp"
@@ -15,6 +18,7 @@ Schema study_schema() {
       .defaults(std::int64_t{1}).at_least(0);
   s.plugin("analysis", PluginKind::kAnalysis, "profile analysis run on every profile sequence the study writes")
       .unset_by_default();
+  s.plugins("fits", PluginKind::kFittingModel, "fitting models run on every analysis, each as [[fits]]").unset_by_default();
   return s;
 }
 
@@ -37,6 +41,53 @@ std::string library_versions() {
 
 }  // namespace
 
+namespace {
+
+// Display unit for a figure axis: SI data drawn in the units the field uses.
+std::pair<double, std::string> display(const std::string& unit) {
+  if (unit == "m/s") return {1e3, "mm/s"};
+  if (unit == "m^2/s") return {1e6, "mm²/s"};
+  if (unit == "m") return {1e3, "mm"};
+  return {1.0, unit == "1" ? "" : unit};
+}
+
+// Each fitting model on one table: /fits/<label>/<model>, a printed table, and a figure.
+void run_fits(const std::vector<ParameterSet>& models, const DataTable& table, const std::string& label,
+              const Registry& registry, OutputFile& out, std::vector<Figure>& figures) {
+  std::map<std::string, int> seen;
+  for (const ParameterSet& m : models) {
+    const auto model = registry.create<FittingModel>(m, 1);
+    const FitResult r = model->fit(table);
+    const int repeat = seen[m.type()]++;
+    const std::string name = m.type() + (repeat ? "_" + std::to_string(repeat) : "");
+    const std::string group = "/fits/" + label + "/" + name;
+    write_fit(out, group, r);
+    out.set_attribute(group, "model_parameters", m.to_json());
+    std::printf("fit of %s:\n%s", label.c_str(), r.table().c_str());
+    const auto [xs, xu] = display(r.x_unit);
+    const auto [ys, yu] = display(r.y_unit);
+    Figure fig{.name = "fit_" + label + "_" + name, .title = "Fit of " + m.type() + " to " + label,
+               .panels = {Panel{.xlabel = r.x_name + (xu.empty() ? "" : " [" + xu + "]"),
+                                .ylabel = r.y_name + (yu.empty() ? "" : " [" + yu + "]"),
+                                .series = {{.x = group + "/x", .y = group + "/y", .label = "data", .x_scale = xs,
+                                            .y_scale = ys, .style = "points"},
+                                           {.x = group + "/curve_x", .y = group + "/curve_y", .label = m.type() + " fit",
+                                            .x_scale = xs, .y_scale = ys, .color = "black"}}}}};
+    figures.push_back(std::move(fig));
+  }
+}
+
+void write_provenance(OutputFile& out, const std::string& config_json, const std::string& study, std::int64_t seed) {
+  out.set_attribute("/parameters", "config", config_json);
+  out.set_attribute("/parameters", "study", study);
+  out.set_attribute("/parameters", "seed", seed);
+  out.set_attribute("/parameters", "vibroheap_version", std::string(kVersion));
+  out.set_attribute("/parameters", "git_sha", std::string(kGitSha));
+  out.set_attribute("/parameters", "libraries", library_versions());
+}
+
+}  // namespace
+
 ParameterSet validate_study(const StudyFile& file, const Registry& registry) {
   ParameterSet config = resolve_study(file, registry);
   build(config, registry);  // factories throw ConfigError for physics problems
@@ -55,14 +106,9 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     std::string overrides = "[";
     for (std::size_t i = 0; i < file.overrides.size(); ++i) overrides += (i ? ", " : "") + json_quote(file.overrides[i]);
     overrides += "]";
-    out.set_attribute("/parameters", "config", config.to_json());
-    out.set_attribute("/parameters", "study", config.type());
+    write_provenance(out, config.to_json(), config.type(), config.integer("seed"));
     out.set_attribute("/parameters", "study_file", file.path);
     out.set_attribute("/parameters", "overrides", overrides);
-    out.set_attribute("/parameters", "seed", config.integer("seed"));
-    out.set_attribute("/parameters", "vibroheap_version", std::string(kVersion));
-    out.set_attribute("/parameters", "git_sha", std::string(kGitSha));
-    out.set_attribute("/parameters", "libraries", library_versions());
 
     Progress progress(options.quiet);
     RunContext ctx{config, registry, static_cast<std::uint64_t>(config.integer("seed")), out, progress, {}, {}};
@@ -70,7 +116,10 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     throw_if_interrupted();
     if (config.has("analysis")) {
       const auto analysis = registry.create<Analysis>(config.plugin("analysis"), ctx.seed);
-      for (const auto& [label, seq] : ctx.profiles) analysis->analyze(seq, label, out, ctx.figures);
+      for (const auto& [label, seq] : ctx.profiles) {
+        const DataTable table = analysis->analyze(seq, label, out, ctx.figures);
+        if (config.has("fits")) run_fits(config.plugins("fits"), table, label, registry, out, ctx.figures);
+      }
     }
     if (!ctx.figures.empty()) out.set_attribute("/figures", "spec", figures_to_json(ctx.figures));
     out.commit();
@@ -87,16 +136,31 @@ RunResult analyze_file(const std::filesystem::path& file, const std::string& gro
   result.data_file = options.out_dir / "run.h5";
   {
     OutputFile out(result.data_file);
-    out.set_attribute("/parameters", "config", analysis.to_json());
-    out.set_attribute("/parameters", "study", std::string("analyze"));
+    write_provenance(out, analysis.to_json(), "analyze", 1);
     out.set_attribute("/parameters", "source", file.string() + (file.extension() == ".csv" ? "" : ":" + group));
-    out.set_attribute("/parameters", "seed", std::int64_t{1});
-    out.set_attribute("/parameters", "vibroheap_version", std::string(kVersion));
-    out.set_attribute("/parameters", "git_sha", std::string(kGitSha));
-    out.set_attribute("/parameters", "libraries", library_versions());
     write_profiles(out, "/profiles/h", seq);
     std::vector<Figure> figures;
     analyzer->analyze(seq, "h", out, figures);
+    out.set_attribute("/figures", "spec", figures_to_json(figures));
+    out.commit();
+  }
+  if (options.plot) result.figures = plot_run(options.out_dir, options.quiet);
+  return result;
+}
+
+RunResult fit_file(const std::filesystem::path& file, const std::string& label, const std::vector<ParameterSet>& models,
+                   const Registry& registry, const RunOptions& options) {
+  const DataTable table = read_table(file, label);
+  RunResult result;
+  result.data_file = options.out_dir / "run.h5";
+  {
+    OutputFile out(result.data_file);
+    std::string config = "[";
+    for (std::size_t i = 0; i < models.size(); ++i) config += (i ? ", " : "") + models[i].to_json();
+    write_provenance(out, config + "]", "fit", 1);
+    out.set_attribute("/parameters", "source", file.string() + (file.extension() == ".csv" ? "" : ":/analysis/" + label));
+    std::vector<Figure> figures;
+    run_fits(models, table, file.extension() == ".csv" ? "data" : label, registry, out, figures);
     out.set_attribute("/figures", "spec", figures_to_json(figures));
     out.commit();
   }

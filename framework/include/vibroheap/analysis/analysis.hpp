@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "vibroheap/analysis/data_table.hpp"
 #include "vibroheap/analysis/profile_sequence.hpp"
 #include "vibroheap/core/parameters.hpp"
 #include "vibroheap/study/figure.hpp"
@@ -17,8 +18,9 @@ class Analysis {
  public:
   static constexpr PluginKind kKind = PluginKind::kAnalysis;
   virtual ~Analysis() = default;
-  virtual void analyze(const ProfileSequence& seq, const std::string& label, OutputFile& out,
-                       std::vector<Figure>& figures) const = 0;
+  // Writes /analysis/<label> and its figures; returns the same numbers as a table for the fits.
+  virtual DataTable analyze(const ProfileSequence& seq, const std::string& label, OutputFile& out,
+                            std::vector<Figure>& figures) const = 0;
 };
 
 }  // namespace vibroheap

@@ -37,8 +37,8 @@ class Study {
   virtual void run(RunContext& ctx) = 0;
 };
 
-// The schema every study starts from: the run's master `seed` and an optional `[analysis]` table
-// run on every profile sequence the study publishes.
+// The schema every study starts from: the run's master `seed`, an optional `[analysis]` table run
+// on every profile sequence the study publishes, and optional `[[fits]]` run on every analysis.
 Schema study_schema();
 
 struct RunOptions {
@@ -62,6 +62,11 @@ ParameterSet validate_study(const StudyFile& file, const Registry& registry);
 // profile CSV) and writes `<out_dir>/run.h5` (the profiles, /analysis, provenance) and figures.
 RunResult analyze_file(const std::filesystem::path& file, const std::string& group, const ParameterSet& analysis,
                        const Registry& registry, const RunOptions& options);
+
+// `vibroheap fit`: runs fitting models on a data table (a run file's /analysis/<label>, or a CSV)
+// and writes `<out_dir>/run.h5` (/fits, provenance) and figures.
+RunResult fit_file(const std::filesystem::path& file, const std::string& label, const std::vector<ParameterSet>& models,
+                   const Registry& registry, const RunOptions& options);
 
 // Draws the figures described in `<dir>/run.h5` into `<dir>/figures/`; returns the PNG paths.
 std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet);

@@ -1,0 +1,133 @@
+#pragma once
+// The one least-squares engine of the fitting models (Ceres; include only from fitting/*.cpp).
+//
+// Residuals r_i = (y_i − f(p; x_i))/σ_i, one Ceres residual block per point, Levenberg–Marquardt
+// with tight tolerances, bounds from the schema and the data, optional robust loss (Huber,
+// soft-L1, Cauchy: ρ scaled as scipy's f_scale). Uncertainties: Ceres's covariance (JᵀJ)⁻¹
+// (DENSE_SVD) times s² = 2·cost/(M − N_free) — what scipy.optimize.curve_fit reports with
+// absolute_sigma=False; Ceres itself does not scale (research/continuum.md §5).
+
+#include <ceres/ceres.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "vibroheap/core/error.hpp"
+#include "vibroheap/core/parameters.hpp"
+#include "vibroheap/fitting/fitting_model.hpp"
+
+namespace vibroheap::fitting {
+
+struct Parameter {
+  std::string name, unit;
+  double initial = 1.0;  // in the schema's unit
+  bool fixed = false;
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+};
+
+struct Problem {
+  std::string model;
+  std::string x_name, y_name, x_unit, y_unit;
+  std::vector<double> x, y, sigma;  // sigma empty: unit weights
+  std::vector<Parameter> parameters;
+  std::string loss = "linear";
+  double loss_scale = 1.0;
+  int dropped_rows = 0;
+};
+
+// The shared options of every algebraic fitting model: data selection and the robust loss.
+void add_common_options(Schema& s);
+// Reads columns x_name, y_name (and optional "sigma") from the table, applying `missing`.
+Problem make_problem(const std::string& model, const DataTable& data, const std::string& x_name, const std::string& y_name,
+                     const ParameterSet& options);
+// Throws ConfigError naming the value when the problem cannot be fitted.
+void check_problem(const Problem& p, const ParameterSet& options);
+ceres::LossFunction* make_loss(const Problem& p);
+// Fills covariance/correlation/stddev/summary fields after Solve.
+void finish(FitResult& r, ceres::Problem& problem, double* block, const ceres::Solver::Summary& summary, std::size_t m,
+            std::size_t n_free);
+
+template <int N, class Model>
+struct PointResidual {
+  const Model& model;
+  double x, y, inv_sigma;
+  template <class T>
+  bool operator()(const T* p, T* residual) const {
+    residual[0] = (T(y) - model(p, x)) * inv_sigma;
+    return true;
+  }
+};
+
+// Model: `template <class T> T operator()(const T* p, double x) const`, p in schema units.
+template <int N, class Model>
+FitResult solve(const Problem& p, const Model& model) {
+  if (p.parameters.size() != N) throw Error(ErrorCategory::kRuntime, "internal: parameter count mismatch in " + p.model);
+  double block[N];
+  std::vector<int> fixed;
+  std::size_t n_free = 0;
+  for (int k = 0; k < N; ++k) {
+    block[k] = p.parameters[k].initial;
+    if (p.parameters[k].fixed) fixed.push_back(k);
+    else ++n_free;
+  }
+  ceres::Problem problem;
+  ceres::LossFunction* loss = make_loss(p);  // owned by the problem (TAKE_OWNERSHIP), shared by blocks
+  for (std::size_t i = 0; i < p.x.size(); ++i) {
+    auto* cost = new ceres::AutoDiffCostFunction<PointResidual<N, Model>, 1, N>(
+        new PointResidual<N, Model>{model, p.x[i], p.y[i], p.sigma.empty() ? 1.0 : 1.0 / p.sigma[i]});
+    problem.AddResidualBlock(cost, loss, block);
+  }
+  if (!fixed.empty()) problem.SetManifold(block, new ceres::SubsetManifold(N, fixed));
+  for (int k = 0; k < N; ++k) {
+    if (p.parameters[k].fixed) continue;
+    if (std::isfinite(p.parameters[k].lower)) problem.SetParameterLowerBound(block, k, p.parameters[k].lower);
+    if (std::isfinite(p.parameters[k].upper)) problem.SetParameterUpperBound(block, k, p.parameters[k].upper);
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.function_tolerance = 1e-15;
+  options.gradient_tolerance = 1e-16;
+  options.parameter_tolerance = 1e-15;
+  options.max_num_iterations = 500;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+
+  FitResult r;
+  r.model = p.model;
+  r.x = p.x;
+  r.y = p.y;
+  r.x_name = p.x_name;
+  r.y_name = p.y_name;
+  r.x_unit = p.x_unit;
+  r.y_unit = p.y_unit;
+  for (int k = 0; k < N; ++k) {
+    r.names.push_back(p.parameters[k].name);
+    r.units.push_back(p.parameters[k].unit);
+    r.value.push_back(block[k]);
+    r.fixed.push_back(p.parameters[k].fixed);
+  }
+  for (std::size_t i = 0; i < p.x.size(); ++i) {
+    r.fitted.push_back(model(block, p.x[i]));
+    r.residuals.push_back(p.y[i] - r.fitted.back());
+  }
+  finish(r, problem, block, summary, p.x.size(), n_free);
+  if (p.dropped_rows) r.extras.emplace_back("rows_without_data_left_out", p.dropped_rows);
+  // The law on a fine grid over the data's x range, for the figure.
+  double lo = p.x.front(), hi = p.x.front();
+  for (double v : p.x) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  for (int i = 0; i <= 200; ++i) {
+    const double x = lo + (hi - lo) * i / 200.0;
+    r.curve_x.push_back(x);
+    r.curve_y.push_back(model(block, x));
+  }
+  return r;
+}
+
+}  // namespace vibroheap::fitting

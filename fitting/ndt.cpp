@@ -1,0 +1,68 @@
+// fitting_model ndt — c (and optionally μ) of the NDT law (3.8) from v̄(S) (thesis §3.3.1, §5.1.1)
+#include "ndt.hpp"  // transport_laws/ndt.hpp: the law itself
+
+#include "model_helpers.hpp"
+
+namespace vibroheap {
+namespace {
+
+struct NdtCurve {
+  double v_vib;
+  template <class T>
+  T operator()(const T* p, double slope) const {
+    return Ndt::mean_velocity(T(slope), p[0], p[1], v_vib);
+  }
+};
+
+class NdtFit final : public FittingModel {
+ public:
+  explicit NdtFit(const ParameterSet& p) : options_(p) {}
+  FitResult fit(const DataTable& data) const override {
+    using namespace fitting;
+    Problem pr = make_problem("ndt", data, options_.text("x"), options_.text("y"), options_);
+    const double v = options_.real("vibration_velocity") * 1e-3, mu = options_.real("friction");
+    const bool fix_mu = options_.flag("fix_friction");
+    pr.parameters = {{"efficiency", "1", options_.real("efficiency"), false, 0.0},
+                     {"friction", "1", mu, fix_mu, 0.0}};
+    check_problem(pr, options_);
+    if (fix_mu) {
+      require_below(pr, mu, "the fixed friction μ = " + value_str(Value{mu}), options_, "friction");
+      pr.parameters[0].initial = linear_start(pr, [&](double s) { return Ndt::mean_velocity(s, 1.0, mu, v); });
+    } else {
+      const double smax = max_of(pr.x);
+      pr.parameters[1].lower = smax * (1 + 1e-6);  // μ must exceed every slope in the data
+      pr.parameters[1].initial = std::max(mu, 1.1 * smax);
+    }
+    FitResult r = solve<2>(pr, NdtCurve{v});
+    r.extras.emplace_back("vibration_velocity_m_per_s", v);
+    return r;
+  }
+
+ private:
+  ParameterSet options_;
+};
+
+}  // namespace
+
+using fitting::kStandardVibrationVelocity;
+
+VIBROHEAP_PLUGIN(fitting_model, ndt) {
+  Schema s;
+  s.real("efficiency", "1", "c: start value (the thesis's 0.068)").defaults(0.068).greater_than(0);
+  s.real("friction", "1", "μ: the fixed value, or the start value when free (tan θ_c = 0.45 for material 1)").defaults(0.45).greater_than(0);
+  s.flag("fix_friction", "keep μ fixed (as the thesis does with μ = tan θ_c) or fit it with c").defaults(true);
+  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the data (A = 0.04 mm, f = 200 Hz: 50.27)").defaults(kStandardVibrationVelocity).greater_than(0);
+  s.text("x", "data column of slopes").defaults(std::string("slope"));
+  s.text("y", "data column of depth-averaged velocities [m/s]").defaults(std::string("mean_velocity"));
+  fitting::add_common_options(s);
+  fitting::add_fitting_model<NdtFit>(
+      registry, PluginInfo{.name = "ndt",
+                           .summary = "fit c (and μ) of the NDT law (3.8) to v̄(S)",
+                           .doc = "v̄ = (c v_vib/μ²)·S/(1 − (S/μ)²) fitted to (slope, mean_velocity). μ fixed (= tan θ_c, §3.3.1)\n"
+                                  "or free with c (the DEM, §5.1.1: μ = 0.29, c = 0.053 in 2D); μ is bounded above every slope\n"
+                                  "in the data. c and μ are strongly correlated (c enters as c/μ²): read the correlation.",
+                           .source_file = __FILE__,
+                           .parameters = std::move(s)});
+}
+
+}  // namespace vibroheap

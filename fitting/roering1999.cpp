@@ -1,0 +1,62 @@
+// fitting_model roering1999 — K_d and S_c of Roering's law (1.54) from q(S) (fig 1.11, fig 6.4)
+#include "roering1999.hpp"  // transport_laws/roering1999.hpp
+
+#include "model_helpers.hpp"
+
+namespace vibroheap {
+namespace {
+
+struct RoeringCurve {
+  template <class T>
+  T operator()(const T* p, double slope) const {
+    return Roering1999::flux(T(slope), p[0] * 1e-6, p[1]);  // K_d in mm²/s
+  }
+};
+
+class RoeringFit final : public FittingModel {
+ public:
+  explicit RoeringFit(const ParameterSet& p) : options_(p) {}
+  FitResult fit(const DataTable& data) const override {
+    using namespace fitting;
+    Problem pr = make_problem("roering1999", data, options_.text("x"), options_.text("y"), options_);
+    const bool fix_sc = options_.flag("fix_critical_slope");
+    pr.parameters = {{"diffusivity", "mm^2/s", options_.real("diffusivity"), false, 0.0},
+                     {"critical_slope", "1", options_.real("critical_slope"), fix_sc, 0.0}};
+    check_problem(pr, options_);
+    const double smax = max_of(pr.x);
+    if (fix_sc) {
+      require_below(pr, options_.real("critical_slope"), "the fixed S_c", options_, "critical_slope");
+    } else {
+      pr.parameters[1].lower = smax * (1 + 1e-6);
+      pr.parameters[1].initial = std::max(options_.real("critical_slope"), 1.1 * smax);
+    }
+    const double sc = pr.parameters[1].initial;
+    pr.parameters[0].initial = linear_start(pr, [&](double s) { return Roering1999::flux(s, 1e-6, sc); });
+    return solve<2>(pr, RoeringCurve{});
+  }
+
+ private:
+  ParameterSet options_;
+};
+
+}  // namespace
+
+VIBROHEAP_PLUGIN(fitting_model, roering1999) {
+  Schema s;
+  s.real("diffusivity", "mm^2/s", "K_d: start value (fig 6.4: 1.0e3)").defaults(1.0e3).greater_than(0);
+  s.real("critical_slope", "1", "S_c: start value, or the fixed value (fig 6.4: 0.38)").defaults(0.38).greater_than(0);
+  s.flag("fix_critical_slope", "keep S_c fixed").defaults(false);
+  s.text("x", "data column of (global or local) slopes").defaults(std::string("slope"));
+  s.text("y", "data column of fluxes [m²/s]").defaults(std::string("flux"));
+  fitting::add_common_options(s);
+  fitting::add_fitting_model<RoeringFit>(
+      registry, PluginInfo{.name = "roering1999",
+                           .summary = "fit K_d and S_c of Roering et al. 1999 (1.54) to q(S)",
+                           .doc = "q = K_d·S/(1 − (S/S_c)²) fitted to (slope, flux) (thesis 1.54; fig 1.11: K_d = 0.77 g cm⁻¹ s⁻¹,\n"
+                                  "S_c = 0.56 for Roering et al. 2001; fig 6.4: K_d = 1.0×10³ mm²/s, S_c = 0.38 for NDT steady flows).\n"
+                                  "S_c is bounded above every slope in the data.",
+                           .source_file = __FILE__,
+                           .parameters = std::move(s)});
+}
+
+}  // namespace vibroheap

@@ -1,0 +1,50 @@
+#pragma once
+// Fitting models (plugins of kind `fitting_model`, in fitting/): fit a law to a table of data —
+// from the analysis pipeline, a run file's /analysis, or a CSV — and report estimates with 1σ
+// uncertainties from the Jacobian covariance scaled by the residual variance, as scipy's
+// curve_fit does by default. Ceres appears only in fitting/; this header is Ceres-free.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "vibroheap/analysis/data_table.hpp"
+#include "vibroheap/core/parameters.hpp"
+
+namespace vibroheap {
+
+class OutputFile;
+
+
+struct FitResult {
+  std::string model;
+  std::vector<std::string> names, units;  // parameters in the units of the model's schema
+  std::vector<double> value, stddev;
+  std::vector<bool> fixed;
+  std::vector<double> covariance, correlation;  // row-major N × N (fixed parameters: zero rows)
+  std::vector<double> x, y, fitted, residuals;  // the data used, in SI
+  std::string x_name, y_name, x_unit, y_unit;
+  std::vector<double> curve_x, curve_y;         // the fitted law on a fine grid, for figures
+  double cost = 0;              // ½ Σ ρ(r²)
+  double residual_variance = 0; // s² = 2·cost/(M − N_free)
+  int iterations = 0;
+  std::string termination, summary;
+  std::vector<std::pair<std::string, double>> extras;  // model-specific numbers (e.g. NDT mean)
+
+  std::string table() const;  // the short table printed after a fit
+};
+
+class FittingModel {
+ public:
+  static constexpr PluginKind kKind = PluginKind::kFittingModel;
+  virtual ~FittingModel() = default;
+  // Throws ConfigError (usage/physics) for bad data: empty, NaN, fewer points than parameters,
+  // slopes beyond a fixed critical slope.
+  virtual FitResult fit(const DataTable& data) const = 0;
+};
+
+// /fits/<group>/{names, value, stddev, covariance, correlation, residuals, x, y, fitted, curve_x,
+// curve_y} with units and the solver summary as attributes.
+void write_fit(OutputFile& out, const std::string& group, const FitResult& fit);
+
+}  // namespace vibroheap

@@ -1,0 +1,68 @@
+#include <cmath>
+#include <cstdio>
+
+#include "vibroheap/core/error.hpp"
+#include "vibroheap/fitting/fitting_model.hpp"
+#include "vibroheap/io/output_file.hpp"
+
+namespace vibroheap {
+
+std::string FitResult::table() const {
+  char line[256];
+  std::string s;
+  std::snprintf(line, sizeof line, "%s: %zu points, %s after %d iterations, residual s = %.4g %s\n", model.c_str(),
+                x.size(), termination.c_str(), iterations, std::sqrt(residual_variance), y_unit.c_str());
+  s += line;
+  std::snprintf(line, sizeof line, "  %-22s %14s %14s  %s\n", "parameter", "value", "1σ", "unit");
+  s += line;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (fixed[i]) std::snprintf(line, sizeof line, "  %-22s %14.6g %14s  %s\n", names[i].c_str(), value[i], "(fixed)", units[i].c_str());
+    else std::snprintf(line, sizeof line, "  %-22s %14.6g %14.3g  %s\n", names[i].c_str(), value[i], stddev[i], units[i].c_str());
+    s += line;
+  }
+  const std::size_t n = names.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      if (!fixed[i] && !fixed[j]) {
+        std::snprintf(line, sizeof line, "  correlation(%s, %s) = %.4f\n", names[i].c_str(), names[j].c_str(),
+                      correlation[i * n + j]);
+        s += line;
+      }
+  for (const auto& [name, v] : extras) {
+    std::snprintf(line, sizeof line, "  %s = %.6g\n", name.c_str(), v);
+    s += line;
+  }
+  return s;
+}
+
+void write_fit(OutputFile& out, const std::string& group, const FitResult& r) {
+  const std::size_t n = r.names.size();
+  out.write_strings(group + "/names", r.names);
+  out.write_strings(group + "/units", r.units);
+  out.write(group + "/value", std::span<const double>(r.value), "see units");
+  out.write(group + "/stddev", std::span<const double>(r.stddev), "see units");
+  out.write(group + "/covariance", std::span<const double>(r.covariance), "see units", {n, n});
+  out.write(group + "/correlation", std::span<const double>(r.correlation), "1", {n, n});
+  std::vector<std::int64_t> fixed;
+  for (bool f : r.fixed) fixed.push_back(f);
+  out.write(group + "/fixed", std::span<const std::int64_t>(fixed), "1");
+  out.write(group + "/x", std::span<const double>(r.x), r.x_unit);
+  out.write(group + "/y", std::span<const double>(r.y), r.y_unit);
+  out.write(group + "/fitted", std::span<const double>(r.fitted), r.y_unit);
+  out.write(group + "/residuals", std::span<const double>(r.residuals), r.y_unit);
+  out.write(group + "/curve_x", std::span<const double>(r.curve_x), r.x_unit);
+  out.write(group + "/curve_y", std::span<const double>(r.curve_y), r.y_unit);
+  out.set_attribute(group, "model", r.model);
+  out.set_attribute(group, "x", r.x_name);
+  out.set_attribute(group, "y", r.y_name);
+  out.set_attribute(group, "cost", r.cost);
+  out.set_attribute(group, "residual_variance", r.residual_variance);
+  out.set_attribute(group, "iterations", std::int64_t{r.iterations});
+  out.set_attribute(group, "termination", r.termination);
+  out.set_attribute(group, "solver_summary", r.summary);
+  out.set_attribute(group, "uncertainty",
+                    std::string("1 sigma: (J^T J)^-1 scaled by s^2 = 2 cost/(M - N_free), as scipy curve_fit (absolute_sigma=False)"));
+  for (const auto& [name, v] : r.extras) out.set_attribute(group, name, v);
+}
+
+}  // namespace vibroheap
