@@ -15,7 +15,8 @@ struct ExponentialCurve {
 class ExponentialProfileFit final : public FittingModel {
  public:
   explicit ExponentialProfileFit(const ParameterSet& p) : options_(p) {}
-  FitResult fit(const DataTable& data) const override {
+  FitResult fit(const FitData& input) const override {
+    const DataTable& data = input.require_table("exponential_profile");
     using namespace fitting;
     const double h = options_.real("height") * 1e-3, d = options_.real("grain_diameter") * 1e-3;
     if (h <= 5 * d) {

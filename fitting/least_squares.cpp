@@ -62,6 +62,19 @@ void check_problem(const Problem& p, const ParameterSet&) {
     if (!(s > 0)) fail("every sigma must be > 0");
 }
 
+ceres::Solver::Options solver_options() {
+  ceres::Solver::Options options;
+  // With 1–3 parameters, the normal equations JᵀJ (N × N) are cheap and well conditioned enough; a
+  // dense QR would copy the whole M × N Jacobian every iteration.
+  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  options.function_tolerance = 1e-15;
+  options.gradient_tolerance = 1e-16;
+  options.parameter_tolerance = 1e-15;
+  options.max_num_iterations = 500;
+  options.logging_type = ceres::SILENT;
+  return options;
+}
+
 ceres::LossFunction* make_loss(const Problem& p) {
   if (p.loss == "huber") return new ceres::HuberLoss(p.loss_scale);
   if (p.loss == "soft_l1") return new ceres::SoftLOneLoss(p.loss_scale);
@@ -80,15 +93,43 @@ void finish(FitResult& r, ceres::Problem& problem, double* block, const ceres::S
   r.covariance.assign(n * n, 0.0);
   r.correlation.assign(n * n, 0.0);
   r.stddev.assign(n, 0.0);
-  ceres::Covariance::Options options;
-  options.algorithm_type = ceres::DENSE_SVD;
-  ceres::Covariance covariance(options);
-  const std::vector<std::pair<const double*, const double*>> blocks{{block, block}};
-  if (!covariance.Compute(blocks, &problem) || !covariance.GetCovarianceBlock(block, block, r.covariance.data())) {
-    r.termination += " (covariance not computable: the parameters are not all determined by the data)";
-    for (auto& v : r.stddev) v = std::numeric_limits<double>::quiet_NaN();
-    return;
+  // (JᵀJ)⁻¹ over the free parameters from Ceres's Jacobian at the solution (the loss applied, as
+  // scipy's least_squares does). Pseudo-inverse with scipy curve_fit's cut-off: singular values of
+  // J below eps·max(M, N)·s_max are dropped (research/continuum.md §5).
+  ceres::CRSMatrix jacobian;
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = {block};
+  problem.Evaluate(evaluate, nullptr, nullptr, nullptr, &jacobian);
+  std::vector<int> free;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!r.fixed[k]) free.push_back(static_cast<int>(k));
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(long(free.size()), long(free.size()));
+  std::vector<int> column_to_free(n, -1);
+  for (std::size_t j = 0; j < free.size(); ++j) column_to_free[free[j]] = int(j);
+  for (int row = 0; row < jacobian.num_rows; ++row) {
+    for (int a = jacobian.rows[row]; a < jacobian.rows[row + 1]; ++a) {
+      const int fa = column_to_free[jacobian.cols[a]];
+      if (fa < 0) continue;
+      for (int b = jacobian.rows[row]; b < jacobian.rows[row + 1]; ++b) {
+        const int fb = column_to_free[jacobian.cols[b]];
+        if (fb >= 0) jtj(fa, fb) += jacobian.values[a] * jacobian.values[b];
+      }
+    }
   }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(jtj);
+  const Eigen::VectorXd lambda = eigen.eigenvalues();  // the squared singular values of J
+  const double s_max = std::sqrt(std::max(lambda.maxCoeff(), 0.0));
+  const double cut = std::numeric_limits<double>::epsilon() * double(std::max(m, free.size())) * s_max;
+  Eigen::VectorXd inverse = Eigen::VectorXd::Zero(lambda.size());
+  bool deficient = false;
+  for (long i = 0; i < lambda.size(); ++i) {
+    if (std::sqrt(std::max(lambda(i), 0.0)) > cut) inverse(i) = 1.0 / lambda(i);
+    else deficient = true;
+  }
+  const Eigen::MatrixXd cov = eigen.eigenvectors() * inverse.asDiagonal() * eigen.eigenvectors().transpose();
+  if (deficient) r.termination += " (the data do not determine every parameter: rank-deficient Jacobian)";
+  for (std::size_t a = 0; a < free.size(); ++a)
+    for (std::size_t b = 0; b < free.size(); ++b) r.covariance[free[a] * n + free[b]] = cov(long(a), long(b));
   for (auto& v : r.covariance) v *= r.residual_variance;
   for (std::size_t i = 0; i < n; ++i) r.stddev[i] = std::sqrt(std::max(0.0, r.covariance[i * n + i]));
   for (std::size_t i = 0; i < n; ++i)

@@ -46,9 +46,27 @@ Problem make_problem(const std::string& model, const DataTable& data, const std:
 // Throws ConfigError naming the value when the problem cannot be fitted.
 void check_problem(const Problem& p, const ParameterSet& options);
 ceres::LossFunction* make_loss(const Problem& p);
+// Solver options shared by every fit: Levenberg–Marquardt with tight tolerances.
+ceres::Solver::Options solver_options();
 // Fills covariance/correlation/stddev/summary fields after Solve.
 void finish(FitResult& r, ceres::Problem& problem, double* block, const ceres::Solver::Summary& summary, std::size_t m,
             std::size_t n_free);
+
+// A run of consecutive points in one residual block (used with the plain squared loss): little
+// per-block overhead, and the Jets of a block stay small enough to live in the cache.
+template <int N, class Model>
+struct BatchResidual {
+  const Model& model;
+  const double* x;
+  const double* y;
+  std::vector<double> inv_sigma;
+  template <class T>
+  bool operator()(const T* p, T* residual) const {
+    for (std::size_t i = 0; i < inv_sigma.size(); ++i) residual[i] = (T(y[i]) - model(p, x[i])) * inv_sigma[i];
+    return true;
+  }
+};
+inline constexpr std::size_t kBatch = 256;
 
 template <int N, class Model>
 struct PointResidual {
@@ -61,8 +79,12 @@ struct PointResidual {
   }
 };
 
-// Model: `template <class T> T operator()(const T* p, double x) const`, p in schema units.
-template <int N, class Model>
+enum class Derivatives { kAutomatic, kCentralDifferences };
+
+// Model: `template <class T> T operator()(const T* p, double x) const`, p in schema units (with
+// kCentralDifferences, a plain `double operator()(const double* p, double x) const` suffices:
+// models that integrate an ODE per point).
+template <int N, class Model, Derivatives kDerivatives = Derivatives::kAutomatic>
 FitResult solve(const Problem& p, const Model& model) {
   if (p.parameters.size() != N) throw Error(ErrorCategory::kRuntime, "internal: parameter count mismatch in " + p.model);
   double block[N];
@@ -75,10 +97,33 @@ FitResult solve(const Problem& p, const Model& model) {
   }
   ceres::Problem problem;
   ceres::LossFunction* loss = make_loss(p);  // owned by the problem (TAKE_OWNERSHIP), shared by blocks
-  for (std::size_t i = 0; i < p.x.size(); ++i) {
-    auto* cost = new ceres::AutoDiffCostFunction<PointResidual<N, Model>, 1, N>(
-        new PointResidual<N, Model>{model, p.x[i], p.y[i], p.sigma.empty() ? 1.0 : 1.0 / p.sigma[i]});
-    problem.AddResidualBlock(cost, loss, block);
+  if (!loss) {
+    // Plain least squares: blocks of kBatch consecutive points.
+    for (std::size_t first = 0; first < p.x.size(); first += kBatch) {
+      const std::size_t count = std::min(kBatch, p.x.size() - first);
+      std::vector<double> inv_sigma(count, 1.0);
+      for (std::size_t i = 0; i < count && !p.sigma.empty(); ++i) inv_sigma[i] = 1.0 / p.sigma[first + i];
+      auto* residual = new BatchResidual<N, Model>{model, p.x.data() + first, p.y.data() + first, std::move(inv_sigma)};
+      const int m = static_cast<int>(count);
+      ceres::CostFunction* cost = nullptr;
+      if constexpr (kDerivatives == Derivatives::kAutomatic)
+        cost = new ceres::AutoDiffCostFunction<BatchResidual<N, Model>, ceres::DYNAMIC, N>(residual, m);
+      else
+        cost = new ceres::NumericDiffCostFunction<BatchResidual<N, Model>, ceres::CENTRAL, ceres::DYNAMIC, N>(
+            residual, ceres::TAKE_OWNERSHIP, m);
+      problem.AddResidualBlock(cost, nullptr, block);
+    }
+  } else {
+    // A robust loss acts on each point's residual: one block per point.
+    for (std::size_t i = 0; i < p.x.size(); ++i) {
+      auto* residual = new PointResidual<N, Model>{model, p.x[i], p.y[i], p.sigma.empty() ? 1.0 : 1.0 / p.sigma[i]};
+      ceres::CostFunction* cost = nullptr;
+      if constexpr (kDerivatives == Derivatives::kAutomatic)
+        cost = new ceres::AutoDiffCostFunction<PointResidual<N, Model>, 1, N>(residual);
+      else
+        cost = new ceres::NumericDiffCostFunction<PointResidual<N, Model>, ceres::CENTRAL, 1, N>(residual);
+      problem.AddResidualBlock(cost, loss, block);
+    }
   }
   if (!fixed.empty()) problem.SetManifold(block, new ceres::SubsetManifold(N, fixed));
   for (int k = 0; k < N; ++k) {
@@ -86,15 +131,8 @@ FitResult solve(const Problem& p, const Model& model) {
     if (std::isfinite(p.parameters[k].lower)) problem.SetParameterLowerBound(block, k, p.parameters[k].lower);
     if (std::isfinite(p.parameters[k].upper)) problem.SetParameterUpperBound(block, k, p.parameters[k].upper);
   }
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.function_tolerance = 1e-15;
-  options.gradient_tolerance = 1e-16;
-  options.parameter_tolerance = 1e-15;
-  options.max_num_iterations = 500;
-  options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
+  ceres::Solve(solver_options(), &problem, &summary);
 
   FitResult r;
   r.model = p.model;

@@ -17,7 +17,8 @@ struct NdtCurve {
 class NdtFit final : public FittingModel {
  public:
   explicit NdtFit(const ParameterSet& p) : options_(p) {}
-  FitResult fit(const DataTable& data) const override {
+  FitResult fit(const FitData& input) const override {
+    const DataTable& data = input.require_table("ndt");
     using namespace fitting;
     Problem pr = make_problem("ndt", data, options_.text("x"), options_.text("y"), options_);
     const double v = options_.real("vibration_velocity") * 1e-3, mu = options_.real("friction");

@@ -16,7 +16,8 @@ struct RoeringCurve {
 class RoeringFit final : public FittingModel {
  public:
   explicit RoeringFit(const ParameterSet& p) : options_(p) {}
-  FitResult fit(const DataTable& data) const override {
+  FitResult fit(const FitData& input) const override {
+    const DataTable& data = input.require_table("roering1999");
     using namespace fitting;
     Problem pr = make_problem("roering1999", data, options_.text("x"), options_.text("y"), options_);
     const bool fix_sc = options_.flag("fix_critical_slope");

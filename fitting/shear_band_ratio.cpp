@@ -14,7 +14,8 @@ struct RatioLine {
 class ShearBandRatioFit final : public FittingModel {
  public:
   explicit ShearBandRatioFit(const ParameterSet& p) : options_(p) {}
-  FitResult fit(const DataTable& data) const override {
+  FitResult fit(const FitData& input) const override {
+    const DataTable& data = input.require_table("shear_band_ratio");
     using namespace fitting;
     Problem pr = make_problem("shear_band_ratio", data, options_.text("x"), options_.text("y"), options_);
     pr.parameters = {{"shear_band", "1", 1.0, false}};

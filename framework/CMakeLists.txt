@@ -19,6 +19,7 @@ add_library(vibroheap_framework
   src/analysis/data_table.cpp
   src/analysis/profile_analysis.cpp
   src/analysis/profile_sequence.cpp
+  src/continuum/random_walk.cpp
   src/continuum/solver.cpp
   src/continuum/steady_profile.cpp
   src/fitting/fit_result.cpp

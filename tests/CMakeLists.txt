@@ -29,5 +29,5 @@ vibroheap_test(analysis_tests
   SOURCES analysis/estimators_test.cpp analysis/csv_test.cpp
   LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)
 vibroheap_test(fitting_tests
-  SOURCES fitting/fitting_test.cpp
-  LIBS vibroheap_plugins)
+  SOURCES fitting/fitting_test.cpp fitting/dynamic_models_test.cpp
+  LIBS vibroheap_plugins vibroheap_transport_laws vibroheap_excitations)

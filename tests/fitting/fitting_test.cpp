@@ -35,6 +35,8 @@ std::unique_ptr<FittingModel> model(const std::string& toml) {
   return registry().create<FittingModel>(p, 1);
 }
 
+FitResult fit(const std::string& toml, const DataTable& t) { return model(toml)->fit(FitData{&t}); }
+
 const double kV = 0.04e-3 * 2 * M_PI * 200;  // v_vib of the default condition [m/s]
 
 struct Case {
@@ -81,7 +83,7 @@ DataTable synthetic(const Case& c, std::size_t n, double noise, std::uint64_t se
 // The free parameters of a case are those that are not marked (fixed) in its fit.
 TEST(Fitting, NoiselessDataRecoversTheTruthTo1e8) {
   for (const Case& c : cases()) {
-    const FitResult r = model(c.toml)->fit(synthetic(c, 40, 0.0, 1));
+    const FitResult r = fit(c.toml, synthetic(c, 40, 0.0, 1));
     for (std::size_t k = 0; k < c.truth.size(); ++k)
       EXPECT_NEAR(r.value[k] / c.truth[k], 1.0, 1e-8) << c.name << " " << r.names[k];
   }
@@ -92,7 +94,8 @@ TEST(Fitting, TwoSigmaIntervalsCoverTheTruthInAbout95PercentOf200Realisations) {
     const auto fit_model = model(c.toml);
     int inside = 0, total = 0;
     for (std::uint64_t seed = 0; seed < 200; ++seed) {
-      const FitResult r = fit_model->fit(synthetic(c, 40, c.noise, 1000 + seed));
+      const DataTable t = synthetic(c, 40, c.noise, 1000 + seed);
+      const FitResult r = fit_model->fit(FitData{&t});
       for (std::size_t k = 0; k < c.truth.size(); ++k) {
         if (r.fixed[k]) continue;
         ++total;
@@ -142,7 +145,7 @@ TEST(Fitting, AgreesWithScipyCurveFit) {
     std::ifstream out(dir / "out.txt");
     std::vector<double> scipy;
     for (double v; out >> v;) scipy.push_back(v);
-    const FitResult r = model(c.toml)->fit(t);
+    const FitResult r = fit(c.toml, t);
     std::vector<std::size_t> free;
     for (std::size_t k = 0; k < r.fixed.size(); ++k)
       if (!r.fixed[k]) free.push_back(k);
@@ -159,7 +162,7 @@ TEST(Fitting, AgreesWithScipyCurveFit) {
 
 std::string error_of(const std::string& toml, const DataTable& t, ErrorCategory* category = nullptr) {
   try {
-    model(toml)->fit(t);
+    fit(toml, t);
   } catch (const ConfigError& e) {
     if (category) *category = e.category();
     return e.what();
@@ -177,7 +180,7 @@ TEST(Fitting, BadDataIsAClearError) {
   with_nan.columns["mean_velocity"][3] = std::nan("");
   EXPECT_EQ(error_of("type = \"ndt\"\n", with_nan).substr(0, 38), "error: ndt: row 3 has no value (slope ");
   EXPECT_NE(error_of("type = \"ndt\"\n", with_nan).find("set missing = \"drop\""), std::string::npos);
-  const FitResult dropped = model("type = \"ndt\"\nmissing = \"drop\"\n")->fit(with_nan);
+  const FitResult dropped = fit("type = \"ndt\"\nmissing = \"drop\"\n", with_nan);
   EXPECT_EQ(dropped.x.size(), 9u);
 
   DataTable steep = synthetic(cases()[0], 10, 0.0, 1);
@@ -202,8 +205,8 @@ TEST(Fitting, RobustLossResistsAnOutlier) {
   const Case c = cases()[0];
   DataTable t = synthetic(c, 40, c.noise, 5);
   t.columns["mean_velocity"][20] *= 5;  // one wild point
-  const double plain = model(c.toml)->fit(t).value[0];
-  const double robust = model(c.toml + "loss = \"huber\"\nloss_scale = 4e-4\n")->fit(t).value[0];
+  const double plain = fit(c.toml, t).value[0];
+  const double robust = fit(c.toml + "loss = \"huber\"\nloss_scale = 4e-4\n", t).value[0];
   EXPECT_LT(std::abs(robust / 0.068 - 1), std::abs(plain / 0.068 - 1) / 3);
 }
 

@@ -7,6 +7,17 @@
 
 namespace vibroheap {
 
+const DataTable& FitData::require_table(const std::string& model) const {
+  if (table) return *table;
+  throw Error(ErrorCategory::kUsage, model + " fits a table of values (an analysis, or a CSV of named columns), and none was given");
+}
+
+const ProfileSequence& FitData::require_profiles(const std::string& model) const {
+  if (profiles) return *profiles;
+  throw Error(ErrorCategory::kUsage, model + " fits a sequence of profiles h(r, t) (a run file's /profiles, or a profile CSV), "
+                                             "and none was given");
+}
+
 std::string FitResult::table() const {
   char line[256];
   std::string s;

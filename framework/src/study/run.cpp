@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <optional>
 
 #include "vibroheap/analysis/analysis.hpp"
 #include "vibroheap/fitting/fitting_model.hpp"
@@ -52,12 +53,12 @@ std::pair<double, std::string> display(const std::string& unit) {
 }
 
 // Each fitting model on one table: /fits/<label>/<model>, a printed table, and a figure.
-void run_fits(const std::vector<ParameterSet>& models, const DataTable& table, const std::string& label,
+void run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
               const Registry& registry, OutputFile& out, std::vector<Figure>& figures) {
   std::map<std::string, int> seen;
   for (const ParameterSet& m : models) {
     const auto model = registry.create<FittingModel>(m, 1);
-    const FitResult r = model->fit(table);
+    const FitResult r = model->fit(data);
     const int repeat = seen[m.type()]++;
     const std::string name = m.type() + (repeat ? "_" + std::to_string(repeat) : "");
     const std::string group = "/fits/" + label + "/" + name;
@@ -118,7 +119,7 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
       const auto analysis = registry.create<Analysis>(config.plugin("analysis"), ctx.seed);
       for (const auto& [label, seq] : ctx.profiles) {
         const DataTable table = analysis->analyze(seq, label, out, ctx.figures);
-        if (config.has("fits")) run_fits(config.plugins("fits"), table, label, registry, out, ctx.figures);
+        if (config.has("fits")) run_fits(config.plugins("fits"), FitData{&table, &seq}, label, registry, out, ctx.figures);
       }
     }
     if (!ctx.figures.empty()) out.set_attribute("/figures", "spec", figures_to_json(ctx.figures));
@@ -150,7 +151,16 @@ RunResult analyze_file(const std::filesystem::path& file, const std::string& gro
 
 RunResult fit_file(const std::filesystem::path& file, const std::string& label, const std::vector<ParameterSet>& models,
                    const Registry& registry, const RunOptions& options) {
-  const DataTable table = read_table(file, label);
+  // What the models need: profiles (a run file's /profiles/<label> or a profile CSV) and/or a table
+  // (a run file's /analysis/<label> or a CSV of named columns).
+  bool profiles_needed = false, table_needed = false;
+  for (const auto& m : models) (registry.create<FittingModel>(m, 1)->needs_profiles() ? profiles_needed : table_needed) = true;
+  const bool csv = file.extension() == ".csv";
+  std::optional<ProfileSequence> seq;
+  std::optional<DataTable> table;
+  if (profiles_needed) seq = csv ? read_profiles_csv(file) : read_profiles_hdf5(file, "/profiles/" + label);
+  if (table_needed) table = read_table(file, label);
+  const FitData data{table ? &*table : nullptr, seq ? &*seq : nullptr};
   RunResult result;
   result.data_file = options.out_dir / "run.h5";
   {
@@ -160,7 +170,7 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
     write_provenance(out, config + "]", "fit", 1);
     out.set_attribute("/parameters", "source", file.string() + (file.extension() == ".csv" ? "" : ":/analysis/" + label));
     std::vector<Figure> figures;
-    run_fits(models, table, file.extension() == ".csv" ? "data" : label, registry, out, figures);
+    run_fits(models, data, csv ? "data" : label, registry, out, figures);
     out.set_attribute("/figures", "spec", figures_to_json(figures));
     out.commit();
   }

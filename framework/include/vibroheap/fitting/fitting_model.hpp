@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "vibroheap/analysis/data_table.hpp"
+#include "vibroheap/analysis/profile_sequence.hpp"
 #include "vibroheap/core/parameters.hpp"
 
 namespace vibroheap {
@@ -34,13 +35,23 @@ struct FitResult {
   std::string table() const;  // the short table printed after a fit
 };
 
+// What a fit may be given: a table (analysis results, a CSV) and/or the profile sequence itself.
+struct FitData {
+  const DataTable* table = nullptr;
+  const ProfileSequence* profiles = nullptr;
+  const DataTable& require_table(const std::string& model) const;
+  const ProfileSequence& require_profiles(const std::string& model) const;
+};
+
 class FittingModel {
  public:
   static constexpr PluginKind kKind = PluginKind::kFittingModel;
   virtual ~FittingModel() = default;
   // Throws ConfigError (usage/physics) for bad data: empty, NaN, fewer points than parameters,
   // slopes beyond a fixed critical slope.
-  virtual FitResult fit(const DataTable& data) const = 0;
+  virtual FitResult fit(const FitData& data) const = 0;
+  // True for models fitted to profiles h(r, t) rather than to a table.
+  virtual bool needs_profiles() const { return false; }
 };
 
 // /fits/<group>/{names, value, stddev, covariance, correlation, residuals, x, y, fitted, curve_x,
