@@ -255,6 +255,7 @@ TEST_F(Cli, ContinuumStudyReducedRunWritesProfilesForEachLaw) {
         "h = f['profiles/h/value'][()]\n"
         "assert abs(h[0, 0] - 0.01) < 1e-4 and h[4, 0] < h[0, 0]\n"
         "assert f['analysis/h_ndt/flux'].shape[0] == 4  # the shipped [analysis]: four positions\n"
+        "assert 'efficiency' in list(f['fits/h_ndt/ndt/names'].asstr()[()])  # and its [[fits]]\n"
         "v = f['observables/volume_ndt/value'][()] - f['observables/boundary_volume_ndt/value'][()]\n"
         "assert np.ptp(v) < 1e-13 * v[0], v\n"
         "print('ok')\n");
@@ -356,6 +357,30 @@ TEST_F(Cli, AnalyzeReportsBadOptionsAndMissingProfiles) {
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err.substr(0, r.err.find('\n')),
             "error: --set slope_windw=3: unknown key 'slope_windw' in analysis 'profile_analysis'; did you mean 'slope_window'?");
+}
+
+TEST_F(Cli, FitReadsACsvOfNamedColumnsAndPrintsItsTable) {
+  std::string csv = "# units: slope=1, mean_velocity=mm/s\nslope,mean_velocity\n";
+  for (int i = 1; i <= 20; ++i) {
+    const double S = 0.02 * i, v = 0.068 * 50.26548245743669 / (0.45 * 0.45) * S / (1 - S * S / (0.45 * 0.45));
+    char row[64];
+    std::snprintf(row, sizeof row, "%.17g,%.17g\n", S, v);
+    csv += row;
+  }
+  write("data.csv", csv);
+  Result r = run("fit ndt data.csv --out fitted --no-plot");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("ndt: 20 points, CONVERGENCE"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  efficiency                      0.068"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  friction                         0.45        (fixed)  1"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir_ / "fitted/run.h5"));
+  r = run("fit ndt data.csv --set y=velocity --out x --no-plot");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "error: ndt: the data has no column 'velocity'\n  columns: mean_velocity, slope\n");
+  r = run("fit ndt data.csv --set friction=0.3 --out x --no-plot");
+  EXPECT_EQ(r.code, 3) << r.err;
+  r = run("fit ndtt data.csv");
+  EXPECT_EQ(r.err.substr(0, r.err.find('\n')), "error: vibroheap fit:1:8: unknown fitting_model 'ndtt'; did you mean 'ndt'?");
 }
 
 TEST_F(Cli, ValidateAcceptsEveryShippedStudy) {
