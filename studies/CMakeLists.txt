@@ -1,5 +1,7 @@
 add_library(vibroheap_studies
   continuum_relaxation/continuum_relaxation.cpp
+  random_walk/random_walk.cpp
   excitation_trace/excitation_trace.cpp
+  itokawa_crater/itokawa_crater.cpp
   register.cpp)
-target_link_libraries(vibroheap_studies PUBLIC vibroheap_framework)
+target_link_libraries(vibroheap_studies PUBLIC vibroheap_framework vibroheap_transport_laws vibroheap_excitations vibroheap_initial_profiles)

@@ -8,10 +8,14 @@ namespace vibroheap {
 
 VIBROHEAP_DECLARE_PLUGIN(study, continuum_relaxation)
 VIBROHEAP_DECLARE_PLUGIN(study, excitation_trace)
+VIBROHEAP_DECLARE_PLUGIN(study, itokawa_crater)
+VIBROHEAP_DECLARE_PLUGIN(study, random_walk)
 
 void register_studies(Registry& registry) {
   VIBROHEAP_CALL_PLUGIN(study, continuum_relaxation)
   VIBROHEAP_CALL_PLUGIN(study, excitation_trace)
+  VIBROHEAP_CALL_PLUGIN(study, itokawa_crater)
+  VIBROHEAP_CALL_PLUGIN(study, random_walk)
 }
 
 }  // namespace vibroheap
