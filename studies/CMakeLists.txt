@@ -1,6 +1,7 @@
 add_library(vibroheap_studies
   continuum_relaxation/continuum_relaxation.cpp
   random_walk/random_walk.cpp
+  roering_vs_ndt/roering_vs_ndt.cpp
   excitation_trace/excitation_trace.cpp
   itokawa_crater/itokawa_crater.cpp
   register.cpp)

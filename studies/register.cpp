@@ -10,12 +10,14 @@ VIBROHEAP_DECLARE_PLUGIN(study, continuum_relaxation)
 VIBROHEAP_DECLARE_PLUGIN(study, excitation_trace)
 VIBROHEAP_DECLARE_PLUGIN(study, itokawa_crater)
 VIBROHEAP_DECLARE_PLUGIN(study, random_walk)
+VIBROHEAP_DECLARE_PLUGIN(study, roering_vs_ndt)
 
 void register_studies(Registry& registry) {
   VIBROHEAP_CALL_PLUGIN(study, continuum_relaxation)
   VIBROHEAP_CALL_PLUGIN(study, excitation_trace)
   VIBROHEAP_CALL_PLUGIN(study, itokawa_crater)
   VIBROHEAP_CALL_PLUGIN(study, random_walk)
+  VIBROHEAP_CALL_PLUGIN(study, roering_vs_ndt)
 }
 
 }  // namespace vibroheap

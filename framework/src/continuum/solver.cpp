@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "vibroheap/core/error.hpp"
 
@@ -201,7 +202,8 @@ void ContinuumSolver::step_implicit(std::vector<double>& h, double& t, double t_
     if (on_step) on_step(t, h);
     return;
   }
-  for (int attempt = 0; attempt < 60; ++attempt) {
+  double previous_err = std::numeric_limits<double>::infinity();
+  for (int attempt = 0; attempt < 100; ++attempt) {
     const double c = kD * dt;
     const double rate0 = rhs(t, h, f0_, false);
     store_face_rates(face_rate0_);
@@ -246,7 +248,11 @@ void ContinuumSolver::step_implicit(std::vector<double>& h, double& t, double t_
     const double factor = err > 0 ? std::clamp(0.9 * std::pow(err, -1.0 / 3.0), 0.2, 4.0) : 4.0;
     if (err > 1.0) {
       ++stats_.rejected;
-      dt *= factor;
+      // The estimate falls as dt³ only once dt resolves the stiffest mode; a rejection that barely
+      // lowered it means dt is still far above 1/|λ| there (the trapezoidal stage rings: f_z ≈ −f₀),
+      // so shrink much faster than the asymptotic rule would.
+      dt *= err > 0.5 * previous_err ? 0.1 : factor;
+      previous_err = err;
       landing = false;
       continue;
     }
