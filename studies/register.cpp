@@ -8,16 +8,20 @@ namespace vibroheap {
 
 VIBROHEAP_DECLARE_PLUGIN(study, continuum_relaxation)
 VIBROHEAP_DECLARE_PLUGIN(study, excitation_trace)
+VIBROHEAP_DECLARE_PLUGIN(study, fit_lab_data)
 VIBROHEAP_DECLARE_PLUGIN(study, itokawa_crater)
 VIBROHEAP_DECLARE_PLUGIN(study, random_walk)
 VIBROHEAP_DECLARE_PLUGIN(study, roering_vs_ndt)
+VIBROHEAP_DECLARE_PLUGIN(study, synthetic_profiler)
 
 void register_studies(Registry& registry) {
   VIBROHEAP_CALL_PLUGIN(study, continuum_relaxation)
   VIBROHEAP_CALL_PLUGIN(study, excitation_trace)
+  VIBROHEAP_CALL_PLUGIN(study, fit_lab_data)
   VIBROHEAP_CALL_PLUGIN(study, itokawa_crater)
   VIBROHEAP_CALL_PLUGIN(study, random_walk)
   VIBROHEAP_CALL_PLUGIN(study, roering_vs_ndt)
+  VIBROHEAP_CALL_PLUGIN(study, synthetic_profiler)
 }
 
 }  // namespace vibroheap

@@ -91,7 +91,7 @@ std::unique_ptr<InitialProfile> read_run(const std::string& path, const Paramete
 
 VIBROHEAP_PLUGIN(initial_profile, profile_file) {
   Schema s;
-  s.text("file", "a CSV file of rows r,h, or a vibroheap run file (.h5) whose /profiles/h is read");
+  s.text("file", "a CSV file of rows r,h, or a vibroheap run file (.h5) whose /profiles/h is read (relative to the study file)");
   s.real("unit", "mm", "length unit of a CSV file's columns, in mm (1: millimetres, 1000: metres)").defaults(1.0).greater_than(0);
   s.real("time", "s", "for a run file: the saved profile closest to this time (unset: the last)").unset_by_default();
   registry.add<InitialProfile>(
@@ -103,7 +103,7 @@ VIBROHEAP_PLUGIN(initial_profile, profile_file) {
                  .source_file = __FILE__,
                  .parameters = std::move(s)},
       Factory<InitialProfile>([](const ParameterSet& p, const PluginContext&) -> std::unique_ptr<InitialProfile> {
-        const std::string& file = p.text("file");
+        const std::string file = study_relative_path(p, "file");
         if (file.size() > 3 && file.substr(file.size() - 3) == ".h5") return read_run(file, p);
         return read_csv(file, p.real("unit") * 1e-3);
       }));

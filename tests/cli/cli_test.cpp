@@ -383,6 +383,88 @@ TEST_F(Cli, FitReadsACsvOfNamedColumnsAndPrintsItsTable) {
   EXPECT_EQ(r.err.substr(0, r.err.find('\n')), "error: vibroheap fit:1:8: unknown fitting_model 'ndtt'; did you mean 'ndt'?");
 }
 
+// Issue 8: each continuum-side study in a reduced mode, checking its key numbers.
+int python_check(const fs::path& dir, const std::string& script) {
+  std::ofstream(dir / "check.py") << script;
+  return std::system(("cd '" + dir.string() + "' && " VIBROHEAP_TEST_PYTHON " check.py >py.txt 2>&1").c_str());
+}
+
+TEST_F(Cli, RoeringVsNdtStudyMatchesTheSteadyProfileAndFitsBothLaws) {
+  const std::string study = std::string(VIBROHEAP_SOURCE_DIR) + "/studies/roering_vs_ndt/study.toml";
+  const Result r = run("run '" + study + "' --out out --quiet --no-plot --set cell_size=6 --set 'fluxes=[100.0, 400.0, 700.0, 1000.0]'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("roering1999"), std::string::npos);
+  EXPECT_EQ(python_check(dir_,
+                         "import h5py\n"
+                         "f = h5py.File('out/run.h5')\n"
+                         "s = f['analysis/steady'].attrs\n"
+                         "assert s['max_difference_solver_analytic'] <= 1.5 * s['solver_error_estimate_max'], dict(s)\n"
+                         "n = f['fits/global_slope/ndt_steady_flow/value'][()]\n"
+                         "assert abs(n[0] / 0.068 - 1) < 1e-3 and abs(n[1] / 0.45 - 1) < 1e-3, n\n"
+                         "k = f['fits/global_slope/roering1999/value'][()]\n"
+                         "assert 800 < k[0] < 1300 and 0.36 < k[1] < 0.42, k  # thesis: 1.0e3 mm2/s, 0.38\n"),
+            0)
+      << slurp(dir_ / "py.txt");
+}
+
+TEST_F(Cli, RandomWalkStudyReproducesTheRiseTimes) {
+  const std::string study = std::string(VIBROHEAP_SOURCE_DIR) + "/studies/random_walk/study.toml";
+  const Result r = run("run '" + study + "' --out out --quiet --no-plot --set cycles=12 --set steps_per_cycle=200 --set transient_cycles=4");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(python_check(dir_,
+                         "import h5py, numpy as np\n"
+                         "g = h5py.File('out/run.h5')['analysis/rise_time']\n"
+                         "a, b = g['integrated'][()], g['closed_form'][()]\n"
+                         "assert np.allclose(a, b, rtol=1e-4), (a, b)\n"
+                         "assert np.allclose(b, [0.72, 1.4, 4.0, 35.0], rtol=0.06), b  # the thesis's times\n"),
+            0)
+      << slurp(dir_ / "py.txt");
+}
+
+TEST_F(Cli, ItokawaCraterStudyReproducesTheImpactModelAndErasesSmallCraters) {
+  const std::string study = std::string(VIBROHEAP_SOURCE_DIR) + "/studies/itokawa_crater/study.toml";
+  const Result r = run("run '" + study + "' --out out --quiet --no-plot --set 'impactor_diameters=[4.0]' --set cells=40");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(python_check(dir_,
+                         "import h5py\n"
+                         "f = h5py.File('out/run.h5')\n"
+                         "s = f['analysis/seismic'].attrs\n"
+                         "assert abs(s['vibration_velocity_at_0'] / 5.7e-2 - 1) < 0.01, s['vibration_velocity_at_0']  # (6.22)\n"
+                         "assert abs(s['seismic_duration'] - 15.9) < 0.05\n"
+                         "assert 1e-3 <= s['erased_diameter_6_24_typical_velocity'] < 1e-2  # (6.24): ~1e-3 m\n"
+                         "d = f['analysis/erasure/largest_erased_diameter'][0]\n"
+                         "assert 0.05 < d < 0.5, d  # the continuum run (README: 0.13 m)\n"
+                         "depth = f['observables/crater_depth/value'][()]\n"
+                         "assert depth[-1] < 0.3 * depth[0], depth  # the 0.1 m crater is mostly filled\n"),
+            0)
+      << slurp(dir_ / "py.txt");
+}
+
+TEST_F(Cli, FitLabDataRecoversCAndC0FromTheShippedSample) {
+  const std::string study = std::string(VIBROHEAP_SOURCE_DIR) + "/studies/fit_lab_data/study.toml";
+  const Result r = run("run '" + study + "' --out out --quiet --no-plot");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(python_check(dir_,
+                         "import h5py\n"
+                         "f = h5py.File('out/run.h5')\n"
+                         "c, sc = f['fits/h/ndt/value'][0], f['fits/h/ndt/stddev'][0]\n"
+                         "c0, sc0 = f['fits/h/ndt_surface/value'][0], f['fits/h/ndt_surface/stddev'][0]\n"
+                         "assert abs(c / 0.068 - 1) < 0.02, c  # the sample's NDT relaxation: c = 0.068\n"
+                         "assert abs(c0 - 0.11) < 3 * sc0 and abs(c0 / 0.11 - 1) < 0.15, (c0, sc0)  # surface grains: 0.11\n"),
+            0)
+      << slurp(dir_ / "py.txt");
+}
+
+TEST_F(Cli, SyntheticProfilerWritesACsvThatFitLabDataReads) {
+  write("p.toml", "type = \"synthetic_profiler\"\nduration = 0.5\nsample_spacing = 0.2\ncsv = \"lab.csv\"\n");
+  ASSERT_EQ(run("run p.toml --out gen --quiet --no-plot").code, 0);
+  ASSERT_TRUE(fs::exists(dir_ / "lab.csv"));
+  write("f.toml", "type = \"fit_lab_data\"\nfile = \"lab.csv\"\n");
+  const Result r = run("run f.toml --out fit --quiet --no-plot");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("imported lab.csv: 26 profiles × 200 samples"), std::string::npos) << r.out;
+}
+
 TEST_F(Cli, ValidateAcceptsEveryShippedStudy) {
   for (const auto& e : fs::directory_iterator(fs::path(VIBROHEAP_SOURCE_DIR) / "studies")) {
     if (!fs::exists(e.path() / "study.toml")) continue;

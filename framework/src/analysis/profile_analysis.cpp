@@ -159,20 +159,34 @@ SurfaceVelocity surface_velocity(const ProfileSequence& seq, std::size_t frame, 
   if (energy <= 1e-24 * scale * scale * double(first.size())) return result;  // no pattern to follow
 
   const long max_shift = static_cast<long>(std::floor(o.max_shift / dr + 1e-9));
+  const long n = static_cast<long>(r.size()), window = static_cast<long>(i1 - i0);
   double weighted = 0, weights = 0, correlation = 0;
   for (int k = 1; k <= o.lag_count; ++k) {
     const double lag = o.lag_offset + k * o.lag_step;
     const std::size_t other = nearest_frame(seq.times, seq.times[frame] + lag);
     if (other <= frame || std::abs(seq.times[other] - seq.times[frame] - lag) > 1e-3 * o.lag_step) continue;
-    // f_cc(m·dr) for every shift that keeps the shifted window on the grid.
-    const long lo = std::max(-max_shift, -static_cast<long>(i0));
-    const long hi = std::min(max_shift, static_cast<long>(r.size() - i1));
+    // f_cc(m·dr) for every shift whose shifted window overlaps the data by at least half a window
+    // (at r′ = 35 mm the ±5 mm window reaches the plate edge: outward shifts leave the data). Over
+    // the overlap, the second window is detrended on its own and the sum normalised by H′ of the
+    // same samples of the first, so a perfect match is f_cc = 1 whatever the overlap.
+    const long lo = std::max(-max_shift, -static_cast<long>(i0) - window / 2);
+    const long hi = std::min(max_shift, n - static_cast<long>(i0) - window / 2 - 1);
     std::vector<double> f;
     for (long m = lo; m <= hi; ++m) {
-      detrend(r, seq.frame(other), static_cast<std::size_t>(long(i0) + m), static_cast<std::size_t>(long(i1) + m), second);
-      double c = 0;
-      for (std::size_t j = 0; j < first.size(); ++j) c += first[j] * second[j];
-      f.push_back(c / energy);
+      const long a = std::max(static_cast<long>(i0), -m), b = std::min(static_cast<long>(i1), n - m);
+      if (b - a < window / 2 + 1) {
+        f.push_back(-1.0);
+        continue;
+      }
+      std::vector<double> part;
+      detrend(r, seq.frame(frame), static_cast<std::size_t>(a), static_cast<std::size_t>(b), part);
+      detrend(r, seq.frame(other), static_cast<std::size_t>(a + m), static_cast<std::size_t>(b + m), second);
+      double cross = 0, norm = 0;
+      for (std::size_t j = 0; j < part.size(); ++j) {
+        cross += part[j] * second[j];
+        norm += part[j] * part[j];
+      }
+      f.push_back(norm > 0 ? cross / norm : -1.0);
     }
     if (f.empty()) continue;
     const std::size_t best = static_cast<std::size_t>(std::max_element(f.begin(), f.end()) - f.begin());

@@ -1,6 +1,7 @@
 #include "vibroheap/core/parameters.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <sstream>
 
@@ -268,4 +269,13 @@ Diagnostic value_problem(const ParameterSet& params, const std::string& name, st
   return d;
 }
 
+}  // namespace vibroheap
+
+namespace vibroheap {
+std::string study_relative_path(const ParameterSet& params, const std::string& name) {
+  const std::filesystem::path given = params.text(name);
+  const std::string& origin = params.where(name).file;
+  if (given.is_absolute() || origin.empty() || origin.rfind("--set", 0) == 0) return given.string();
+  return (std::filesystem::path(origin).parent_path() / given).lexically_normal().string();
+}
 }  // namespace vibroheap

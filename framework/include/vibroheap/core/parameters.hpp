@@ -155,4 +155,8 @@ Diagnostic value_problem(const ParameterSet& params, const std::string& name, st
 
 std::string json_quote(const std::string& s);
 
+// A path given in a study file is relative to that file's directory (so a shipped study finds its
+// data wherever vibroheap runs); one given with --set is relative to the working directory.
+std::string study_relative_path(const ParameterSet& params, const std::string& name);
+
 }  // namespace vibroheap
