@@ -13,18 +13,39 @@ inline constexpr double kStandardVibrationVelocity = 0.04 * 2 * 3.14159265358979
 
 inline double max_of(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
 
-// Slopes at or beyond a fixed critical slope make the law infinite there: a physics error.
-inline void require_below(const Problem& p, double critical, const std::string& what, const ParameterSet& options,
-                          const std::string& key) {
-  const double s = max_of(p.x);
-  if (s >= critical) {
+// A law's critical slope (μ, S_c) as parameter `index`: fixed, every slope of the data must lie
+// below it (else the law is infinite there: a physics error naming the value and the way out);
+// free, it is bounded above the steepest slope and starts there if its start value is below.
+inline void bound_critical_slope(Problem& p, std::size_t index, const ParameterSet& options, const std::string& key,
+                                 const std::string& symbol, const std::string& free_flag) {
+  Parameter& c = p.parameters[index];
+  const double steepest = max_of(p.x);
+  if (!c.fixed) {
+    c.lower = steepest * (1 + 1e-6);
+    c.initial = std::max(c.initial, 1.1 * steepest);
+    return;
+  }
+  if (steepest >= c.initial) {
     Diagnostics d;
     d.add(value_problem(options, key,
-                        "the data reach slope " + value_str(Value{s}) + " >= " + what + ": the law diverges there; free " + what +
-                            " or leave those points out",
+                        "the data reach slope " + value_str(Value{steepest}) + " >= " + symbol + " = " + value_str(Value{c.initial}) +
+                            " (fixed), where the law diverges; fit it (" + free_flag + " = false) or leave those points out",
                         ErrorCategory::kPhysics));
     throw ConfigError(std::move(d));
   }
+}
+
+// For models in which μ is a given constant, not a fitted parameter.
+inline void require_below_fixed(const Problem& p, double critical, const ParameterSet& options, const std::string& key,
+                                const std::string& symbol) {
+  const double steepest = max_of(p.x);
+  if (steepest < critical) return;
+  Diagnostics d;
+  d.add(value_problem(options, key,
+                      "the data reach slope " + value_str(Value{steepest}) + " >= " + symbol + " = " + value_str(Value{critical}) +
+                          ", where the law diverges; leave those points out or use a larger " + symbol,
+                      ErrorCategory::kPhysics));
+  throw ConfigError(std::move(d));
 }
 
 // Least-squares amplitude of y ≈ k·g(x): the start for laws linear in one parameter.

@@ -26,14 +26,8 @@ class NdtFit final : public FittingModel {
     pr.parameters = {{"efficiency", "1", options_.real("efficiency"), false, 0.0},
                      {"friction", "1", mu, fix_mu, 0.0}};
     check_problem(pr, options_);
-    if (fix_mu) {
-      require_below(pr, mu, "the fixed friction μ = " + value_str(Value{mu}), options_, "friction");
-      pr.parameters[0].initial = linear_start(pr, [&](double s) { return Ndt::mean_velocity(s, 1.0, mu, v); });
-    } else {
-      const double smax = max_of(pr.x);
-      pr.parameters[1].lower = smax * (1 + 1e-6);  // μ must exceed every slope in the data
-      pr.parameters[1].initial = std::max(mu, 1.1 * smax);
-    }
+    bound_critical_slope(pr, 1, options_, "friction", "μ", "fix_friction");
+    if (fix_mu) pr.parameters[0].initial = linear_start(pr, [&](double s) { return Ndt::mean_velocity(s, 1.0, mu, v); });
     FitResult r = solve<2>(pr, NdtCurve{v});
     r.extras.emplace_back("vibration_velocity_m_per_s", v);
     return r;

@@ -24,7 +24,7 @@ class NdtShearBandFit final : public FittingModel {
     const double v = options_.real("vibration_velocity") * 1e-3, mu = options_.real("friction");
     pr.parameters = {{"shear_band", "1", options_.real("shear_band"), false, 1e-6}};
     check_problem(pr, options_);
-    require_below(pr, mu, "the fixed friction μ = " + value_str(Value{mu}), options_, "friction");
+    require_below_fixed(pr, mu, options_, "friction", "μ");
     return solve<1>(pr, ShearBandCurve{v, mu, options_.real("surface_efficiency")});
   }
 

@@ -24,7 +24,7 @@ class NdtSurfaceFit final : public FittingModel {
     const double v = options_.real("vibration_velocity") * 1e-3, mu = options_.real("friction");
     pr.parameters = {{"surface_efficiency", "1", options_.real("surface_efficiency"), false, 0.0}};
     check_problem(pr, options_);
-    require_below(pr, mu, "the fixed friction μ = " + value_str(Value{mu}), options_, "friction");
+    require_below_fixed(pr, mu, options_, "friction", "μ");
     pr.parameters[0].initial = linear_start(pr, [&](double s) { return NdtSurface::surface_velocity(s, 1.0, mu, v); });
     return solve<1>(pr, SurfaceCurve{v, mu});
   }

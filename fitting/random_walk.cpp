@@ -32,8 +32,7 @@ class RandomWalkFit final : public FittingModel {
                      {"friction", "1", mu, fix_mu, 0.0}};
     check_problem(pr, options_);
     const double smax = max_of(pr.x);
-    if (fix_mu) require_below(pr, mu, "the fixed friction μ = " + value_str(Value{mu}), options_, "friction");
-    else pr.parameters[1].lower = smax * (1 + 1e-6), pr.parameters[1].initial = std::max(mu, 1.1 * smax);
+    bound_critical_slope(pr, 1, options_, "friction", "μ", "fix_friction");
     WalkCurve curve{RandomWalkSlice{.gamma = options_.real("gamma"),
                                     .random_omega = options_.text("omega") == "random",
                                     .seed = static_cast<std::uint64_t>(options_.integer("seed")),

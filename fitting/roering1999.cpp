@@ -24,13 +24,7 @@ class RoeringFit final : public FittingModel {
     pr.parameters = {{"diffusivity", "mm^2/s", options_.real("diffusivity"), false, 0.0},
                      {"critical_slope", "1", options_.real("critical_slope"), fix_sc, 0.0}};
     check_problem(pr, options_);
-    const double smax = max_of(pr.x);
-    if (fix_sc) {
-      require_below(pr, options_.real("critical_slope"), "the fixed S_c", options_, "critical_slope");
-    } else {
-      pr.parameters[1].lower = smax * (1 + 1e-6);
-      pr.parameters[1].initial = std::max(options_.real("critical_slope"), 1.1 * smax);
-    }
+    bound_critical_slope(pr, 1, options_, "critical_slope", "S_c", "fix_critical_slope");
     const double sc = pr.parameters[1].initial;
     pr.parameters[0].initial = linear_start(pr, [&](double s) { return Roering1999::flux(s, 1e-6, sc); });
     return solve<2>(pr, RoeringCurve{});

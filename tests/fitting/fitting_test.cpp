@@ -187,8 +187,8 @@ TEST(Fitting, BadDataIsAClearError) {
   steep.columns["slope"].back() = 0.47;
   ErrorCategory category = ErrorCategory::kUsage;
   EXPECT_EQ(error_of("type = \"ndt\"\nfriction = 0.45\n", steep, &category),
-            "error: fit.toml:2:12: friction = 0.45: the data reach slope 0.47 >= the fixed friction μ = 0.45: the law "
-            "diverges there; free the fixed friction μ = 0.45 or leave those points out\n");
+            "error: fit.toml:2:12: friction = 0.45: the data reach slope 0.47 >= μ = 0.45 (fixed), where the law "
+            "diverges; fit it (fix_friction = false) or leave those points out\n");
   EXPECT_EQ(category, ErrorCategory::kPhysics);
 
   DataTable two = synthetic(cases()[0], 2, 0.0, 1);
