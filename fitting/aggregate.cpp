@@ -18,18 +18,14 @@ class Aggregate final : public FittingModel {
     std::vector<double> x, w;
     for (std::size_t i = 0; i < values.size(); ++i) {
       if (!std::isfinite(values[i])) {
-        Diagnostics d;
-        d.add(Diagnostic{Location{}, "aggregate: row " + std::to_string(i) + " of '" + name + "' has no value", {}, ErrorCategory::kUsage});
-        throw ConfigError(std::move(d));
+        throw_located(Location{}, "aggregate: row " + std::to_string(i) + " of '" + name + "' has no value", {}, ErrorCategory::kUsage);
       }
       x.push_back(values[i]);
       if (sigma) w.push_back(1.0 / ((*sigma)[i] * (*sigma)[i]));
     }
     if (x.size() < 2) {
-      Diagnostics d;
-      d.add(Diagnostic{Location{}, "aggregate: " + std::to_string(x.size()) + " value(s) of '" + name +
-                                       "': a spread needs at least 2", {}, ErrorCategory::kUsage});
-      throw ConfigError(std::move(d));
+      throw_located(Location{}, "aggregate: " + std::to_string(x.size()) + " value(s) of '" + name +
+                                       "': a spread needs at least 2", {}, ErrorCategory::kUsage);
     }
     double mean = 0;
     for (double v : x) mean += v;

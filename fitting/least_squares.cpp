@@ -49,9 +49,7 @@ void check_problem(const Problem& p, const ParameterSet&) {
   std::size_t free = 0;
   for (const auto& q : p.parameters) free += !q.fixed;
   auto fail = [&](const std::string& message) {
-    Diagnostics d;
-    d.add(Diagnostic{Location{}, p.model + ": " + message, {}, ErrorCategory::kUsage});
-    throw ConfigError(std::move(d));
+    throw_located(Location{}, p.model + ": " + message, {}, ErrorCategory::kUsage);
   };
   if (p.x.empty()) fail("no data points to fit");
   if (free == 0) fail("every parameter is fixed: nothing to fit");

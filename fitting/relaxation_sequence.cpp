@@ -70,9 +70,7 @@ class RelaxationSequenceFit final : public FittingModel {
   FitResult fit(const FitData& input) const override {
     const ProfileSequence& data = input.require_profiles("relaxation_sequence");
     auto fail = [](const std::string& message) {
-      Diagnostics d;
-      d.add(Diagnostic{Location{}, "relaxation_sequence: " + message, {}, ErrorCategory::kUsage});
-      throw ConfigError(std::move(d));
+      throw_located(Location{}, "relaxation_sequence: " + message, {}, ErrorCategory::kUsage);
     };
     if (data.frames() < 2) fail("needs at least two profiles (the first is the initial condition)");
     for (double x : data.h)

@@ -31,9 +31,7 @@ class TabulatedProfile final : public InitialProfile {
 
 [[noreturn]] void fail(const std::string& file, int line, int column, const std::string& message,
                        std::vector<std::string> notes = {}) {
-  Diagnostics d;
-  d.add(Diagnostic{Location{file, line, column}, message, std::move(notes), ErrorCategory::kUsage});
-  throw ConfigError(std::move(d));
+  throw_located(Location{file, line, column}, message, std::move(notes));
 }
 
 // Two columns r, h (a header line of names is skipped), lengths in `unit_scale` metres.

@@ -14,9 +14,7 @@ namespace vibroheap {
 namespace {
 [[noreturn]] void fail(const std::string& file, int line, int column, const std::string& message,
                        std::vector<std::string> notes = {}, ErrorCategory category = ErrorCategory::kUsage) {
-  Diagnostics d;
-  d.add(Diagnostic{Location{file, line, column}, message, std::move(notes), category});
-  throw ConfigError(std::move(d));
+  throw_located(Location{file, line, column}, message, std::move(notes), category);
 }
 std::string trim(const std::string& s) {
   const auto a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t\r");
@@ -36,9 +34,7 @@ const std::vector<double>& DataTable::column(const std::string& name, const std:
   for (const auto& [n, v] : columns) names.push_back(n);
   std::string msg = who + ": the data has no column '" + name + "'";
   if (auto hint = did_you_mean(name, names); !hint.empty()) msg += "; " + hint;
-  Diagnostics d;
-  d.add(Diagnostic{Location{}, msg, {"columns: " + join(names)}, ErrorCategory::kUsage});
-  throw ConfigError(std::move(d));
+  throw_located(Location{}, msg, {"columns: " + join(names)}, ErrorCategory::kUsage);
 }
 
 DataTable read_analysis_table(const std::filesystem::path& file, const std::string& label) {

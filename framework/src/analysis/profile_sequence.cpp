@@ -58,18 +58,12 @@ class CsvReader {
   explicit CsvReader(std::filesystem::path file) : file_(std::move(file)) {}
 
   [[noreturn]] void fail(int line, int column, const std::string& message, std::vector<std::string> notes = {}) const {
-    Diagnostics d;
-    d.add(Diagnostic{Location{file_.string(), line, column}, message, std::move(notes), ErrorCategory::kUsage});
-    throw ConfigError(std::move(d));
+    throw_located(Location{file_.string(), line, column}, message, std::move(notes));
   }
 
   ProfileSequence read() {
     std::ifstream in(file_);
-    if (!in) {
-      Diagnostics d;
-      d.add(Diagnostic{Location{file_.string(), 0, 0}, "cannot open profile file", {}, ErrorCategory::kIo});
-      throw ConfigError(std::move(d));
-    }
+    if (!in) throw_located(Location{file_.string(), 0, 0}, "cannot open profile file", {}, ErrorCategory::kIo);
     ProfileSequence seq;
     bool have_geometry = false, have_units = false, have_header = false, wide = false;
     double time_scale = 1, r_scale = 1, h_scale = 1;

@@ -40,6 +40,12 @@ ErrorCategory Diagnostics::category() const {
   return items_.empty() ? ErrorCategory::kUsage : items_.front().category;
 }
 
+void throw_located(Location where, std::string message, std::vector<std::string> notes, ErrorCategory category) {
+  Diagnostics d;
+  d.add(Diagnostic{std::move(where), std::move(message), std::move(notes), category});
+  throw ConfigError(std::move(d));
+}
+
 namespace {
 // Optimal-string-alignment distance: transpositions count once, as typos usually are.
 std::size_t edit_distance(const std::string& a, const std::string& b) {

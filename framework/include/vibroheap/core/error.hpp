@@ -71,6 +71,10 @@ class ConfigError : public Error {
   Diagnostics diagnostics_;
 };
 
+// Throws a ConfigError with one diagnostic at `where` (data files: file:line:col of the bad cell).
+[[noreturn]] void throw_located(Location where, std::string message, std::vector<std::string> notes = {},
+                                ErrorCategory category = ErrorCategory::kUsage);
+
 // Names closest to `wanted` by edit distance, best first; empty when nothing is plausibly meant.
 std::vector<std::string> closest_names(const std::string& wanted,
                                        const std::vector<std::string>& candidates);
