@@ -1,2 +1,3 @@
-add_library(vibroheap_contact_laws register.cpp)
+add_library(vibroheap_contact_laws linear_spring_dashpot.cpp hertz_mindlin.cpp register.cpp)
+target_include_directories(vibroheap_contact_laws PUBLIC .)
 target_link_libraries(vibroheap_contact_laws PUBLIC vibroheap_framework)

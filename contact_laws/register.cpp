@@ -1,9 +1,15 @@
-// Every contact-law plugins (DEM normal/tangential force laws; linear_spring_dashpot and hertz_mindlin arrive with the DEM engine, issue 6), listed by hand (DESIGN §1). None is defined yet; each new plugin file ends with
-// VIBROHEAP_PLUGIN(<kind>, <name>) and is declared and called here.
+// Every contact-law plugin (DEM pair forces), listed by hand (DESIGN §1);
+// tests/unit/registry_contract_test.cpp checks that each VIBROHEAP_PLUGIN(contact_law, ...) appears here.
 #include "vibroheap/app/plugins.hpp"
 
 namespace vibroheap {
 
-void register_contact_laws(Registry& registry) { (void)registry; }
+VIBROHEAP_DECLARE_PLUGIN(contact_law, hertz_mindlin)
+VIBROHEAP_DECLARE_PLUGIN(contact_law, linear_spring_dashpot)
+
+void register_contact_laws(Registry& registry) {
+  VIBROHEAP_CALL_PLUGIN(contact_law, hertz_mindlin)
+  VIBROHEAP_CALL_PLUGIN(contact_law, linear_spring_dashpot)
+}
 
 }  // namespace vibroheap

@@ -22,6 +22,9 @@ add_library(vibroheap_framework
   src/continuum/random_walk.cpp
   src/continuum/solver.cpp
   src/continuum/steady_profile.cpp
+  src/dem/contact_list.cpp
+  src/dem/grains.cpp
+  src/dem/simulation.cpp
   src/fitting/fit_result.cpp
   src/study/figure.cpp
   src/study/run.cpp
@@ -35,6 +38,7 @@ target_compile_definitions(vibroheap_framework PRIVATE
 # HDF5 and toml11 stay private: only src/io and src/config include them.
 target_include_directories(vibroheap_framework PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(vibroheap_framework PRIVATE ${HDF5_C_LIBRARIES} toml11::toml11 Eigen3::Eigen)
+target_link_libraries(vibroheap_framework PUBLIC OpenMP::OpenMP_CXX)
 
 add_library(vibroheap_excitations
   excitations/random_acoustic.cpp

@@ -31,3 +31,6 @@ vibroheap_test(analysis_tests
 vibroheap_test(fitting_tests
   SOURCES fitting/fitting_test.cpp fitting/dynamic_models_test.cpp
   LIBS vibroheap_plugins vibroheap_transport_laws vibroheap_excitations)
+vibroheap_test(physics_tests
+  SOURCES physics/dem_contact_test.cpp physics/dem_engine_test.cpp
+  LIBS vibroheap_plugins)

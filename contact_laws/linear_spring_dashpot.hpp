@@ -1,0 +1,46 @@
+#pragma once
+// The thesis's contact model (§4.1, (4.1)–(4.11)): a linear normal spring with a constant normal
+// dashpot, a tangential spring on the integrated tangential displacement, Coulomb cap μ_m|f_n|.
+#include <cmath>
+
+#include "vibroheap/dem/contact_law.hpp"
+
+namespace vibroheap::dem {
+
+struct LinearSpringDashpot {
+  double normal_stiffness = 1e4;  // k^(n) [m g/d]
+  double tangential_stiffness = 1e4 * 2.0 / 7.0;  // k^(t) [m g/d]
+  double normal_damping = 10;     // η^(n) [m √(g/d)]
+  double friction = 0.8;          // μ_m
+  static constexpr bool kUsesEffectiveProperties = false;
+
+  template <int D>
+  ContactForce<D> force(const ContactGeometry<D>& c, Vec<D>& u, double dt) const {
+    // (4.3): f_n = k δ − η v_n, no clipping of the slight pull at the end of a collision.
+    const double fn = normal_stiffness * c.overlap - normal_damping * c.normal_velocity;
+    // (4.5): integrate the tangential displacement while the contact sticks ...
+    u += dt * c.tangential_velocity;
+    Vec<D> ft = -tangential_stiffness * u;  // (4.4)
+    // ... and hold |f_t| = μ_m|f_n| while it slips, the spring following the slip.
+    const double cap = friction * std::fabs(fn);
+    const double ft2 = norm2(ft);
+    if (ft2 > cap * cap) {
+      const double scale = cap / std::sqrt(ft2);
+      ft *= scale;
+      u *= scale;
+    }
+    return {fn, ft};
+  }
+
+  // Binary collision of effective mass m: δ̈ + (η/m)δ̇ + (k/m)δ = 0. With m_eff = m/2 this is
+  // exactly (4.11) and (4.10) for two equal grains.
+  double collision_time(double m_eff, double /*r_eff*/) const {
+    const double w2 = normal_stiffness / m_eff - std::pow(normal_damping / (2 * m_eff), 2);
+    return w2 > 0 ? M_PI / std::sqrt(w2) : INFINITY;
+  }
+  double restitution(double m_eff, double r_eff) const {
+    return std::exp(-normal_damping * collision_time(m_eff, r_eff) / (2 * m_eff));
+  }
+};
+
+}  // namespace vibroheap::dem

@@ -1,0 +1,70 @@
+#pragma once
+// Contact-law plugins (kind contact_law) and the compile-time contact loop (DESIGN §4).
+//
+// A law is a small struct with
+//   static constexpr bool kUsesEffectiveProperties;   // wants m_eff and r_eff (Hertz does)
+//   ContactForce<D> force(const ContactGeometry<D>&, Vec<D>& u, double dt) const;
+//   double collision_time(double m_eff, double r_eff) const;
+// The registry hands out a ContactKernel<Law>: one virtual call per time step runs the whole
+// contact loop (contact_loop.hpp) with Law::force inlined; nothing is virtual per contact.
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "vibroheap/core/parameters.hpp"
+#include "vibroheap/dem/contact_list.hpp"
+
+namespace vibroheap::dem {
+
+// What a law sees of one touching pair (i, j); n points from j to i.
+template <int D>
+struct ContactGeometry {
+  Vec<D> normal;               // n_ij = r_ij/|r_ij|
+  double overlap;              // δ_ij = r_i + r_j − |r_ij| (4.1), ≥ 0 here
+  double normal_velocity;      // v_ij · n_ij (4.2), negative when approaching
+  Vec<D> tangential_velocity;  // v_ij^(t) at the contact point (4.6)
+  double effective_mass;       // m_i m_j/(m_i + m_j); m_i against a prescribed grain (set only
+  double effective_radius;     // r_i r_j/(r_i + r_j)    when kUsesEffectiveProperties)
+};
+
+template <int D>
+struct ContactForce {
+  double normal;      // f^(n) along n_ij (may be slightly negative as the thesis's (4.3) allows)
+  Vec<D> tangential;  // f^(t), on the tangent plane
+};
+
+// The worst overlap of a force evaluation, relative to the smaller radius of the pair.
+struct OverlapRecord {
+  double ratio = 0;
+  std::size_t pair = std::numeric_limits<std::size_t>::max();
+  void merge(const OverlapRecord& o) {
+    if (o.ratio > ratio || (o.ratio == ratio && o.pair < pair)) *this = o;
+  }
+};
+
+template <int D>
+struct ForceContext {
+  Grains<D>& grains;
+  ContactList<D>& contacts;
+  double dt;
+  int threads = 1;
+  OverlapRecord worst_overlap = {};
+};
+
+class ContactLaw {
+ public:
+  static constexpr PluginKind kKind = PluginKind::kContactLaw;
+  virtual ~ContactLaw() = default;
+
+  // Sets grains.force and grains.torque to the sum of all contact forces and torques.
+  virtual void compute_forces(ForceContext<2>& context) const = 0;
+  virtual void compute_forces(ForceContext<3>& context) const = 0;
+  // Duration of a binary collision of a pair with these effective properties (thesis (4.11) for
+  // the linear law). [√(d/g)]
+  virtual double collision_time(double effective_mass, double effective_radius) const = 0;
+  // Normal coefficient of restitution of that collision (4.10).
+  virtual double restitution(double effective_mass, double effective_radius) const = 0;
+};
+
+}  // namespace vibroheap::dem

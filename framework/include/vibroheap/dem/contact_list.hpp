@@ -1,0 +1,43 @@
+#pragma once
+// Neighbour list with a Verlet skin and the per-contact tangential history (docs/dem.md).
+//
+// A half list in CSR form: the candidate partners j > i of grain i are partner[first[i] ..
+// first[i+1]), every pair whose centres are closer than r_i + r_j + skin at the last build. The
+// tangential displacement u_ij of each pair lives next to it (history[p]) and is carried over to
+// the new list at every rebuild. The transposed index (pairs in which a grain is the partner, in
+// increasing pair order) lets threads gather per-grain sums in a fixed order, so that the forces
+// are bitwise the same for any number of threads.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "vibroheap/dem/grains.hpp"
+
+namespace vibroheap::dem {
+
+template <int D>
+struct ContactList {
+  std::vector<std::uint32_t> first{0};  // size n + 1
+  std::vector<std::uint32_t> partner;
+  std::vector<Vec<D>> history;          // u_ij, zero while the pair does not touch
+  std::vector<std::uint32_t> first_as_partner{0};
+  std::vector<std::uint32_t> pair_as_partner;
+  // Per-pair results for the threaded gather.
+  std::vector<Vec<D>> pair_force;       // force on i from j
+  std::vector<Spin<D>> pair_moment;     // n_ij × f_t, times −r for each grain's torque (4.7)
+  std::vector<Vec<D>> built_at;         // positions at the last build (displacement check)
+  double skin = 0.3;
+  std::int64_t builds = 0;
+
+  std::size_t pairs() const { return partner.size(); }
+  std::size_t touching() const;
+
+  // Rebuilds from the current positions. `old_index[k]` is grain k's index in the previous list
+  // (after a compaction), or k itself; history of pairs that survive is copied over.
+  void build(const Grains<D>& grains, const std::vector<std::int64_t>* new_to_old = nullptr);
+  // True when some grain moved more than skin/2 since the last build (LAMMPS "check yes").
+  // Throws a runtime Error naming the grain when a position is not finite.
+  bool needs_rebuild(const Grains<D>& grains, std::int64_t step, double time) const;
+};
+
+}  // namespace vibroheap::dem

@@ -1,0 +1,120 @@
+#pragma once
+// The DEM engine: velocity Verlet for translation and rotation, gravity, prescribed base motion,
+// outflow, and the per-step invariants (docs/dem.md).
+//
+// One step (LAMMPS nve/sphere order):
+//   v += dt/2 (f/m + g), ω += dt/2 T/I, x += dt v    free grains
+//   t += dt; base grains take x = anchor + z(t), v = ż(t) from the drive
+//   grains below the outflow level are removed; the neighbour list is rebuilt if needed
+//   forces (one virtual call into ContactKernel<Law>), overlap check, base force sum
+//   v += dt/2 (f/m + g), ω += dt/2 T/I
+// Contact forces see the half-step velocities of free grains and the exact base velocity.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vibroheap/dem/contact_law.hpp"
+#include "vibroheap/dem/grains.hpp"
+
+namespace vibroheap::dem {
+
+// Base displacement and velocity along the vertical, in DEM units, at DEM time t.
+struct BaseState {
+  double position = 0;
+  double velocity = 0;
+};
+using BaseDrive = std::function<BaseState(double time)>;
+
+struct DemSettings {
+  double dt = 0;                  // [√(d/g)]
+  double gravity = 1;             // along −vertical [g]
+  double skin = 0.3;              // Verlet skin [d]
+  int threads = 1;
+  double max_overlap = 0.2;       // stop when δ exceeds this fraction of the smaller radius
+  double outflow_level = -1e300;  // free grains whose centre falls below this height leave
+};
+
+// Everything a checkpoint needs besides the grains and the contact list.
+struct DemClock {
+  std::int64_t step = 0;
+  double start_time = 0;          // DEM time of step 0
+  std::int64_t removed = 0;       // grains that left through the outflow
+  double removed_mass = 0;
+};
+
+template <int D>
+class DemSimulation {
+ public:
+  // Takes the grains and computes the forces of the initial state. `law` must outlive this object.
+  DemSimulation(Grains<D> grains, const ContactLaw& law, DemSettings settings, BaseDrive drive = {},
+                DemClock clock = {});
+  // Continues from a saved state (checkpoint): forces, torques and contacts are taken as given.
+  DemSimulation(Grains<D> grains, ContactList<D> contacts, const ContactLaw& law, DemSettings settings,
+                BaseDrive drive, DemClock clock);
+
+  void step();
+  void run(std::int64_t steps) {
+    for (std::int64_t s = 0; s < steps; ++s) step();
+  }
+
+  double time() const { return clock_.start_time + static_cast<double>(clock_.step) * settings_.dt; }
+  std::int64_t step_count() const { return clock_.step; }
+  const DemClock& clock() const { return clock_; }
+  const DemSettings& settings() const { return settings_; }
+  const Grains<D>& grains() const { return grains_; }
+  const ContactList<D>& contacts() const { return contacts_; }
+  // Force the grains exert on the base during the last force evaluation. [m g]
+  const Vec<D>& base_force() const { return base_force_; }
+  // Power the base delivers to the grains, −F_base · v_base, at the last evaluation. [m g √(g d)]
+  double base_power() const { return base_power_; }
+  const BaseState& base() const { return base_; }
+
+  double kinetic_energy() const;      // translational + rotational, free grains [m g d]
+  double potential_energy() const;    // Σ m g z over free grains [m g d]
+  Vec<D> momentum() const;
+  double max_speed() const;
+
+  // Removes free grains (by predicate on index) and rebuilds the contact list, keeping history.
+  void remove_if(const std::function<bool(std::size_t)>& leaves);
+  void set_threads(int threads) { settings_.threads = threads; }
+  void set_dt(double dt) { settings_.dt = dt; }  // between runs (heap building → vibration)
+  // Re-bases the clock: step 0 at `start_time`, keeping the state (for a new phase of a run).
+  void restart_clock(double start_time);
+  void set_drive(BaseDrive drive);
+
+ private:
+  void move_base();
+  void evaluate_forces();
+  void rebuild(const std::vector<std::int64_t>* new_to_old = nullptr);
+  void remove_outflow();
+
+  Grains<D> grains_;
+  ContactList<D> contacts_;
+  const ContactLaw* law_;
+  DemSettings settings_;
+  BaseDrive drive_;
+  DemClock clock_;
+  BaseState base_;
+  Vec<D> base_force_;
+  double base_power_ = 0;
+};
+
+// Smallest collision time among pairs of grains present (two smallest free grains; a free grain
+// against a prescribed one), and its pair description for messages.
+struct CollisionTimeCheck {
+  double collision_time = 0;
+  double effective_mass = 0;
+  double effective_radius = 0;
+  std::string pair;  // "two grains of d = 0.707"
+};
+template <int D>
+CollisionTimeCheck shortest_collision(const Grains<D>& grains, const ContactLaw& law);
+
+// Refuses dt > t_col/resolution (thesis §4.1: t_col/20 while vibrating, t_col/5 while building),
+// unless `allow` is set. Throws a physics Error naming both numbers and the fix.
+template <int D>
+void check_time_step(const Grains<D>& grains, const ContactLaw& law, double dt, double resolution,
+                     const std::string& setting_name, bool allow);
+
+}  // namespace vibroheap::dem

@@ -1,0 +1,218 @@
+#include "vibroheap/dem/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "vibroheap/core/error.hpp"
+
+namespace vibroheap::dem {
+
+template <int D>
+DemSimulation<D>::DemSimulation(Grains<D> grains, const ContactLaw& law, DemSettings settings, BaseDrive drive,
+                                DemClock clock)
+    : grains_(std::move(grains)), law_(&law), settings_(settings), drive_(std::move(drive)), clock_(clock) {
+  contacts_.skin = settings_.skin;
+  move_base();
+  rebuild();
+  evaluate_forces();
+}
+
+template <int D>
+DemSimulation<D>::DemSimulation(Grains<D> grains, ContactList<D> contacts, const ContactLaw& law,
+                                DemSettings settings, BaseDrive drive, DemClock clock)
+    : grains_(std::move(grains)),
+      contacts_(std::move(contacts)),
+      law_(&law),
+      settings_(settings),
+      drive_(std::move(drive)),
+      clock_(clock) {
+  contacts_.skin = settings_.skin;
+  if (drive_) base_ = drive_(time());
+  base_force_ = {};
+  for (std::size_t k = 0; k < grains_.prescribed; ++k) base_force_ += grains_.force[k];
+  base_power_ = -base_force_[D - 1] * base_.velocity;
+}
+
+template <int D>
+void DemSimulation<D>::move_base() {
+  if (!drive_) return;
+  base_ = drive_(time());
+  const Vec<D> lift = vertical<D>(base_.position);
+  const Vec<D> speed = vertical<D>(base_.velocity);
+  for (std::size_t k = 0; k < grains_.prescribed; ++k) {
+    grains_.position[k] = grains_.anchor[k] + lift;
+    grains_.velocity[k] = speed;
+  }
+}
+
+template <int D>
+void DemSimulation<D>::set_drive(BaseDrive drive) {
+  drive_ = std::move(drive);
+  move_base();
+}
+
+template <int D>
+void DemSimulation<D>::restart_clock(double start_time) {
+  clock_.step = 0;
+  clock_.start_time = start_time;
+  move_base();
+}
+
+template <int D>
+void DemSimulation<D>::rebuild(const std::vector<std::int64_t>* new_to_old) {
+  contacts_.build(grains_, new_to_old);
+}
+
+template <int D>
+void DemSimulation<D>::evaluate_forces() {
+  ForceContext<D> ctx{grains_, contacts_, settings_.dt, settings_.threads};
+  law_->compute_forces(ctx);
+  if (ctx.worst_overlap.ratio > settings_.max_overlap) {
+    const std::size_t p = ctx.worst_overlap.pair;
+    std::size_t i = 0;
+    while (contacts_.first[i + 1] <= p) ++i;
+    const std::size_t j = contacts_.partner[p];
+    std::ostringstream msg;
+    msg.precision(4);
+    msg << "grains " << grains_.id[i] << " and " << grains_.id[j] << " overlap by " << ctx.worst_overlap.ratio
+        << " of the smaller radius at step " << clock_.step << " (t = " << time() << " √(d/g)); the bound is "
+        << settings_.max_overlap << "\n  radii " << grains_.radius[i] << " and " << grains_.radius[j]
+        << "; the contact is too soft for the impact speeds here, or dt is too large.\n"
+        << "  raise the normal stiffness or lower the time step";
+    throw Error(ErrorCategory::kRuntime, msg.str());
+  }
+  base_force_ = {};
+  for (std::size_t k = 0; k < grains_.prescribed; ++k) base_force_ += grains_.force[k];
+  base_power_ = -base_force_[D - 1] * base_.velocity;
+}
+
+template <int D>
+void DemSimulation<D>::remove_outflow() {
+  const std::size_t n = grains_.size();
+  bool any = false;
+  for (std::size_t k = grains_.prescribed; k < n && !any; ++k) any = grains_.position[k][D - 1] < settings_.outflow_level;
+  if (!any) return;
+  remove_if([&](std::size_t k) { return grains_.position[k][D - 1] < settings_.outflow_level; });
+}
+
+template <int D>
+void DemSimulation<D>::remove_if(const std::function<bool(std::size_t)>& leaves) {
+  const std::size_t n = grains_.size();
+  std::vector<char> keep(n, 1);
+  for (std::size_t k = grains_.prescribed; k < n; ++k)
+    if (leaves(k)) {
+      keep[k] = 0;
+      ++clock_.removed;
+      clock_.removed_mass += grains_.mass(k);
+    }
+  const std::vector<std::int64_t> old_to_new = grains_.compact(keep);
+  std::vector<std::int64_t> new_to_old(grains_.size());
+  for (std::size_t k = 0; k < n; ++k)
+    if (old_to_new[k] >= 0) new_to_old[static_cast<std::size_t>(old_to_new[k])] = static_cast<std::int64_t>(k);
+  rebuild(&new_to_old);
+}
+
+template <int D>
+void DemSimulation<D>::step() {
+  Grains<D>& g = grains_;
+  const std::size_t begin = g.prescribed, n = g.size();
+  const double dt = settings_.dt, half = 0.5 * dt;
+  const Vec<D> gravity = vertical<D>(-settings_.gravity);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  for (std::size_t k = begin; k < n; ++k) {
+    g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
+    g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
+    g.position[k] += dt * g.velocity[k];
+  }
+  ++clock_.step;
+  move_base();
+  remove_outflow();
+  if (contacts_.needs_rebuild(g, clock_.step, time())) rebuild();
+  evaluate_forces();
+  const std::size_t m = g.size();
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  for (std::size_t k = begin; k < m; ++k) {
+    g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
+    g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
+  }
+}
+
+template <int D>
+double DemSimulation<D>::kinetic_energy() const {
+  double e = 0;
+  for (std::size_t k = grains_.prescribed; k < grains_.size(); ++k) {
+    e += 0.5 * norm2(grains_.velocity[k]) / grains_.inv_mass[k];
+    if (grains_.inv_inertia[k] > 0) e += 0.5 * spin_norm2(grains_.omega[k]) / grains_.inv_inertia[k];
+  }
+  return e;
+}
+
+template <int D>
+double DemSimulation<D>::potential_energy() const {
+  double e = 0;
+  for (std::size_t k = grains_.prescribed; k < grains_.size(); ++k)
+    e += settings_.gravity * grains_.position[k][D - 1] / grains_.inv_mass[k];
+  return e;
+}
+
+template <int D>
+Vec<D> DemSimulation<D>::momentum() const {
+  Vec<D> p;
+  for (std::size_t k = grains_.prescribed; k < grains_.size(); ++k) p += grains_.velocity[k] * (1.0 / grains_.inv_mass[k]);
+  return p;
+}
+
+template <int D>
+double DemSimulation<D>::max_speed() const {
+  double v2 = 0;
+  for (std::size_t k = grains_.prescribed; k < grains_.size(); ++k) v2 = std::max(v2, norm2(grains_.velocity[k]));
+  return std::sqrt(v2);
+}
+
+template <int D>
+CollisionTimeCheck shortest_collision(const Grains<D>& g, const ContactLaw& law) {
+  double r_free = std::numeric_limits<double>::infinity(), r_fixed = r_free;
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    double& smallest = k < g.prescribed ? r_fixed : r_free;
+    smallest = std::min(smallest, g.radius[k]);
+  }
+  CollisionTimeCheck best{std::numeric_limits<double>::infinity(), 0, 0, ""};
+  auto consider = [&](double m_eff, double r_eff, std::string what) {
+    const double t = law.collision_time(m_eff, r_eff);
+    if (t < best.collision_time) best = {t, m_eff, r_eff, std::move(what)};
+  };
+  std::ostringstream d;
+  d.precision(3);
+  d << 2 * r_free;
+  if (std::isfinite(r_free)) {
+    const double m = grain_mass<D>(r_free);
+    if (g.free_count() > 1) consider(m / 2, r_free / 2, "two free grains of d = " + d.str());
+    if (std::isfinite(r_fixed)) consider(m, r_free * r_fixed / (r_free + r_fixed), "a free grain of d = " + d.str() + " on a base grain");
+  }
+  return best;
+}
+
+template <int D>
+void check_time_step(const Grains<D>& grains, const ContactLaw& law, double dt, double resolution,
+                     const std::string& setting_name, bool allow) {
+  const CollisionTimeCheck c = shortest_collision(grains, law);
+  if (!std::isfinite(c.collision_time) || dt <= c.collision_time / resolution || allow) return;
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << "time step " << setting_name << " = " << dt << " √(d/g) is larger than t_col/" << resolution << " = "
+      << c.collision_time / resolution << " √(d/g)\n  t_col = " << c.collision_time
+      << " √(d/g) (thesis (4.11)) for the shortest collision here, " << c.pair << "\n  use " << setting_name
+      << " <= " << c.collision_time / resolution << ", or set allow_large_timestep = true to run anyway";
+  throw Error(ErrorCategory::kPhysics, msg.str());
+}
+
+template class DemSimulation<2>;
+template class DemSimulation<3>;
+template CollisionTimeCheck shortest_collision<2>(const Grains<2>&, const ContactLaw&);
+template CollisionTimeCheck shortest_collision<3>(const Grains<3>&, const ContactLaw&);
+template void check_time_step<2>(const Grains<2>&, const ContactLaw&, double, double, const std::string&, bool);
+template void check_time_step<3>(const Grains<3>&, const ContactLaw&, double, double, const std::string&, bool);
+
+}  // namespace vibroheap::dem

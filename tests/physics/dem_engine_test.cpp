@@ -1,0 +1,234 @@
+// DEM engine invariants (ecosystem.md §3 T14, T16, T21, T24/T25, T29): momentum in a closed
+// system, the static weight on the base, a grain on a vibrated base, thread invariance, history
+// across neighbour rebuilds, and the pre-run and per-step checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "dem_test_support.hpp"
+#include "vibroheap/app/plugins.hpp"
+#include "vibroheap/core/error.hpp"
+#include "vibroheap/core/registry.hpp"
+#include "vibroheap/dem/drive.hpp"
+
+namespace vibroheap::dem {
+namespace {
+
+using testing::at;
+using testing::settings;
+using testing::thesis_law;
+
+// A cloud of touching, spinning grains far from anything: no external force or torque.
+TEST(DemConservation, MomentumInAClosedSystem) {
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1), size(0.5 / std::sqrt(2.0), 0.5);
+  Grains<2> g;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 8; ++j) g.add_free(at<2>(0.9 * i, 0.9 * j), size(rng), {{u(rng), u(rng)}});
+  for (auto& w : g.omega) w = 5 * u(rng);
+  DemSimulation<2> sim(std::move(g), kernel, settings(1e-3, 0.0));
+  auto angular = [&] {
+    double l = 0;
+    const auto& s = sim.grains();
+    for (std::size_t k = 0; k < s.size(); ++k)
+      l += cross(s.position[k], s.velocity[k]) / s.inv_mass[k] + s.omega[k] / s.inv_inertia[k];
+    return l;
+  };
+  const Vec<2> p0 = sim.momentum();
+  const double l0 = angular();
+  double scale = 0;
+  for (std::size_t k = 0; k < sim.grains().size(); ++k) scale += norm(sim.grains().velocity[k]) / sim.grains().inv_mass[k];
+  sim.run(20000);
+  EXPECT_LT(norm(sim.momentum() - p0), 1e-13 * scale);
+  // The thesis's lever arm d_i/2 (4.7), not the contact point r_i − δ/2, leaves a torque of order
+  // δ|f_t| per contact: angular momentum is conserved to the overlap, not to round-off.
+  EXPECT_LT(std::abs(angular() - l0), 1e-3 * scale * 8);
+}
+
+// A settled column presses on the base with exactly its weight (T16).
+TEST(DemStatics, SettledColumnWeighsOnTheBase) {
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  Grains<2> g;
+  g.add_prescribed(at<2>(0, 0), 0.5, 0);
+  double y = 0.5, weight = 0;
+  for (int k = 0; k < 8; ++k) {
+    const double r = 0.5 - 0.018 * k;
+    y += r + 0.05;
+    g.add_free(at<2>(0, y), r);
+    y += r;
+    weight += grain_mass<2>(r);
+  }
+  DemSimulation<2> sim(std::move(g), kernel, settings(2e-3));
+  sim.run(150000);
+  EXPECT_LT(sim.kinetic_energy(), 1e-12);
+  EXPECT_NEAR(-sim.base_force()[1] / weight, 1.0, 1e-6);
+}
+
+// A nearly inelastic grain on a sinusoidally vibrated base grain (T21): for Γ < 1 it never leaves;
+// for Γ > 1 it lifts off where the plate's deceleration first exceeds g, sin φ = 1/Γ.
+double first_lift_off_phase(double gamma) {
+  const Registry registry = make_registry();
+  const DemUnits units;
+  const double f = 200, w = 2 * std::numbers::pi * f;
+  const double amplitude_mm = gamma * kLabGravity / (w * w) * 1e3;
+  const auto excitation = testing::make_plugin<Excitation>(
+      registry, PluginKind::kExcitation,
+      "type = \"sinusoidal\"\namplitude = " + std::to_string(amplitude_mm) + "\nfrequency = 200\nramp_time = 0\n");
+  // e ≈ 0.01 and stiff, so the contact force follows m(g + z̈) closely.
+  const double k = 1e6, zeta = 0.826;
+  const ContactKernel<LinearSpringDashpot> kernel(LinearSpringDashpot{k, k * 2 / 7, 2 * zeta * std::sqrt(k), 0.8});
+  Grains<2> g;
+  g.add_prescribed(at<2>(0, 0), 0.5, 0);
+  const double v_base = amplitude_mm * 1e-3 * w / units.velocity();
+  g.add_free(at<2>(0, 1 - 1.0 / k), 0.5, {{0, v_base}});
+  DemSimulation<2> sim(std::move(g), kernel, settings(2e-5), excitation_drive(*excitation, units, 0.0));
+  const double period = 1 / (f * units.time());
+  while (sim.time() < 5 * period) {
+    sim.step();
+    if (sim.base_force()[1] >= 0) {
+      const double phase = std::fmod(sim.time() / period, 1.0) * 2 * std::numbers::pi;
+      return phase;
+    }
+  }
+  return -1;  // never left the plate
+}
+
+TEST(DemVibratedBase, NoLiftOffBelowGammaOne) {
+  EXPECT_EQ(first_lift_off_phase(0.8), -1);
+  EXPECT_EQ(first_lift_off_phase(0.98), -1);
+}
+
+TEST(DemVibratedBase, LiftOffPhaseIsArcsinOfOneOverGamma) {
+  const DemUnits units;
+  const double w = 2 * std::numbers::pi * 200 * units.time();  // [1/√(d/g)]
+  const double tolerance = w * 2e-3;  // ω · t_col of the stiff contact, 0.018 rad
+  for (double gamma : {1.5, 2.0, 6.0}) EXPECT_NEAR(first_lift_off_phase(gamma), std::asin(1 / gamma), tolerance) << "Γ = " << gamma;
+}
+
+// A small 2D heap on a vibrated base, for the determinism tests.
+DemSimulation<2> small_heap(const ContactLaw& law, const Excitation& excitation, int threads) {
+  std::mt19937_64 rng(4711);
+  std::uniform_real_distribution<double> size(0.5 / std::sqrt(2.0), 0.5);
+  Grains<2> g;
+  for (int i = -20; i <= 20; ++i) g.add_prescribed(at<2>(i, 0), 0.5, i + 20);
+  for (int row = 0; row < 30; ++row)
+    for (int col = 0; col < 40 - row; ++col) g.add_free(at<2>(-19.5 + col + 0.5 * row, 1.05 + 0.9 * row), size(rng));
+  DemSettings s = settings(1e-3);
+  s.threads = threads;
+  s.outflow_level = -3;
+  const DemUnits units;
+  return DemSimulation<2>(std::move(g), law, s, excitation_drive(excitation, units, excitation.start_time()));
+}
+
+TEST(DemDeterminism, OneAndTwoThreadsAreBitwiseEqual) {
+  const Registry registry = make_registry();
+  const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  auto one = small_heap(kernel, *excitation, 1);
+  auto two = small_heap(kernel, *excitation, 2);
+  auto again = small_heap(kernel, *excitation, 1);
+  one.run(6000);
+  two.run(6000);
+  again.run(6000);
+  ASSERT_GT(one.contacts().builds, 3);
+  for (const auto* other : {&two, &again}) {
+    ASSERT_EQ(one.grains().size(), other->grains().size());
+    EXPECT_TRUE(one.grains().position == other->grains().position);
+    EXPECT_TRUE(one.grains().velocity == other->grains().velocity);
+    EXPECT_TRUE(one.grains().omega == other->grains().omega);
+    EXPECT_TRUE(one.contacts().history == other->contacts().history);
+    EXPECT_EQ(one.base_force(), other->base_force());
+  }
+}
+
+// A block resting on a slope gentler than μ: the tangential spring holds
+// it, and rebuilding the neighbour list at every tiny displacement must not reset the spring.
+TEST(DemHistory, StickingContactSurvivesNeighbourRebuilds) {
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  auto rest_on_slope = [&](double skin) {
+    const double big = 1e3, r = 0.5, slope = std::atan(0.5);
+    Grains<2> g;
+    g.add_prescribed(at<2>(0, 0), big, 0);
+    g.add_free(at<2>((big + r) * std::sin(slope), (big + r - 1e-4) * std::cos(slope)), r, {}, 1);
+    g.inv_inertia[1] = 0;  // a block: a free ball would roll down any slope
+    DemSettings s = settings(1e-3);
+    s.skin = skin;
+    DemSimulation<2> sim(std::move(g), kernel, s);
+    const Vec<2> start = sim.grains().position[1];
+    sim.run(20000);
+    return std::pair{norm(sim.grains().position[1] - start), sim.contacts().builds};
+  };
+  const auto [coarse, coarse_builds] = rest_on_slope(0.3);
+  const auto [fine, fine_builds] = rest_on_slope(2e-6);
+  EXPECT_GT(fine_builds, 20);
+  EXPECT_LT(coarse, 2e-3);
+  EXPECT_NEAR(fine, coarse, 1e-9);
+}
+
+TEST(DemChecks, TooLargeTimeStepIsRefusedWithBothNumbers) {
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  Grains<2> g;
+  g.add_prescribed(at<2>(0, 0), 0.5, 0);
+  g.add_free(at<2>(0, 1.2), 0.5 / std::sqrt(2.0));
+  g.add_free(at<2>(2, 1.2), 0.5);
+  const double t_col = std::numbers::pi / std::sqrt(1e4 / 0.25 - std::pow(10 / 0.5, 2));  // two d = 1/√2 grains
+  try {
+    check_time_step(g, kernel, 1e-3, 20, "dt", false);
+    FAIL() << "dt = 1e-3 > t_col/20 must be refused";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::kPhysics);
+    const std::string text = e.what();
+    EXPECT_NE(text.find("t_col/20 = 0.000789"), std::string::npos) << text;
+    EXPECT_NE(text.find("two free grains of d = 0.707"), std::string::npos) << text;
+    EXPECT_NE(text.find("allow_large_timestep"), std::string::npos) << text;
+  }
+  EXPECT_NEAR(shortest_collision(g, kernel).collision_time, t_col, 1e-12);
+  EXPECT_NO_THROW(check_time_step(g, kernel, 1e-3, 20, "dt", true));
+  EXPECT_NO_THROW(check_time_step(g, kernel, 7e-4, 20, "dt", false));
+}
+
+TEST(DemChecks, DeepOverlapStopsTheRunNamingTheGrains) {
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  Grains<2> g;
+  g.add_free(at<2>(0, 0), 0.5, {}, 17);
+  g.add_free(at<2>(0, 0.6), 0.5, {}, 42);
+  try {
+    DemSimulation<2> sim(std::move(g), kernel, settings(1e-4, 0.0));
+    FAIL() << "an overlap of 0.8 radii must stop the run";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::kRuntime);
+    EXPECT_NE(std::string(e.what()).find("grains 17 and 42 overlap by 0.8"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DemChecks, NonFiniteStateStopsTheRunNamingTheGrain) {
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  Grains<2> g;
+  g.add_free(at<2>(0, 0), 0.5, {}, 3);
+  g.add_free(at<2>(5, 0), 0.5, {{NAN, 0}}, 9);
+  DemSimulation<2> sim(std::move(g), kernel, settings(1e-4));
+  try {
+    sim.run(10);
+    FAIL() << "a NaN velocity must stop the run";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::kRuntime);
+    EXPECT_NE(std::string(e.what()).find("grain 9 has a non-finite position at step 1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DemRegistry, ContactLawsAreChosenByName) {
+  const Registry registry = make_registry();
+  for (const char* name : {"linear_spring_dashpot", "hertz_mindlin"}) {
+    const auto law = testing::make_plugin<ContactLaw>(registry, PluginKind::kContactLaw, "type = \"" + std::string(name) + "\"\n");
+    EXPECT_GT(law->collision_time(0.5, 0.25), 0);
+  }
+  const auto thesis = testing::make_plugin<ContactLaw>(registry, PluginKind::kContactLaw, "type = \"linear_spring_dashpot\"\n");
+  EXPECT_NEAR(thesis->restitution(0.5, 0.25), 0.8003, 1e-4);
+  EXPECT_NEAR(thesis->collision_time(0.5, 0.25), 0.022270, 1e-6);
+}
+
+}  // namespace
+}  // namespace vibroheap::dem
