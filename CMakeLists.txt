@@ -12,6 +12,8 @@ endif()
 
 option(VIBROHEAP_WERROR "Treat compiler warnings as errors" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic)
+# sqrt and friends inline to one instruction; nothing in vibroheap reads errno after maths.
+add_compile_options(-fno-math-errno)
 # GCC 12 reports -Wrestrict inside std::string concatenation at -O2 (GCC bug 105329): a false
 # positive in the standard library, not in our code.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)

@@ -4,3 +4,5 @@ target_link_libraries(continuum_relaxation_bench PRIVATE vibroheap_framework vib
 add_executable(fit_bench fit_bench.cpp)
 target_link_libraries(fit_bench PRIVATE vibroheap_plugins)
 target_compile_definitions(fit_bench PRIVATE VIBROHEAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(dem_bench dem_bench.cpp)
+target_link_libraries(dem_bench PRIVATE vibroheap_plugins)

@@ -24,6 +24,7 @@ add_library(vibroheap_framework
   src/continuum/steady_profile.cpp
   src/dem/contact_list.cpp
   src/dem/grains.cpp
+  src/dem/lammps_dump.cpp
   src/dem/simulation.cpp
   src/fitting/fit_result.cpp
   src/study/figure.cpp

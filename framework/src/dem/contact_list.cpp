@@ -141,32 +141,24 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
   pair_as_partner.resize(partner.size());
   std::vector<std::uint32_t> fill(first_as_partner.begin(), first_as_partner.end() - 1);
   for (std::size_t p = 0; p < partner.size(); ++p) pair_as_partner[fill[partner[p]]++] = static_cast<std::uint32_t>(p);
+  pair_force.resize(partner.size());
+  pair_moment.resize(partner.size());
   built_at = g.position;
   ++builds;
 }
 
 template <int D>
-bool ContactList<D>::needs_rebuild(const Grains<D>& g, std::int64_t step, double time) const {
-  const double limit = 0.25 * skin * skin;
-  bool rebuild = false;
-  for (std::size_t k = 0; k < g.size(); ++k) {
-    const double d2 = norm2(g.position[k] - built_at[k]);
-    if (!(d2 <= limit)) {
-      if (!std::isfinite(d2)) {
-        std::ostringstream msg;
-        msg.precision(6);
-        msg << "grain " << g.id[k] << " has a non-finite position at step " << step << " (t = " << time
-            << " √(d/g)): x = (";
-        for (int a = 0; a < D; ++a) msg << (a ? ", " : "") << g.position[k][a];
-        msg << "), v = (";
-        for (int a = 0; a < D; ++a) msg << (a ? ", " : "") << g.velocity[k][a];
-        msg << ")\n  the time step is probably too large for the contact stiffness, or a grain was placed inside another";
-        throw Error(ErrorCategory::kRuntime, msg.str());
-      }
-      rebuild = true;
-    }
-  }
-  return rebuild;
+void ContactList<D>::throw_non_finite(const Grains<D>& g, std::int64_t step, double time) const {
+  std::size_t k = 0;
+  while (k + 1 < g.size() && moved(g, k) != 2) ++k;
+  std::ostringstream msg;
+  msg.precision(6);
+  msg << "grain " << g.id[k] << " has a non-finite position at step " << step << " (t = " << time << " √(d/g)): x = (";
+  for (int a = 0; a < D; ++a) msg << (a ? ", " : "") << g.position[k][a];
+  msg << "), v = (";
+  for (int a = 0; a < D; ++a) msg << (a ? ", " : "") << g.velocity[k][a];
+  msg << ")\n  the time step is probably too large for the contact stiffness, or a grain was placed inside another";
+  throw Error(ErrorCategory::kRuntime, msg.str());
 }
 
 template struct ContactList<2>;

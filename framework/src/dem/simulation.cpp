@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <sstream>
 
@@ -67,16 +68,22 @@ void DemSimulation<D>::rebuild(const std::vector<std::int64_t>* new_to_old) {
 
 template <int D>
 void DemSimulation<D>::evaluate_forces() {
-  ForceContext<D> ctx{grains_, contacts_, settings_.dt, settings_.threads};
+  ForceContext<D> ctx{grains_, contacts_, settings_.dt};
+#pragma omp parallel num_threads(settings_.threads) if (settings_.threads > 1)
   law_->compute_forces(ctx);
-  if (ctx.worst_overlap.ratio > settings_.max_overlap) {
-    const std::size_t p = ctx.worst_overlap.pair;
+  finish_forces(ctx.worst_overlap);
+}
+
+template <int D>
+void DemSimulation<D>::finish_forces(const OverlapRecord& worst) {
+  if (worst.ratio() > settings_.max_overlap) {
+    const std::size_t p = worst.pair;
     std::size_t i = 0;
     while (contacts_.first[i + 1] <= p) ++i;
     const std::size_t j = contacts_.partner[p];
     std::ostringstream msg;
     msg.precision(4);
-    msg << "grains " << grains_.id[i] << " and " << grains_.id[j] << " overlap by " << ctx.worst_overlap.ratio
+    msg << "grains " << grains_.id[i] << " and " << grains_.id[j] << " overlap by " << worst.ratio()
         << " of the smaller radius at step " << clock_.step << " (t = " << time() << " √(d/g)); the bound is "
         << settings_.max_overlap << "\n  radii " << grains_.radius[i] << " and " << grains_.radius[j]
         << "; the contact is too soft for the impact speeds here, or dt is too large.\n"
@@ -86,15 +93,6 @@ void DemSimulation<D>::evaluate_forces() {
   base_force_ = {};
   for (std::size_t k = 0; k < grains_.prescribed; ++k) base_force_ += grains_.force[k];
   base_power_ = -base_force_[D - 1] * base_.velocity;
-}
-
-template <int D>
-void DemSimulation<D>::remove_outflow() {
-  const std::size_t n = grains_.size();
-  bool any = false;
-  for (std::size_t k = grains_.prescribed; k < n && !any; ++k) any = grains_.position[k][D - 1] < settings_.outflow_level;
-  if (!any) return;
-  remove_if([&](std::size_t k) { return grains_.position[k][D - 1] < settings_.outflow_level; });
 }
 
 template <int D>
@@ -114,29 +112,64 @@ void DemSimulation<D>::remove_if(const std::function<bool(std::size_t)>& leaves)
   rebuild(&new_to_old);
 }
 
+// One parallel region per step, with as few barriers as the data flow allows: the thread team is
+// started once, the serial pieces run in a `single` block or after the region, and an exception
+// thrown inside is carried out of the region and rethrown.
 template <int D>
 void DemSimulation<D>::step() {
   Grains<D>& g = grains_;
-  const std::size_t begin = g.prescribed, n = g.size();
-  const double dt = settings_.dt, half = 0.5 * dt;
+  const double dt = settings_.dt, half = 0.5 * dt, outflow = settings_.outflow_level;
   const Vec<D> gravity = vertical<D>(-settings_.gravity);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (std::size_t k = begin; k < n; ++k) {
-    g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
-    g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
-    g.position[k] += dt * g.velocity[k];
-  }
+  const int threads = settings_.threads;
   ++clock_.step;
-  move_base();
-  remove_outflow();
-  if (contacts_.needs_rebuild(g, clock_.step, time())) rebuild();
-  evaluate_forces();
-  const std::size_t m = g.size();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (std::size_t k = begin; k < m; ++k) {
-    g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
-    g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
+  if (drive_) base_ = drive_(time());
+  const Vec<D> lift = vertical<D>(base_.position), base_velocity = vertical<D>(base_.velocity);
+  const bool driven = static_cast<bool>(drive_);
+  ForceContext<D> ctx{grains_, contacts_, dt};
+  std::exception_ptr failure;
+  int moved = 0, below = 0;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const std::size_t nb = g.prescribed, n = g.size();
+    // Kick and drift the free grains, move the base, and check displacements and outflow at once.
+#pragma omp for schedule(static) reduction(max : moved, below)
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k < nb) {
+        if (driven) {
+          g.position[k] = g.anchor[k] + lift;
+          g.velocity[k] = base_velocity;
+        }
+      } else {
+        g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
+        g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
+        g.position[k] += dt * g.velocity[k];
+        below = std::max(below, static_cast<int>(g.position[k][D - 1] < outflow));
+      }
+      moved = std::max(moved, contacts_.moved(g, k));
+    }
+#pragma omp single
+    try {
+      if (moved == 2) contacts_.throw_non_finite(g, clock_.step, time());
+      if (below) {
+        remove_if([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
+      } else if (moved == 1) {
+        rebuild();
+      }
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    if (!failure) {
+      law_->compute_forces(ctx);
+      const std::size_t m = g.size();
+#pragma omp for schedule(static)
+      for (std::size_t k = nb; k < m; ++k) {
+        g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
+        g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
+      }
+    }
   }
+  if (failure) std::rethrow_exception(failure);
+  finish_forces(ctx.worst_overlap);
 }
 
 template <int D>

@@ -34,12 +34,15 @@ struct ContactForce {
   Vec<D> tangential;  // f^(t), on the tangent plane
 };
 
-// The worst overlap of a force evaluation, relative to the smaller radius of the pair.
+// The worst overlap of a force evaluation relative to the smaller radius of the pair, kept as a
+// fraction so the hot loop compares by cross-multiplying instead of dividing.
 struct OverlapRecord {
-  double ratio = 0;
+  double overlap = 0, radius = 1;
   std::size_t pair = std::numeric_limits<std::size_t>::max();
+  double ratio() const { return overlap / radius; }
+  bool worse(double o, double r) const { return o * radius > overlap * r; }
   void merge(const OverlapRecord& o) {
-    if (o.ratio > ratio || (o.ratio == ratio && o.pair < pair)) *this = o;
+    if (worse(o.overlap, o.radius) || (o.overlap * radius == overlap * o.radius && o.pair < pair)) *this = o;
   }
 };
 
@@ -48,7 +51,6 @@ struct ForceContext {
   Grains<D>& grains;
   ContactList<D>& contacts;
   double dt;
-  int threads = 1;
   OverlapRecord worst_overlap = {};
 };
 

@@ -4,9 +4,10 @@
 // A half list in CSR form: the candidate partners j > i of grain i are partner[first[i] ..
 // first[i+1]), every pair whose centres are closer than r_i + r_j + skin at the last build. The
 // tangential displacement u_ij of each pair lives next to it (history[p]) and is carried over to
-// the new list at every rebuild. The transposed index (pairs in which a grain is the partner, in
-// increasing pair order) lets threads gather per-grain sums in a fixed order, so that the forces
-// are bitwise the same for any number of threads.
+// the new list at every rebuild.
+//
+// The transposed index (pairs in which a grain is the partner, in increasing pair order) lets
+// threads gather per-grain sums in the order a single thread scatters them (contact_loop.hpp).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -23,21 +24,26 @@ struct ContactList {
   std::vector<std::uint32_t> first_as_partner{0};
   std::vector<std::uint32_t> pair_as_partner;
   // Per-pair results for the threaded gather.
-  std::vector<Vec<D>> pair_force;       // force on i from j
-  std::vector<Spin<D>> pair_moment;     // n_ij × f_t, times −r for each grain's torque (4.7)
-  std::vector<Vec<D>> built_at;         // positions at the last build (displacement check)
+  std::vector<Vec<D>> pair_force;    // force on i from j
+  std::vector<Spin<D>> pair_moment;  // n_ij × f_t, times −r for each grain's torque (4.7)
+  std::vector<Vec<D>> built_at;      // positions at the last build (displacement check)
   double skin = 0.3;
   std::int64_t builds = 0;
 
   std::size_t pairs() const { return partner.size(); }
   std::size_t touching() const;
 
-  // Rebuilds from the current positions. `old_index[k]` is grain k's index in the previous list
-  // (after a compaction), or k itself; history of pairs that survive is copied over.
+  // Rebuilds from the current positions. `new_to_old[k]` is grain k's index in the previous list
+  // (after a compaction; null: unchanged); the history of pairs that survive is copied over.
   void build(const Grains<D>& grains, const std::vector<std::int64_t>* new_to_old = nullptr);
-  // True when some grain moved more than skin/2 since the last build (LAMMPS "check yes").
-  // Throws a runtime Error naming the grain when a position is not finite.
-  bool needs_rebuild(const Grains<D>& grains, std::int64_t step, double time) const;
+  // 0: grain k is within skin/2 of where it was at the last build; 1: it moved further (rebuild,
+  // LAMMPS "check yes"); 2: its position is not finite.
+  int moved(const Grains<D>& grains, std::size_t k) const {
+    const double d2 = norm2(grains.position[k] - built_at[k]);
+    return d2 <= 0.25 * skin * skin ? 0 : (d2 - d2 == 0 ? 1 : 2);
+  }
+  // Throws a runtime Error naming the first grain whose position is not finite.
+  [[noreturn]] void throw_non_finite(const Grains<D>& grains, std::int64_t step, double time) const;
 };
 
 }  // namespace vibroheap::dem

@@ -1,12 +1,10 @@
 #pragma once
 // The contact loop, compiled once per law (include only from a contact-law plugin).
-//
-// One thread: forces are scattered pair by pair (i += f, j −= f). Several threads: each pair's
-// force is stored, then every grain gathers its pairs, first those where it is the partner (in
-// increasing pair order), then its own. That is exactly the order in which the single-thread
-// scatter adds them, so the sums, and hence the trajectories, are bitwise identical for any number
-// of threads.
+#include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include <omp.h>
 
 #include "vibroheap/dem/contact_law.hpp"
 
@@ -19,42 +17,72 @@ inline Spin<D> lever(double radius, const Spin<D>& moment) {
   return -radius * moment;  // T_i = −(d_i/2) n_ij × f_t (4.7)
 }
 
-// Evaluates pair p = (i, j): returns false when they do not touch (history cleared).
+// Grain i's fields, loaded once for all of its pairs.
+template <int D>
+struct Home {
+  Vec<D> x, v;
+  Spin<D> w;
+  double r, inv_m;
+};
+
+// Pair (i, j) when their centres are closer than r_i + r_j: the force on i and n_ij × f_t.
 template <int D, class Law>
-inline bool evaluate_pair(const Law& law, Grains<D>& g, ContactList<D>& c, std::size_t p, std::size_t i,
-                          std::size_t j, double dt, Vec<D>& force, Spin<D>& moment, OverlapRecord& worst) {
-  const Vec<D> r_ij = g.position[i] - g.position[j];
-  const double reach = g.radius[i] + g.radius[j];
-  const double dist2 = norm2(r_ij);
-  Vec<D>& u = c.history[p];
-  if (dist2 >= reach * reach) {
-    u = Vec<D>{};
-    return false;
-  }
+[[gnu::always_inline]] inline void touching_pair(const Law& law, const Home<D>& a, const Grains<D>& g, std::size_t j,
+                                                 const Vec<D>& r_ij, double dist2, double reach, Vec<D>& u, double dt,
+                                                 Vec<D>& force, Spin<D>& moment, double& overlap, double& smaller) {
   const double dist = std::sqrt(dist2);
   ContactGeometry<D> geo;
   geo.normal = r_ij * (1.0 / dist);
   geo.overlap = reach - dist;
-  const Vec<D> v_ij = g.velocity[i] - g.velocity[j];
+  const Vec<D> v_ij = a.v - g.velocity[j];
   geo.normal_velocity = dot(v_ij, geo.normal);
-  geo.tangential_velocity = v_ij - geo.normal_velocity * geo.normal -
-                            cross(g.radius[i] * g.omega[i] + g.radius[j] * g.omega[j], geo.normal);
+  geo.tangential_velocity = v_ij - geo.normal_velocity * geo.normal - cross(a.r * a.w + g.radius[j] * g.omega[j], geo.normal);
   if constexpr (Law::kUsesEffectiveProperties) {
-    geo.effective_mass = 1.0 / (g.inv_mass[i] + g.inv_mass[j]);
-    geo.effective_radius = g.radius[i] * g.radius[j] / reach;
+    geo.effective_mass = 1.0 / (a.inv_m + g.inv_mass[j]);
+    geo.effective_radius = a.r * g.radius[j] / reach;
   }
   // Keep u on the current tangent plane: the discrete form of the correction term of (4.5).
   u -= dot(u, geo.normal) * geo.normal;
   const ContactForce<D> f = law.force(geo, u, dt);
   force = f.normal * geo.normal + f.tangential;
   moment = cross(geo.normal, f.tangential);
-  const double ratio = geo.overlap / std::fmin(g.radius[i], g.radius[j]);
-  if (ratio > worst.ratio) worst = {ratio, p};
-  return true;
+  overlap = geo.overlap;
+  smaller = a.r < g.radius[j] ? a.r : g.radius[j];
+}
+
+// Runs `body(p, j, force, moment)` for every touching pair of grain i; clears the history of pairs
+// that do not touch. Returns the grain's own-pair sums through `body`.
+template <int D, class Law, class Body>
+[[gnu::always_inline]] inline void for_each_contact(const Law& law, const Grains<D>& g, ContactList<D>& c, std::size_t i,
+                                                    double dt, OverlapRecord& worst, Body&& body) {
+  const Home<D> a{g.position[i], g.velocity[i], g.omega[i], g.radius[i], g.inv_mass[i]};
+  const std::size_t end = c.first[i + 1];
+  for (std::size_t p = c.first[i]; p < end; ++p) {
+    const std::size_t j = c.partner[p];
+    const Vec<D> r_ij = a.x - g.position[j];
+    const double reach = a.r + g.radius[j];
+    const double dist2 = norm2(r_ij);
+    Vec<D>& u = c.history[p];
+    if (dist2 >= reach * reach) {
+      u = Vec<D>{};
+      continue;
+    }
+    Vec<D> f;
+    Spin<D> m;
+    double overlap, smaller;
+    touching_pair(law, a, g, j, r_ij, dist2, reach, u, dt, f, m, overlap, smaller);
+    if (worst.worse(overlap, smaller)) worst = {overlap, smaller, p};
+    body(p, j, f, m);
+  }
 }
 
 }  // namespace detail
 
+// Per grain: F_k = (Σ over pairs where k is the partner, in pair order, of −f) + (Σ over k's own
+// pairs, in list order, of f), and the same for torques. One thread scatters pair by pair; several
+// threads store each pair's force and then gather per grain. Both add in exactly this order, so
+// forces are bitwise identical for any number of threads. Called by every thread of the
+// simulation's parallel region (DemSimulation::step), or by one thread outside any region.
 template <int D, class Law>
 void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   Grains<D>& g = ctx.grains;
@@ -62,63 +90,58 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   const std::size_t n = g.size();
   const double dt = ctx.dt;
   OverlapRecord worst;
-  if (ctx.threads <= 1) {
+  if (omp_get_num_threads() == 1) {
     for (std::size_t k = 0; k < n; ++k) {
       g.force[k] = Vec<D>{};
       g.torque[k] = Spin<D>{};
     }
     for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t p = c.first[i]; p < c.first[i + 1]; ++p) {
-        const std::size_t j = c.partner[p];
-        Vec<D> f;
-        Spin<D> m{};
-        if (!detail::evaluate_pair(law, g, c, p, i, j, dt, f, m, worst)) continue;
-        g.force[i] += f;
+      Vec<D> own_f{};
+      Spin<D> own_t{};
+      const double r_i = g.radius[i];
+      detail::for_each_contact(law, g, c, i, dt, worst, [&](std::size_t, std::size_t j, const Vec<D>& f, const Spin<D>& m) {
+        own_f += f;
+        own_t += detail::lever<D>(r_i, m);
         g.force[j] -= f;
-        g.torque[i] += detail::lever<D>(g.radius[i], m);
         g.torque[j] += detail::lever<D>(g.radius[j], m);
-      }
+      });
+      g.force[i] += own_f;
+      g.torque[i] += own_t;
     }
-  } else {
-    c.pair_force.resize(c.pairs());
-    c.pair_moment.resize(c.pairs());
-#pragma omp parallel num_threads(ctx.threads)
-    {
-      OverlapRecord local;
-#pragma omp for schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        for (std::size_t p = c.first[i]; p < c.first[i + 1]; ++p) {
-          Vec<D> f{};
-          Spin<D> m{};
-          if (!detail::evaluate_pair(law, g, c, p, i, c.partner[p], dt, f, m, local)) {
-            f = Vec<D>{};
-            m = Spin<D>{};
-          }
-          c.pair_force[p] = f;
-          c.pair_moment[p] = m;
-        }
-      }
-#pragma omp for schedule(static)
-      for (std::size_t k = 0; k < n; ++k) {
-        Vec<D> f{};
-        Spin<D> t{};
-        for (std::size_t q = c.first_as_partner[k]; q < c.first_as_partner[k + 1]; ++q) {
-          const std::size_t p = c.pair_as_partner[q];
-          f -= c.pair_force[p];
-          t += detail::lever<D>(g.radius[k], c.pair_moment[p]);
-        }
-        for (std::size_t p = c.first[k]; p < c.first[k + 1]; ++p) {
-          f += c.pair_force[p];
-          t += detail::lever<D>(g.radius[k], c.pair_moment[p]);
-        }
-        g.force[k] = f;
-        g.torque[k] = t;
-      }
-#pragma omp critical
-      worst.merge(local);
-    }
+    ctx.worst_overlap = worst;
+    return;
   }
-  ctx.worst_overlap = worst;
+#pragma omp for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t p = c.first[i]; p < c.first[i + 1]; ++p) {
+      c.pair_force[p] = Vec<D>{};
+      c.pair_moment[p] = Spin<D>{};
+    }
+    detail::for_each_contact(law, g, c, i, dt, worst, [&](std::size_t p, std::size_t, const Vec<D>& f, const Spin<D>& m) {
+      c.pair_force[p] = f;
+      c.pair_moment[p] = m;
+    });
+  }
+#pragma omp for schedule(static) nowait
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec<D> f{}, own_f{};
+    Spin<D> t{}, own_t{};
+    const double r_k = g.radius[k];
+    for (std::size_t q = c.first_as_partner[k]; q < c.first_as_partner[k + 1]; ++q) {
+      const std::size_t p = c.pair_as_partner[q];
+      f -= c.pair_force[p];
+      t += detail::lever<D>(r_k, c.pair_moment[p]);
+    }
+    for (std::size_t p = c.first[k]; p < c.first[k + 1]; ++p) {
+      own_f += c.pair_force[p];
+      own_t += detail::lever<D>(r_k, c.pair_moment[p]);
+    }
+    g.force[k] = f + own_f;
+    g.torque[k] = t + own_t;
+  }
+#pragma omp critical(vibroheap_overlap)
+  ctx.worst_overlap.merge(worst);
+#pragma omp barrier
 }
 
 // The plugin object: owns the law, runs the loop for either dimension.

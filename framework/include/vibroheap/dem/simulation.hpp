@@ -86,8 +86,8 @@ class DemSimulation {
  private:
   void move_base();
   void evaluate_forces();
+  void finish_forces(const OverlapRecord& worst);
   void rebuild(const std::vector<std::int64_t>* new_to_old = nullptr);
-  void remove_outflow();
 
   Grains<D> grains_;
   ContactList<D> contacts_;

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# vibroheap's DEM against LAMMPS on the same heaps, same drive, same dt, skin and rebuild policy
+# (issue 6). Prints particle-steps per second for both codes, 1 and 2 cores, and the ratios.
+#
+#   bash bench/dem_vs_lammps.sh [STEPS_2D] [STEPS_3D]      (defaults 100000 and 20000)
+#
+# Needs build/bench/dem_bench (bash scripts/setup.sh), LAMMPS (`apt-get install lammps openmpi-bin`)
+# and the reference heaps in ../shared/bench/lammps (or VIBROHEAP_LAMMPS_DIR).
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+refs="${VIBROHEAP_LAMMPS_DIR:-$root/../shared/bench/lammps}"
+steps2d="${1:-100000}"
+steps3d="${2:-20000}"
+command -v lmp >/dev/null || { echo "LAMMPS not found: apt-get install -y lammps openmpi-bin" >&2; exit 2; }
+[ -x "$root/build/bench/dem_bench" ] || { echo "build/bench/dem_bench missing: bash scripts/setup.sh" >&2; exit 2; }
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+py=/usr/bin/python3
+mpi=(mpirun --allow-run-as-root -np 2 --bind-to core)
+
+zcat "$refs/results/heaps/heap2d_hh_s4711.dump.gz" > "$work/heap2d.dump"
+zcat "$refs/results/heaps/heap3d_hh_np1.dump.gz" > "$work/heap3d.dump"
+$py "$root/bench/lammps/dump_to_data.py" "$work/heap2d.dump" 80 "$work/heap2d.data"
+$py "$root/bench/lammps/dump_to_data.py" "$work/heap3d.dump" 25 "$work/heap3d.data"
+
+lammps_rate() {  # LOG -> particle-steps/s over all runs of the log (refs/throughput.py's method)
+  $py - "$1" "$refs" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[2])
+from throughput import runs
+rr = runs(sys.argv[1])
+print(f"{sum(r['mean_atoms'] * r['steps'] for r in rr) / sum(r['loop'] for r in rr):.4g}")
+PY
+}
+ours_rate() { sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s/\1/p'; }
+
+row() {  # name ours1 ours2 lmp1 lmp2
+  $py - "$@" <<'PY'
+import sys
+name, o1, o2, l1, l2 = sys.argv[1], *map(float, sys.argv[2:])
+print(f"{name:4s} {o1:10.3g} {l1:10.3g} {o1 / l1:7.2f} | {o2:10.3g} {l2:10.3g} {o2 / l2:7.2f} | {o2 / o1:6.2f}")
+PY
+}
+
+cd "$work"
+echo "== 2D: heap2d_hh_s4711 (3531 grains + 160 base), $steps2d steps, dt = 1/(640 f)"
+o1=$("$root/build/bench/dem_bench" heap2d.dump --steps "$steps2d" --threads 1 | tee /dev/stderr | ours_rate)
+o2=$("$root/build/bench/dem_bench" heap2d.dump --steps "$steps2d" --threads 2 | tee /dev/stderr | ours_rate)
+lmp -in "$root/bench/lammps/in.vib_data" -var data heap2d.data -var dim 2 -var nrun "$steps2d" -log l2d1.log > /dev/null
+"${mpi[@]}" lmp -in "$root/bench/lammps/in.vib_data" -var data heap2d.data -var dim 2 -var nrun "$steps2d" -log l2d2.log > /dev/null
+l1=$(lammps_rate l2d1.log); l2=$(lammps_rate l2d2.log)
+echo "LAMMPS 2D: $l1 (1 rank), $l2 (2 ranks) particle-steps/s" >&2
+r2d="$(row 2D "$o1" "$o2" "$l1" "$l2")"
+
+echo "== 3D: heap3d_hh_np1 (15415 grains + 1961 base), $steps3d steps"
+o1=$("$root/build/bench/dem_bench" heap3d.dump --steps "$steps3d" --threads 1 | tee /dev/stderr | ours_rate)
+o2=$("$root/build/bench/dem_bench" heap3d.dump --steps "$steps3d" --threads 2 | tee /dev/stderr | ours_rate)
+lmp -in "$root/bench/lammps/in.vib_data" -var data heap3d.data -var dim 3 -var nrun "$steps3d" -log l3d1.log > /dev/null
+"${mpi[@]}" lmp -in "$root/bench/lammps/in.vib_data" -var data heap3d.data -var dim 3 -var nrun "$steps3d" -log l3d2.log > /dev/null
+l1=$(lammps_rate l3d1.log); l2=$(lammps_rate l3d2.log)
+echo "LAMMPS 3D: $l1 (1 rank), $l2 (2 ranks) particle-steps/s" >&2
+r3d="$(row 3D "$o1" "$o2" "$l1" "$l2")"
+
+echo
+echo "particle-steps/s      1 core: vibroheap   LAMMPS   ratio | 2 cores: vibroheap   LAMMPS   ratio | ours 2/1"
+echo "$r2d"
+echo "$r3d"
