@@ -22,10 +22,13 @@ add_library(vibroheap_framework
   src/continuum/random_walk.cpp
   src/continuum/solver.cpp
   src/continuum/steady_profile.cpp
+  src/dem/checkpoint.cpp
   src/dem/contact_list.cpp
+  src/dem/heap.cpp
   src/dem/grains.cpp
   src/dem/lammps_dump.cpp
   src/dem/simulation.cpp
+  src/dem/xdmf.cpp
   src/fitting/fit_result.cpp
   src/study/figure.cpp
   src/study/run.cpp

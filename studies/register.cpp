@@ -7,6 +7,7 @@
 namespace vibroheap {
 
 VIBROHEAP_DECLARE_PLUGIN(study, continuum_relaxation)
+VIBROHEAP_DECLARE_PLUGIN(study, dem_heap)
 VIBROHEAP_DECLARE_PLUGIN(study, excitation_trace)
 VIBROHEAP_DECLARE_PLUGIN(study, fit_lab_data)
 VIBROHEAP_DECLARE_PLUGIN(study, itokawa_crater)
@@ -16,6 +17,7 @@ VIBROHEAP_DECLARE_PLUGIN(study, synthetic_profiler)
 
 void register_studies(Registry& registry) {
   VIBROHEAP_CALL_PLUGIN(study, continuum_relaxation)
+  VIBROHEAP_CALL_PLUGIN(study, dem_heap)
   VIBROHEAP_CALL_PLUGIN(study, excitation_trace)
   VIBROHEAP_CALL_PLUGIN(study, fit_lab_data)
   VIBROHEAP_CALL_PLUGIN(study, itokawa_crater)

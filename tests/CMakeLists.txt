@@ -19,7 +19,7 @@ vibroheap_test(excitation_tests
   SOURCES excitation/excitation_test.cpp
   LIBS vibroheap_plugins vibroheap_excitations)
 vibroheap_test(cli_tests
-  SOURCES cli/cli_test.cpp
+  SOURCES cli/cli_test.cpp cli/dem_heap_test.cpp
   LIBS vibroheap_framework)
 add_dependencies(cli_tests vibroheap)
 vibroheap_test(continuum_tests

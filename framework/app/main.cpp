@@ -3,10 +3,12 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "vibroheap/app/plugins.hpp"
 #include "vibroheap/config/study_file.hpp"
 #include "vibroheap/core/version.hpp"
+#include "vibroheap/io/output_file.hpp"
 #include "vibroheap/study/study.hpp"
 
 using namespace vibroheap;
@@ -152,6 +154,13 @@ int main(int argc, char** argv) {
   run->add_flag("--no-plot", no_plot, "write the HDF5 file only");
   run->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
+  std::string resume_dir;
+  auto* resume = app.add_subcommand("resume", "continue an interrupted checkpointed run (dem_heap) to its end and finish it");
+  resume->add_option("DIR", resume_dir, "the run directory holding checkpoint.h5")->required();
+  resume->add_option("--threads", threads, "OpenMP threads (default: all cores; results do not depend on it)")->check(CLI::NonNegativeNumber);
+  resume->add_flag("--no-plot", no_plot, "write the HDF5 file only");
+  resume->add_flag("-q,--quiet", quiet, "no progress output on stderr");
+
   std::string analyze_file_path, analyze_group = "/profiles/h";
   auto* analyze = app.add_subcommand("analyze", "run the profile analysis on a run file or a profile CSV");
   analyze->add_option("FILE", analyze_file_path, "a vibroheap run file (.h5) or a lab profile CSV (docs/profile-csv.md)")->required();
@@ -201,6 +210,29 @@ int main(int argc, char** argv) {
       options.quiet = quiet;
       options.plot = !no_plot;
       options.out_dir = out_dir.empty() ? default_out_dir(study_path, resolve_study(file, registry).type()) : std::filesystem::path(out_dir);
+      const RunResult result = run_study(file, registry, options);
+      std::printf("wrote %s\n", result.data_file.c_str());
+      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
+      return 0;
+    }
+    if (*resume) {
+      if (threads > 0) setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+      const std::filesystem::path dir = resume_dir, checkpoint = dir / "checkpoint.h5";
+      if (!std::filesystem::exists(checkpoint))
+        throw Error(ErrorCategory::kIo, "no checkpoint in '" + resume_dir + "' (expected " + checkpoint.string() +
+                                            ")\n  only checkpointing studies (dem_heap) can be resumed; rerun others with `vibroheap run`");
+      const InputFile in(checkpoint);
+      const std::string text = in.string_attribute("/study/texts", "study_text");
+      if (text.empty()) throw Error(ErrorCategory::kIo, checkpoint.string() + " holds no study file text, so it cannot be resumed");
+      StudyFile file = parse_study_text(text, in.string_attribute("/study/texts", "study_path"));
+      std::istringstream lines(in.string_attribute("/study/texts", "overrides"));
+      for (std::string line; std::getline(lines, line);)
+        if (!line.empty()) apply_override(file, line);
+      RunOptions options;
+      options.quiet = quiet;
+      options.plot = !no_plot;
+      options.out_dir = dir;
+      options.resume = true;
       const RunResult result = run_study(file, registry, options);
       std::printf("wrote %s\n", result.data_file.c_str());
       for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());

@@ -2,7 +2,7 @@
 // exact, located texts and a suggestion, exits with the documented code, and leaves no output
 // file behind; a valid study writes run.h5 (readable by h5dump and h5py) and its PNG.
 
-#include <gtest/gtest.h>
+#include "cli_fixture.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,52 +14,10 @@
 
 namespace {
 
+using vibroheap::testing::Cli;
+using vibroheap::testing::Result;
+using vibroheap::testing::slurp;
 namespace fs = std::filesystem;
-
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("vibroheap_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-
-  // Runs `vibroheap ARGS` inside the test directory, so paths in messages are short and stable.
-  Result run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" VIBROHEAP_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(dir_ / "stdout.txt");
-    r.err = slurp(dir_ / "stderr.txt");
-    return r;
-  }
-  void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
-  // A failed run must leave no run file, complete or partial.
-  void expect_no_output(const std::string& out = "out") {
-    EXPECT_FALSE(fs::exists(dir_ / out / "run.h5"));
-    EXPECT_FALSE(fs::exists(dir_ / out / "run.h5.partial"));
-  }
-
-  fs::path dir_;
-};
 
 const char* const kSinusoidalNote = "  in excitation 'sinusoidal' (framework/excitations/sinusoidal.cpp)\n";
 

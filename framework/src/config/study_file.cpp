@@ -4,6 +4,7 @@
 #include <functional>
 #include <fstream>
 #include <map>
+#include <iterator>
 #include <sstream>
 #include <toml.hpp>
 
@@ -135,8 +136,10 @@ ConfigNode convert(const TomlValue& v) {
 StudyFile parse_stream(std::istream& in, const std::string& name) {
   StudyFile study;
   study.path = name;
+  study.text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::istringstream again(study.text);
   try {
-    study.root = convert(toml::parse<toml::discard_comments, std::map, std::vector>(in, name));
+    study.root = convert(toml::parse<toml::discard_comments, std::map, std::vector>(again, name));
   } catch (const toml::syntax_error& e) {
     throw_syntax_error(e, name);
   }

@@ -134,6 +134,14 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
   first = std::move(new_first);
   partner = std::move(new_partner);
   history = std::move(new_history);
+  rebuild_index();
+  built_at = g.position;
+  ++builds;
+}
+
+template <int D>
+void ContactList<D>::rebuild_index() {
+  const std::size_t n = first.size() - 1;
   // Transposed index: for each grain, the pairs in which it is the partner, in pair order.
   first_as_partner.assign(n + 1, 0);
   for (std::uint32_t j : partner) ++first_as_partner[j + 1];
@@ -143,8 +151,6 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
   for (std::size_t p = 0; p < partner.size(); ++p) pair_as_partner[fill[partner[p]]++] = static_cast<std::uint32_t>(p);
   pair_force.resize(partner.size());
   pair_moment.resize(partner.size());
-  built_at = g.position;
-  ++builds;
 }
 
 template <int D>

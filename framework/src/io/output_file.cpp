@@ -123,6 +123,12 @@ OutputFile::OutputFile(std::filesystem::path final_path)
     : file_(std::make_unique<Handle>()), final_path_(std::move(final_path)) {
   partial_path_ = final_path_;
   partial_path_ += ".partial";
+}
+
+// The file is created at the first write, so a run that writes only at its end (the DEM studies,
+// which checkpoint instead) leaves no half-written HDF5 file behind when it is killed.
+hid_t OutputFile::id() {
+  if (file_->id >= 0) return file_->id;
   std::error_code ec;
   if (!final_path_.parent_path().empty()) std::filesystem::create_directories(final_path_.parent_path(), ec);
   if (ec) throw Error(ErrorCategory::kIo, "cannot create directory '" + final_path_.parent_path().string() + "': " + ec.message());
@@ -140,6 +146,7 @@ OutputFile::OutputFile(std::filesystem::path final_path)
   set_attribute("/h5md/author", "name", std::string("vibroheap user"));
   set_attribute("/h5md/creator", "name", std::string("vibroheap"));
   set_attribute("/h5md/creator", "version", std::string(kVersion));
+  return file_->id;
 }
 
 OutputFile::~OutputFile() {
@@ -152,12 +159,12 @@ OutputFile::~OutputFile() {
 
 void OutputFile::write(const std::string& path, std::span<const double> data, const std::string& unit,
                        std::vector<std::size_t> shape) {
-  write_dataset(file_->id, partial_path_, path, H5T_NATIVE_DOUBLE, data.data(), data.size(), std::move(shape), unit);
+  write_dataset(id(), partial_path_, path, H5T_NATIVE_DOUBLE, data.data(), data.size(), std::move(shape), unit);
 }
 
 void OutputFile::write(const std::string& path, std::span<const std::int64_t> data, const std::string& unit,
                        std::vector<std::size_t> shape) {
-  write_dataset(file_->id, partial_path_, path, H5T_NATIVE_INT64, data.data(), data.size(), std::move(shape), unit);
+  write_dataset(id(), partial_path_, path, H5T_NATIVE_INT64, data.data(), data.size(), std::move(shape), unit);
 }
 
 void OutputFile::write_strings(const std::string& path, const std::vector<std::string>& data) {
@@ -166,7 +173,7 @@ void OutputFile::write_strings(const std::string& path, const std::vector<std::s
   H5Tset_cset(type, H5T_CSET_UTF8);
   std::vector<const char*> ptrs;
   for (const auto& s : data) ptrs.push_back(s.c_str());
-  write_dataset(file_->id, partial_path_, path, type, ptrs.data(), ptrs.size(), {}, "1");
+  write_dataset(id(), partial_path_, path, type, ptrs.data(), ptrs.size(), {}, "1");
 }
 
 void OutputFile::write_series(const std::string& group, std::span<const double> time, std::span<const double> value,
@@ -181,33 +188,35 @@ void OutputFile::write_series(const std::string& group, std::span<const double> 
 }
 
 void OutputFile::set_attribute(const std::string& object, const std::string& name, const std::string& value) {
-  hid_t id = H5Lexists(file_->id, object.c_str(), H5P_DEFAULT) > 0 || object == "/"
-                 ? H5Oopen(file_->id, object.c_str(), H5P_DEFAULT)
-                 : open_or_create_group(file_->id, object);
-  Id obj(id, H5Oclose);
+  const hid_t file = id();
+  const hid_t handle = H5Lexists(file, object.c_str(), H5P_DEFAULT) > 0 || object == "/"
+                           ? H5Oopen(file, object.c_str(), H5P_DEFAULT)
+                           : open_or_create_group(file, object);
+  Id obj(handle, H5Oclose);
   if (!obj.ok()) io_fail("cannot open '" + object + "'", partial_path_);
   put_string_attribute(obj, name, value);
 }
 
 void OutputFile::set_attribute(const std::string& object, const std::string& name, double value) {
-  Id obj(open_or_create_group(file_->id, object), H5Oclose);
+  Id obj(open_or_create_group(id(), object), H5Oclose);
   put_numeric_attribute(obj, name, H5T_NATIVE_DOUBLE, &value, 1);
 }
 
 void OutputFile::set_attribute(const std::string& object, const std::string& name, std::int64_t value) {
-  Id obj(open_or_create_group(file_->id, object), H5Oclose);
+  Id obj(open_or_create_group(id(), object), H5Oclose);
   put_numeric_attribute(obj, name, H5T_NATIVE_INT64, &value, 1);
 }
 
 void OutputFile::link(const std::string& existing, const std::string& alias) {
   const auto [parent, name] = split_parent(alias);
-  Id group(open_or_create_group(file_->id, parent), H5Oclose);
-  if (H5Lcreate_hard(file_->id, existing.c_str(), group, name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+  Id group(open_or_create_group(id(), parent), H5Oclose);
+  if (H5Lcreate_hard(id(), existing.c_str(), group, name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
     io_fail("cannot link '" + alias + "' to '" + existing + "'", partial_path_);
 }
 
 void OutputFile::commit() {
   if (committed_) return;
+  id();  // a run that wrote nothing still leaves a valid file
   if (H5Fflush(file_->id, H5F_SCOPE_GLOBAL) < 0 || H5Fclose(file_->id) < 0) {
     file_->id = -1;
     io_fail("cannot flush and close", partial_path_);

@@ -104,17 +104,19 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
   result.data_file = options.out_dir / "run.h5";
   {
     OutputFile out(result.data_file);
+    Progress progress(options.quiet);
+    RunContext ctx{config, registry, static_cast<std::uint64_t>(config.integer("seed")), out, progress, {}, {}};
+    ctx.out_dir = options.out_dir;
+    ctx.study_file = &file;
+    ctx.resume = options.resume;
+    study->run(ctx);
+    throw_if_interrupted();
     std::string overrides = "[";
     for (std::size_t i = 0; i < file.overrides.size(); ++i) overrides += (i ? ", " : "") + json_quote(file.overrides[i]);
     overrides += "]";
     write_provenance(out, config.to_json(), config.type(), config.integer("seed"));
     out.set_attribute("/parameters", "study_file", file.path);
     out.set_attribute("/parameters", "overrides", overrides);
-
-    Progress progress(options.quiet);
-    RunContext ctx{config, registry, static_cast<std::uint64_t>(config.integer("seed")), out, progress, {}, {}};
-    study->run(ctx);
-    throw_if_interrupted();
     if (config.has("analysis")) {
       const auto analysis = registry.create<Analysis>(config.plugin("analysis"), ctx.seed);
       for (const auto& [label, seq] : ctx.profiles) {

@@ -39,6 +39,7 @@ struct ConfigNode {
 
 struct StudyFile {
   std::string path;                    // as given by the user
+  std::string text;                    // the TOML as read (checkpoints keep it for `resume`)
   ConfigNode root;
   std::vector<std::string> overrides;  // --set assignments in order, recorded in provenance
 };

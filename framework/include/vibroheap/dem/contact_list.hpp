@@ -36,6 +36,8 @@ struct ContactList {
   // Rebuilds from the current positions. `new_to_old[k]` is grain k's index in the previous list
   // (after a compaction; null: unchanged); the history of pairs that survive is copied over.
   void build(const Grains<D>& grains, const std::vector<std::int64_t>* new_to_old = nullptr);
+  // Recomputes the transposed index and pair buffers from first/partner (after a checkpoint).
+  void rebuild_index();
   // 0: grain k is within skin/2 of where it was at the last build; 1: it moved further (rebuild,
   // LAMMPS "check yes"); 2: its position is not finite.
   int moved(const Grains<D>& grains, std::size_t k) const {

@@ -16,7 +16,8 @@ namespace vibroheap {
 
 class OutputFile {
  public:
-  // Creates `<final_path>.partial` with the H5MD 1.1 header (creator = vibroheap + version).
+  // Writes go to `<final_path>.partial`, created with the H5MD 1.1 header (creator = vibroheap +
+  // version) at the first write.
   explicit OutputFile(std::filesystem::path final_path);
   ~OutputFile();
   OutputFile(const OutputFile&) = delete;
@@ -48,6 +49,7 @@ class OutputFile {
 
  private:
   struct Handle;
+  std::int64_t id();  // the open file, created on first use
   std::unique_ptr<Handle> file_;
   std::filesystem::path final_path_, partial_path_;
   bool committed_ = false;

@@ -25,6 +25,9 @@ struct RunContext {
   Progress& progress;
   std::vector<Figure> figures;  // drawn after the file is committed
   std::vector<std::pair<std::string, ProfileSequence>> profiles;  // published, for the [analysis]
+  std::filesystem::path out_dir = {};       // the run directory (checkpoints live here)
+  const StudyFile* study_file = nullptr;    // what `resume` needs to rebuild the study
+  bool resume = false;                      // continue from out_dir's checkpoint (`vibroheap resume`)
 
   // Writes /profiles/<label>/{time, r, value} and hands the sequence to the study's [analysis].
   void publish_profiles(const std::string& label, ProfileSequence seq);
@@ -45,6 +48,7 @@ struct RunOptions {
   std::filesystem::path out_dir;
   bool quiet = false;
   bool plot = true;
+  bool resume = false;  // continue a checkpointed run in out_dir
 };
 
 struct RunResult {

@@ -1,0 +1,778 @@
+// dem_heap — the thesis's numerical experiment (§4.2–§4.3, §5.2–§5.3) as one study: a heap of
+// polydisperse grains is filled on a base of grains, settles at its angle of repose, and relaxes
+// while the base is vibrated. In-run measurements go to the run file in SI units: surface profiles
+// h(r, t) (4.12) in /profiles/h for the analysis pipeline and the fits, depth profiles of velocity
+// and packing fraction, the base force, the vibration power (5.2) against M g v_vib, U_g (5.4),
+// kinetic energy and outflow, H5MD particle snapshots with an XDMF file for ParaView.
+//
+// Long runs are safe: checkpoints (atomic) every N steps or M minutes and on SIGINT/SIGTERM hold
+// the whole state; the frames measured since the previous checkpoint go into a segment file first.
+// `vibroheap resume DIR` continues bitwise and assembles run.h5 from the segments at the end.
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "vibroheap/analysis/profile_sequence.hpp"
+#include "vibroheap/core/error.hpp"
+#include "vibroheap/core/progress.hpp"
+#include "vibroheap/core/registry.hpp"
+#include "vibroheap/dem/checkpoint.hpp"
+#include "vibroheap/dem/drive.hpp"
+#include "vibroheap/dem/heap.hpp"
+#include "vibroheap/dem/xdmf.hpp"
+#include "vibroheap/excitation/excitation.hpp"
+#include "vibroheap/io/output_file.hpp"
+#include "vibroheap/study/study.hpp"
+
+namespace vibroheap {
+namespace {
+
+using namespace dem;
+namespace fs = std::filesystem;
+
+struct HeapSettings {
+  int dimension = 2;
+  HeapShape shape;
+  DemUnits units;
+  double settle_resolution = 5, settle_energy = 1e-7, settle_time = 400;
+  double vibration_resolution = 20;
+  bool allow_large_timestep = false;
+  double vibration_time = 5;               // [s] after the ramp
+  double profile_interval = 0.02;          // [s]
+  double snapshot_interval = 0.25;         // [s]
+  std::vector<double> positions;           // analysis positions [d]
+  double window = 2.5;                     // half width of a depth-profile column [d]
+  std::size_t depth_bins = 40;
+  std::int64_t checkpoint_steps = 0;
+  double checkpoint_minutes = 10;
+  int threads = 0;
+  double outflow_depth = 3;                // grains whose centre falls this far below the base leave [d]
+};
+
+// Rows measured since the last checkpoint, by channel; each checkpoint writes them to a segment.
+struct Channel {
+  std::vector<double> data;
+  std::vector<std::size_t> row_shape;
+  std::string unit;
+  std::size_t rows = 0;
+};
+class FrameStore {
+ public:
+  void define(const std::string& name, std::vector<std::size_t> row_shape, std::string unit) {
+    channels_[name] = Channel{{}, std::move(row_shape), std::move(unit), 0};
+  }
+  void append(const std::string& name, std::span<const double> row) {
+    Channel& c = channels_.at(name);
+    c.data.insert(c.data.end(), row.begin(), row.end());
+    ++c.rows;
+  }
+  void append(const std::string& name, double value) { append(name, std::span<const double>(&value, 1)); }
+  bool empty() const {
+    for (const auto& [name, c] : channels_)
+      if (c.rows) return false;
+    return true;
+  }
+  void write(OutputFile& out) const {
+    for (const auto& [name, c] : channels_) {
+      std::vector<std::size_t> shape{c.rows};
+      shape.insert(shape.end(), c.row_shape.begin(), c.row_shape.end());
+      out.write("/" + name, std::span<const double>(c.data), c.unit, shape);
+    }
+  }
+  void clear() {
+    for (auto& [name, c] : channels_) {
+      c.data.clear();
+      c.rows = 0;
+    }
+  }
+  // Appends a segment file's rows (read back from disk) before the rows held in memory.
+  void prepend_segment(const InputFile& in, FrameStore& into) const {
+    for (const auto& [name, c] : channels_) {
+      std::vector<std::size_t> shape;
+      const std::vector<double> rows = in.read_reals("/" + name, &shape);
+      Channel& target = into.channels_.at(name);
+      target.data.insert(target.data.end(), rows.begin(), rows.end());
+      target.rows += shape.empty() ? 0 : shape[0];
+    }
+  }
+  const Channel& operator[](const std::string& name) const { return channels_.at(name); }
+  FrameStore empty_copy() const {
+    FrameStore s = *this;
+    s.clear();
+    return s;
+  }
+
+ private:
+  std::map<std::string, Channel> channels_;
+};
+
+template <int D>
+class HeapRun {
+ public:
+  HeapRun(const HeapSettings& s, const ContactLaw& law, const Excitation& excitation, RunContext& ctx)
+      : s_(s), law_(law), excitation_(excitation), ctx_(ctx) {
+    dir_ = ctx.out_dir;
+    checkpoint_path_ = dir_ / "checkpoint.h5";
+    threads_ = s.threads > 0 ? s.threads : omp_get_max_threads();
+    const double tau = s.units.time();
+    // Vibration step: a whole number of steps per period of the excitation's highest frequency, and
+    // dt ≤ t_col/resolution for the smallest grain pair (checked once grains exist).
+    period_ = 1.0 / (excitation.max_frequency() * tau);
+    vibration_start_ = excitation.start_time();
+    define_channels();
+    wall_start_ = std::chrono::steady_clock::now();
+  }
+
+  void run() {
+    std::unique_ptr<DemSimulation<D>> sim = ctx_.resume ? restore() : fresh();
+    if (phase_ == "settle") {
+      settle(*sim);
+      start_vibration(*sim);
+    }
+    if (phase_ == "vibrate") vibrate(*sim);
+    finish(*sim);
+  }
+
+ private:
+  // ---------------------------------------------------------------- phases
+  std::unique_ptr<DemSimulation<D>> fresh() {
+    std::error_code ec;
+    fs::remove(checkpoint_path_, ec);
+    fs::remove_all(dir_ / "segments", ec);
+    Grains<D> g;
+    HeapShape shape = s_.shape;
+    shape.seed = derive_seed(ctx_.seed, "dem_heap.fill");
+    fill_ = build_heap(shape, g);
+    g.sort_spatially(2.3);
+    settle_dt_ = shortest_collision(g, law_).collision_time / s_.settle_resolution;
+    vibration_dt_ = period_ / std::ceil(period_ / (shortest_collision(g, law_).collision_time / s_.vibration_resolution));
+    check_time_step(g, law_, vibration_dt_, s_.vibration_resolution, "the vibration time step", s_.allow_large_timestep);
+    std::printf("dem_heap: %dD, R = %g d, %zu grains filled (packing fraction %.3f at lattice spacing %.3f d, %zu sites left empty)\n",
+                D, s_.shape.radius, fill_.grains, fill_.packing_fraction, fill_.lattice_spacing, fill_.skipped_sites);
+    DemSettings ds;
+    ds.dt = settle_dt_;
+    ds.threads = threads_;
+    ds.outflow_level = -s_.outflow_depth;
+    phase_ = "settle";
+    return std::make_unique<DemSimulation<D>>(std::move(g), law_, ds);
+  }
+
+  void settle(DemSimulation<D>& sim) {
+    const auto chunk = static_cast<std::int64_t>(std::ceil(1.0 / settle_dt_));  // one unit of √(d/g)
+    ctx_.progress.start("settling the heap", s_.settle_time);
+    double ke = sim.kinetic_energy() / std::max<std::size_t>(1, sim.grains().free_count());
+    while (sim.time() < s_.settle_time) {
+      sim.step();
+      maybe_checkpoint(sim);
+      if (sim.step_count() % chunk == 0) {
+        ke = sim.kinetic_energy() / std::max<std::size_t>(1, sim.grains().free_count());
+        ctx_.progress.update(sim.time(), static_cast<std::uint64_t>(sim.step_count()), sim.grains().size());
+        if (ke < s_.settle_energy && sim.time() > 10) break;
+      }
+    }
+    ctx_.progress.finish();
+    settled_.ke = ke;
+    settled_.time = sim.time();
+    settled_.grains = sim.grains().free_count();
+    settled_.profile = surface_profile(sim.grains(), s_.shape.radius, 0.5);
+    settled_.slope = repose_slope(settled_.profile, s_.shape.radius);
+    settled_.base_ratio = -sim.base_force()[D - 1] / sim.grains().total_free_mass();  // T16 on the heap: 1 at rest
+    std::printf("dem_heap: settled after %.1f √(d/g) (kinetic energy %.2e m g d per grain%s): %zu grains, tanθ_c = %.3f, "
+                "base force / weight = %.6f\n",
+                settled_.time, ke, ke < s_.settle_energy ? "" : ", above the threshold: settle_time reached", settled_.grains,
+                settled_.slope, settled_.base_ratio);
+  }
+
+  void start_vibration(DemSimulation<D>& sim) {
+    sim.set_dt(vibration_dt_);
+    sim.set_drive(excitation_drive(excitation_, s_.units, vibration_start_));
+    sim.restart_clock(0.0);
+    removed_before_ = sim.clock().removed;
+    max_grains_ = sim.grains().size() - sim.grains().prescribed;
+    phase_ = "vibrate";
+    steps_per_period_ = static_cast<std::int64_t>(std::llround(period_ / vibration_dt_));
+    record_profile(sim);
+    record_snapshot(sim);
+    previous_potential_ = sim.potential_energy();
+    previous_force_ = sim.base_force()[D - 1];
+    previous_base_ = sim.base().position;
+    write_checkpoint(sim);
+  }
+
+  void vibrate(DemSimulation<D>& sim) {
+    const double tau = s_.units.time();
+    const std::int64_t total = total_steps();
+    const auto per_profile = std::max<std::int64_t>(1, std::llround(s_.profile_interval / (vibration_dt_ * tau)));
+    const auto per_snapshot = std::max<std::int64_t>(1, std::llround(s_.snapshot_interval / (vibration_dt_ * tau)));
+    const std::int64_t per_sample = std::max<std::int64_t>(1, steps_per_period_ / 8);
+    const std::int64_t per_force = std::max<std::int64_t>(1, steps_per_period_ / 32);
+    ctx_.progress.start("vibrating", s_.vibration_time - vibration_start_);
+    while (sim.step_count() < total) {
+      sim.step();
+      const std::int64_t k = sim.step_count();
+      const double force = sim.base_force()[D - 1], z = sim.base().position;
+      work_ += -0.5 * (force + previous_force_) * (z - previous_base_);  // (5.2), trapezoidal in Z
+      force_sum_ += force;
+      previous_force_ = force;
+      previous_base_ = z;
+      if (k % per_force == 0) {
+        frames_.append("base_force/time", seconds(sim));
+        frames_.append("base_force/value", force * s_.units.force());
+      }
+      if (k % per_sample == 0) sample_depth_profiles(sim);
+      if (k % steps_per_period_ == 0) record_observables(sim);
+      if (k % per_profile == 0) record_profile(sim);
+      if (k % per_snapshot == 0) record_snapshot(sim);
+      maybe_checkpoint(sim);
+      if (k % 256 == 0) ctx_.progress.update(seconds(sim) - vibration_start_, static_cast<std::uint64_t>(k), sim.grains().size());
+    }
+    ctx_.progress.finish();
+    phase_ = "done";
+    write_checkpoint(sim);
+  }
+
+  std::int64_t total_steps() const {
+    return std::llround((s_.vibration_time - vibration_start_) / (s_.units.time() * vibration_dt_));
+  }
+  double seconds(const DemSimulation<D>& sim) const { return vibration_start_ + sim.time() * s_.units.time(); }
+
+  // ---------------------------------------------------------------- measurements
+  void define_channels() {
+    const auto bins = static_cast<std::size_t>(std::ceil(s_.shape.radius));
+    const std::size_t np = s_.positions.size();
+    frames_.define("profile/time", {}, "s");
+    frames_.define("profile/value", {bins}, "m");
+    frames_.define("depth/time", {}, "s");
+    frames_.define("depth/velocity", {np, s_.depth_bins}, "m/s");
+    frames_.define("depth/packing_fraction", {np, s_.depth_bins}, "1");
+    frames_.define("depth/surface", {np}, "m");
+    for (const char* name : {"time", "base_force", "vibration_power", "power_ratio", "potential_energy", "potential_rate",
+                             "kinetic_energy", "grains", "outflow", "vibration_velocity"})
+      frames_.define(std::string("observables/") + name, {}, "");
+    frames_.define("base_force/time", {}, "s");
+    frames_.define("base_force/value", {}, "N");
+    frames_.define("snapshot/time", {}, "s");
+    frames_.define("snapshot/step", {}, "1");
+    frames_.define("snapshot/count", {}, "1");
+    const std::size_t spin = D == 2 ? 1 : 3;
+    // Widths are known once grains exist: snapshot rows are defined in start_vibration/restore.
+    spin_ = spin;
+  }
+  void define_snapshot_channels() {
+    frames_.define("snapshot/position", {max_grains_, static_cast<std::size_t>(D)}, "m");
+    frames_.define("snapshot/velocity", {max_grains_, static_cast<std::size_t>(D)}, "m/s");
+    frames_.define(D == 2 ? "snapshot/omega2" : "snapshot/omega3", D == 2 ? std::vector<std::size_t>{max_grains_}
+                                                                          : std::vector<std::size_t>{max_grains_, 3},
+                   "1/s");
+    frames_.define("snapshot/radius", {max_grains_}, "m");
+    frames_.define("snapshot/id", {max_grains_}, "1");
+  }
+
+  double v_vib_dimless(const DemSimulation<D>& sim) const {
+    return excitation_.vibration_velocity(seconds(sim)) / s_.units.velocity();
+  }
+  double base_top(const DemSimulation<D>& sim) const { return 0.5 + sim.base().position; }
+
+  void record_profile(const DemSimulation<D>& sim) {
+    const std::vector<double> h = surface_profile(sim.grains(), s_.shape.radius, base_top(sim));
+    std::vector<double> h_m(h.size());
+    for (std::size_t n = 0; n < h.size(); ++n) h_m[n] = h[n] * s_.units.length;
+    frames_.append("profile/time", seconds(sim));
+    frames_.append("profile/value", h_m);
+    if (sim.step_count() == 0) return;  // the first frame opens the first averaging window
+    // Depth profiles averaged over the window that ends here.
+    const std::size_t np = s_.positions.size(), nb = s_.depth_bins;
+    std::vector<double> v(np * nb, std::nan("")), phi(np * nb, std::nan("")), surface(np);
+    for (std::size_t p = 0; p < np; ++p) {
+      surface[p] = interpolate(h, s_.positions[p]) * s_.units.length;
+      const double volume = depth_bin_volume<D>(s_.positions[p], s_.window) * std::max(1.0, samples_);
+      for (std::size_t b = 0; b < nb; ++b) {
+        const DepthProfileSums& sum = depth_[p];
+        if (sum.count[b] > 0) v[p * nb + b] = sum.velocity[b] / sum.count[b] * s_.units.velocity();
+        phi[p * nb + b] = sum.volume[b] / volume;
+      }
+    }
+    frames_.append("depth/time", seconds(sim));
+    frames_.append("depth/velocity", v);
+    frames_.append("depth/packing_fraction", phi);
+    frames_.append("depth/surface", surface);
+    reset_depth_profiles();
+  }
+  static double interpolate(const std::vector<double>& h, double r) {
+    const double x = std::clamp(r - 0.5, 0.0, static_cast<double>(h.size() - 1));
+    const auto n = std::min(static_cast<std::size_t>(x), h.size() - 2);
+    return h[n] + (x - static_cast<double>(n)) * (h[n + 1] - h[n]);
+  }
+  void reset_depth_profiles() {
+    depth_.assign(s_.positions.size(), {});
+    for (auto& d : depth_) d.resize(s_.depth_bins);
+    samples_ = 0;
+  }
+  void sample_depth_profiles(const DemSimulation<D>& sim) {
+    if (depth_.size() != s_.positions.size()) reset_depth_profiles();
+    const std::vector<double> h = surface_profile(sim.grains(), s_.shape.radius, base_top(sim));
+    for (std::size_t p = 0; p < s_.positions.size(); ++p)
+      accumulate_depth_profile(sim.grains(), s_.positions[p], s_.window, interpolate(h, s_.positions[p]), base_top(sim), depth_[p]);
+    samples_ += 1;
+  }
+
+  void record_observables(const DemSimulation<D>& sim) {
+    const double period_time = static_cast<double>(steps_per_period_) * vibration_dt_;
+    const double mass = sim.grains().total_free_mass();
+    const double power = work_ / period_time, v_vib = v_vib_dimless(sim);
+    const double potential = sim.potential_energy();
+    frames_.append("observables/time", seconds(sim));
+    frames_.append("observables/base_force", force_sum_ / static_cast<double>(steps_per_period_) * s_.units.force());
+    frames_.append("observables/vibration_power", power * s_.units.power());
+    frames_.append("observables/power_ratio", v_vib > 0 ? power / (mass * v_vib) : std::nan(""));
+    frames_.append("observables/potential_energy", potential * s_.units.energy());
+    frames_.append("observables/potential_rate", (potential - previous_potential_) / period_time * s_.units.power());
+    frames_.append("observables/kinetic_energy", sim.kinetic_energy() * s_.units.energy());
+    frames_.append("observables/grains", static_cast<double>(sim.grains().free_count()));
+    frames_.append("observables/outflow", static_cast<double>(sim.clock().removed - removed_before_));
+    frames_.append("observables/vibration_velocity", v_vib * s_.units.velocity());
+    previous_potential_ = potential;
+    work_ = 0;
+    force_sum_ = 0;
+  }
+
+  void record_snapshot(const DemSimulation<D>& sim) {
+    if (!snapshot_channels_) {
+      define_snapshot_channels();
+      snapshot_channels_ = true;
+    }
+    const Grains<D>& g = sim.grains();
+    const std::size_t n = g.free_count(), nb = g.prescribed, spin = spin_;
+    std::vector<double> x(max_grains_ * D, std::nan("")), v(max_grains_ * D, std::nan("")), w(max_grains_ * spin, std::nan(""));
+    std::vector<double> r(max_grains_, std::nan("")), id(max_grains_, -1);
+    const double L = s_.units.length, V = s_.units.velocity(), W = 1 / s_.units.time();
+    for (std::size_t k = 0; k < n; ++k) {
+      for (int a = 0; a < D; ++a) {
+        x[k * D + a] = g.position[nb + k][a] * L;
+        v[k * D + a] = g.velocity[nb + k][a] * V;
+      }
+      if constexpr (D == 2) {
+        w[k] = g.omega[nb + k] * W;
+      } else {
+        for (int a = 0; a < 3; ++a) w[k * 3 + a] = g.omega[nb + k][a] * W;
+      }
+      r[k] = g.radius[nb + k] * L;
+      id[k] = static_cast<double>(g.id[nb + k]);
+    }
+    frames_.append("snapshot/time", seconds(sim));
+    frames_.append("snapshot/step", static_cast<double>(sim.step_count()));
+    frames_.append("snapshot/count", static_cast<double>(n));
+    frames_.append("snapshot/position", x);
+    frames_.append("snapshot/velocity", v);
+    frames_.append(D == 2 ? "snapshot/omega2" : "snapshot/omega3", w);
+    frames_.append("snapshot/radius", r);
+    frames_.append("snapshot/id", id);
+  }
+
+  // ---------------------------------------------------------------- checkpoints
+  void maybe_checkpoint(const DemSimulation<D>& sim) {
+    const std::int64_t k = sim.step_count();
+    bool due = s_.checkpoint_steps > 0 && k % s_.checkpoint_steps == 0;
+    if (!due && k % 512 == 0 && s_.checkpoint_minutes > 0)
+      due = std::chrono::steady_clock::now() - last_checkpoint_ > std::chrono::duration<double>(60 * s_.checkpoint_minutes);
+    const bool interrupted = interrupt_requested();
+    if (!due && !interrupted) return;
+    write_checkpoint(sim);
+    if (interrupted) {
+      std::ostringstream msg;
+      msg << "interrupted during " << (phase_ == "settle" ? "settling" : "vibration") << " at step " << k
+          << ": checkpoint written to " << checkpoint_path_.string() << "\n  continue with: vibroheap resume " << dir_.string();
+      throw Error(ErrorCategory::kInterrupted, msg.str());
+    }
+  }
+
+  void write_checkpoint(const DemSimulation<D>& sim) {
+    if (!frames_.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "segment_%06lld.h5", static_cast<long long>(segments_));
+      OutputFile segment(dir_ / "segments" / name);
+      frames_.write(segment);
+      segment.commit();
+      frames_.clear();
+      ++segments_;
+    }
+    OutputFile out(checkpoint_path_);
+    write_dem_state(out, "/dem", sim);
+    StudyState st;
+    st.texts["phase"] = phase_;
+    st.texts["study_text"] = ctx_.study_file ? ctx_.study_file->text : "";
+    st.texts["study_path"] = ctx_.study_file ? ctx_.study_file->path : "";
+    std::string overrides;
+    if (ctx_.study_file)
+      for (const auto& o : ctx_.study_file->overrides) overrides += o + "\n";
+    st.texts["overrides"] = overrides;
+    st.numbers["dimension"] = {double(D)};
+    st.numbers["segments"] = {double(segments_)};
+    st.numbers["dt"] = {settle_dt_, vibration_dt_, sim.settings().dt};
+    st.numbers["fill"] = {double(fill_.grains), fill_.packing_fraction, fill_.lattice_spacing, double(fill_.skipped_sites)};
+    st.numbers["settled"] = {settled_.ke, settled_.time, double(settled_.grains), settled_.slope, settled_.base_ratio};
+    st.numbers["settled_profile"] = settled_.profile;
+    st.numbers["vibration"] = {double(removed_before_), double(max_grains_), double(steps_per_period_), work_, force_sum_,
+                               previous_force_, previous_base_, previous_potential_, samples_};
+    for (std::size_t p = 0; p < depth_.size(); ++p) {
+      st.numbers["depth_count_" + std::to_string(p)] = depth_[p].count;
+      st.numbers["depth_velocity_" + std::to_string(p)] = depth_[p].velocity;
+      st.numbers["depth_volume_" + std::to_string(p)] = depth_[p].volume;
+    }
+    write_study_state(out, st);
+    out.commit();
+    last_checkpoint_ = std::chrono::steady_clock::now();
+  }
+
+  std::unique_ptr<DemSimulation<D>> restore() {
+    if (!fs::exists(checkpoint_path_))
+      throw Error(ErrorCategory::kIo, "no checkpoint to resume in " + dir_.string() + " (expected " + checkpoint_path_.string() + ")");
+    const InputFile in(checkpoint_path_);
+    const StudyState st = read_study_state(in);
+    DemState<D> state = read_dem_state<D>(in, "/dem");
+    phase_ = st.texts.at("phase");
+    segments_ = static_cast<std::int64_t>(st.number("segments"));
+    // Segments written after this checkpoint are re-measured, bit for bit, from here.
+    for (std::int64_t k = segments_;; ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "segment_%06lld.h5", static_cast<long long>(k));
+      std::error_code ec;
+      if (!fs::remove(dir_ / "segments" / name, ec)) break;
+    }
+    const auto& dt = st.numbers.at("dt");
+    settle_dt_ = dt.at(0);
+    vibration_dt_ = dt.at(1);
+    const auto& fill = st.numbers.at("fill");
+    fill_ = FillReport{static_cast<std::size_t>(fill.at(0)), fill.at(1), fill.at(2), static_cast<std::size_t>(fill.at(3))};
+    const auto& settled = st.numbers.at("settled");
+    settled_ = {settled.at(0), settled.at(1), static_cast<std::size_t>(settled.at(2)), settled.at(3), settled.at(4),
+                st.numbers.at("settled_profile")};
+    const auto& v = st.numbers.at("vibration");
+    removed_before_ = static_cast<std::int64_t>(v.at(0));
+    max_grains_ = static_cast<std::size_t>(v.at(1));
+    steps_per_period_ = static_cast<std::int64_t>(v.at(2));
+    work_ = v.at(3);
+    force_sum_ = v.at(4);
+    previous_force_ = v.at(5);
+    previous_base_ = v.at(6);
+    previous_potential_ = v.at(7);
+    samples_ = v.at(8);
+    if (st.numbers.count("depth_count_0")) {
+      depth_.assign(s_.positions.size(), {});
+      for (std::size_t p = 0; p < depth_.size(); ++p) {
+        depth_[p].count = st.numbers.at("depth_count_" + std::to_string(p));
+        depth_[p].velocity = st.numbers.at("depth_velocity_" + std::to_string(p));
+        depth_[p].volume = st.numbers.at("depth_volume_" + std::to_string(p));
+      }
+    }
+    if (phase_ != "settle") {
+      define_snapshot_channels();
+      snapshot_channels_ = true;
+    }
+    DemSettings ds;
+    ds.dt = st.numbers.at("dt").at(2);
+    ds.threads = threads_;
+    ds.outflow_level = -s_.outflow_depth;
+    BaseDrive drive = phase_ == "settle" ? BaseDrive{} : excitation_drive(excitation_, s_.units, vibration_start_);
+    std::fprintf(stderr, "dem_heap: resuming at step %lld of the %s phase from %s\n", static_cast<long long>(state.clock.step),
+                 phase_ == "settle" ? "settling" : "vibration", checkpoint_path_.c_str());
+    return std::make_unique<DemSimulation<D>>(std::move(state.grains), std::move(state.contacts), law_, ds, std::move(drive),
+                                              state.clock);
+  }
+
+  // ---------------------------------------------------------------- output
+  void finish(const DemSimulation<D>& sim) {
+    // All frames: the segments in order, then what is still in memory.
+    FrameStore all = frames_.empty_copy();
+    for (std::int64_t k = 0; k < segments_; ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "segment_%06lld.h5", static_cast<long long>(k));
+      frames_.prepend_segment(InputFile(dir_ / "segments" / name), all);
+    }
+    {
+      FrameStore pending = frames_;
+      for (const auto& name : channel_names())
+        if (pending[name].rows) append_rows(all, pending, name);
+    }
+    OutputFile& out = ctx_.out;
+    const double L = s_.units.length;
+    // Surface profiles: the analysis pipeline and the fits read /profiles/h.
+    ProfileSequence seq;
+    seq.geometry = D == 2 ? Geometry::kPlanar : Geometry::kAxisymmetric;
+    const std::size_t bins = all["profile/value"].row_shape[0];
+    for (std::size_t n = 0; n < bins; ++n) seq.r.push_back((static_cast<double>(n) + 0.5) * L);
+    for (std::size_t f = 0; f < all["profile/time"].rows; ++f)
+      seq.add_frame(all["profile/time"].data[f], std::span<const double>(all["profile/value"].data.data() + f * bins, bins));
+    ctx_.publish_profiles("h", seq);
+    // Observables.
+    const auto& t = all["observables/time"].data;
+    const std::map<std::string, std::string> units = {
+        {"base_force", "N"},       {"vibration_power", "W"},   {"power_ratio", "1"},  {"potential_energy", "J"},
+        {"potential_rate", "W"},   {"kinetic_energy", "J"},    {"grains", "1"},       {"outflow", "1"},
+        {"vibration_velocity", "m/s"}};
+    for (const auto& [name, unit] : units) out.write_series("/observables/" + name, t, all["observables/" + name].data, unit);
+    std::vector<double> reference(t.size(), 2 / M_PI);
+    out.write_series("/observables/power_ratio_two_over_pi", t, reference, "1");
+    out.write_series("/observables/base_force_samples", all["base_force/time"].data, all["base_force/value"].data, "N");
+    // Depth profiles.
+    const std::size_t np = s_.positions.size(), nb = s_.depth_bins;
+    out.write_series("/observables/velocity_profile", all["depth/time"].data, all["depth/velocity"].data, "m/s", {np, nb});
+    out.write_series("/observables/packing_fraction_profile", all["depth/time"].data, all["depth/packing_fraction"].data, "1", {np, nb});
+    out.write_series("/observables/profile_surface", all["depth/time"].data, all["depth/surface"].data, "m", {np});
+    std::vector<double> depth(nb), positions(np);
+    for (std::size_t b = 0; b < nb; ++b) depth[b] = (static_cast<double>(b) + 0.5) * L;
+    for (std::size_t p = 0; p < np; ++p) positions[p] = s_.positions[p] * L;
+    out.write("/observables/velocity_profile/depth", std::span<const double>(depth), "m");
+    out.write("/observables/velocity_profile/positions", std::span<const double>(positions), "m");
+    // The same per analysis position, [time × depth], for plotting and for fitting (5.5).
+    const std::size_t frames = all["depth/time"].rows;
+    for (std::size_t p = 0; p < np; ++p) {
+      std::vector<double> v(frames * nb), phi(frames * nb);
+      for (std::size_t f = 0; f < frames; ++f)
+        for (std::size_t b = 0; b < nb; ++b) {
+          v[f * nb + b] = all["depth/velocity"].data[(f * np + p) * nb + b];
+          phi[f * nb + b] = all["depth/packing_fraction"].data[(f * np + p) * nb + b];
+        }
+      const std::string suffix = "/position_" + std::to_string(p);
+      out.write("/observables/velocity_profile" + suffix, std::span<const double>(v), "m/s", {frames, nb});
+      out.write("/observables/packing_fraction_profile" + suffix, std::span<const double>(phi), "1", {frames, nb});
+    }
+    // Particle snapshots (H5MD; rows beyond each frame's count are NaN, ids −1).
+    const auto& st = all["snapshot/time"].data;
+    out.write_series("/particles/grains/position", st, all["snapshot/position"].data, "m", {max_grains_, std::size_t(D)});
+    out.write_series("/particles/grains/velocity", st, all["snapshot/velocity"].data, "m/s", {max_grains_, std::size_t(D)});
+    if constexpr (D == 2) {
+      out.write_series("/particles/grains/omega", st, all["snapshot/omega2"].data, "1/s", {max_grains_});
+    } else {
+      out.write_series("/particles/grains/omega", st, all["snapshot/omega3"].data, "1/s", {max_grains_, 3});
+    }
+    out.write_series("/particles/grains/radius", st, all["snapshot/radius"].data, "m", {max_grains_});
+    out.write_series("/particles/grains/id", st, all["snapshot/id"].data, "1", {max_grains_});
+    out.write_series("/particles/grains/count", st, all["snapshot/count"].data, "1");
+    out.set_attribute("/particles/grains", "dimension", std::int64_t{D});
+    // The settled heap and the run's summary.
+    std::vector<double> settled_h(settled_.profile.size());
+    for (std::size_t n = 0; n < settled_h.size(); ++n) settled_h[n] = settled_.profile[n] * L;
+    out.write("/heap/settled_profile", std::span<const double>(settled_h), "m");
+    out.write("/heap/settled_profile_r", std::span<const double>(seq.r), "m");
+    out.set_attribute("/heap", "tan_repose", settled_.slope);
+    out.set_attribute("/heap", "settled_base_force_ratio", settled_.base_ratio);
+    out.set_attribute("/heap", "fill_packing_fraction", fill_.packing_fraction);
+    out.set_attribute("/heap", "fill_grains", static_cast<std::int64_t>(fill_.grains));
+    out.set_attribute("/heap", "settled_grains", static_cast<std::int64_t>(settled_.grains));
+    out.set_attribute("/heap", "settle_time", settled_.time * s_.units.time());
+    out.set_attribute("/heap", "settle_kinetic_energy_per_grain", settled_.ke);
+    out.set_attribute("/heap", "dt_settle", settle_dt_);
+    out.set_attribute("/heap", "dt_vibration", vibration_dt_);
+    out.set_attribute("/heap", "steps_per_period", static_cast<std::int64_t>(steps_per_period_));
+    const auto& ratio = all["observables/power_ratio"].data;
+    double ratio_sum = 0;
+    std::size_t ratio_n = 0;
+    for (std::size_t k = 0; k < ratio.size(); ++k)
+      if (t[k] > 0 && std::isfinite(ratio[k])) {
+        ratio_sum += ratio[k];
+        ++ratio_n;
+      }
+    const double mean_ratio = ratio_n ? ratio_sum / double(ratio_n) : std::nan("");
+    out.set_attribute("/observables/power_ratio", "mean_after_ramp", mean_ratio);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+    out.set_attribute("/heap", "wall_time_this_session", wall);
+    // XDMF next to the run file, for ParaView.
+    SnapshotLayout layout{D, max_grains_, st, {}, ctx_.out.final_path().filename().string()};
+    for (double c : all["snapshot/count"].data) layout.counts.push_back(static_cast<std::size_t>(c));
+    write_file_atomically(dir_ / "run.xdmf", xdmf_text(layout));
+    std::printf("dem_heap: tanθ_c = %.3f (settled, %zu grains); W'_vib/(M g v_vib) = %.3f after the ramp (2/π = 0.637); "
+                "%lld grains left over the edge; %zu grains remain\n",
+                settled_.slope, settled_.grains, mean_ratio, static_cast<long long>(sim.clock().removed - removed_before_),
+                sim.grains().free_count());
+    add_figures(np);
+  }
+
+  std::vector<std::string> channel_names() const {
+    std::vector<std::string> names = {"profile/time", "profile/value", "depth/time", "depth/velocity", "depth/packing_fraction",
+                                      "depth/surface", "base_force/time", "base_force/value", "snapshot/time", "snapshot/step",
+                                      "snapshot/count", "snapshot/position", "snapshot/velocity", "snapshot/radius", "snapshot/id",
+                                      D == 2 ? "snapshot/omega2" : "snapshot/omega3"};
+    for (const char* o : {"time", "base_force", "vibration_power", "power_ratio", "potential_energy", "potential_rate",
+                          "kinetic_energy", "grains", "outflow", "vibration_velocity"})
+      names.push_back(std::string("observables/") + o);
+    return names;
+  }
+  static void append_rows(FrameStore& into, const FrameStore& from, const std::string& name) {
+    const Channel& c = from[name];
+    const std::size_t width = c.rows ? c.data.size() / c.rows : 0;
+    for (std::size_t r = 0; r < c.rows; ++r) into.append(name, std::span<const double>(c.data.data() + r * width, width));
+  }
+
+  void add_figures(std::size_t np) {
+    Figure heap{.name = "dem_heap_profiles", .title = "Surface profiles h(r, t) (4.12)"};
+    Panel p{.title = "", .xlabel = "r [mm]", .ylabel = "h [mm]"};
+    const std::size_t frames = ctx_.profiles.back().second.frames();
+    for (std::size_t f = 0; f < frames; f += std::max<std::size_t>(1, frames / 6))
+      p.series.push_back({.x = "/profiles/h/r", .y = "/profiles/h/value",
+                          .label = "t = " + std::to_string(ctx_.profiles.back().second.times[f]).substr(0, 5) + " s",
+                          .row = static_cast<int>(f), .x_scale = 1e3, .y_scale = 1e3});
+    heap.panels.push_back(p);
+    ctx_.figures.push_back(heap);
+    Figure power{.name = "dem_heap_power", .title = "Vibration power (5.2) and energies", .share_x = true};
+    power.panels.push_back({.xlabel = "", .ylabel = "W'_vib / (M g v_vib)",
+                            .series = {{.x = "/observables/power_ratio/time", .y = "/observables/power_ratio/value", .label = "DEM"},
+                                       {.x = "/observables/power_ratio_two_over_pi/time", .y = "/observables/power_ratio_two_over_pi/value",
+                                        .label = "2/π (thesis 5.3)", .style = "dashed", .color = "red"}}});
+    power.panels.push_back({.xlabel = "t [s]", .ylabel = "grains",
+                            .series = {{.x = "/observables/grains/time", .y = "/observables/grains/value", .label = "on the plate"},
+                                       {.x = "/observables/outflow/time", .y = "/observables/outflow/value", .label = "left over the edge"}}});
+    ctx_.figures.push_back(power);
+    if (np > 0) {
+      // The thesis's fig 5.5 and 5.7(a): profiles at the middle analysis position, several times.
+      const std::size_t pos = np / 2, frames = ctx_.profiles.back().second.frames() - 1;
+      const std::string where = "r = " + std::to_string(s_.positions[pos] * s_.units.length * 1e3).substr(0, 4) + " mm";
+      Figure depth{.name = "dem_heap_depth_profiles", .title = "Velocity and packing fraction below the surface, " + where};
+      Panel vp{.title = "", .xlabel = "", .ylabel = "v_t [mm/s]"}, pp{.title = "", .xlabel = "z' [mm]", .ylabel = "φ"};
+      for (std::size_t f = 0; f < frames; f += std::max<std::size_t>(1, frames / 5)) {
+        const std::string label = "t = " + std::to_string(ctx_.profiles.back().second.times[f + 1]).substr(0, 5) + " s";
+        vp.series.push_back({.x = "/observables/velocity_profile/depth", .y = "/observables/velocity_profile/position_" + std::to_string(pos),
+                             .label = label, .row = static_cast<int>(f), .x_scale = 1e3, .y_scale = 1e3});
+        pp.series.push_back({.x = "/observables/velocity_profile/depth",
+                             .y = "/observables/packing_fraction_profile/position_" + std::to_string(pos), .label = label,
+                             .row = static_cast<int>(f), .x_scale = 1e3});
+      }
+      depth.panels = {vp, pp};
+      depth.share_x = true;
+      ctx_.figures.push_back(depth);
+    }
+  }
+
+  struct Settled {
+    double ke = 0, time = 0;
+    std::size_t grains = 0;
+    double slope = std::nan("");
+    double base_ratio = std::nan("");  // base force / weight of the settled heap
+    std::vector<double> profile;
+  };
+
+  HeapSettings s_;
+  const ContactLaw& law_;
+  const Excitation& excitation_;
+  RunContext& ctx_;
+  fs::path dir_, checkpoint_path_;
+  int threads_ = 1;
+  std::string phase_ = "settle";
+  double period_ = 1, vibration_start_ = 0, settle_dt_ = 0, vibration_dt_ = 0;
+  FillReport fill_;
+  Settled settled_;
+  std::int64_t removed_before_ = 0, steps_per_period_ = 1, segments_ = 0;
+  std::size_t max_grains_ = 0, spin_ = 1;
+  bool snapshot_channels_ = false;
+  double work_ = 0, force_sum_ = 0, previous_force_ = 0, previous_base_ = 0, previous_potential_ = 0, samples_ = 0;
+  std::vector<DepthProfileSums> depth_;
+  FrameStore frames_;
+  std::chrono::steady_clock::time_point wall_start_, last_checkpoint_ = std::chrono::steady_clock::now();
+};
+
+class DemHeap final : public Study {
+ public:
+  DemHeap(HeapSettings s, std::unique_ptr<ContactLaw> law, std::unique_ptr<Excitation> excitation)
+      : s_(std::move(s)), law_(std::move(law)), excitation_(std::move(excitation)) {}
+  void run(RunContext& ctx) override {
+    if (s_.dimension == 2) {
+      HeapRun<2>(s_, *law_, *excitation_, ctx).run();
+    } else {
+      HeapRun<3>(s_, *law_, *excitation_, ctx).run();
+    }
+  }
+
+ private:
+  HeapSettings s_;
+  std::unique_ptr<ContactLaw> law_;
+  std::unique_ptr<Excitation> excitation_;
+};
+
+}  // namespace
+
+VIBROHEAP_PLUGIN(study, dem_heap) {
+  Schema s = study_schema();
+  s.choice("dimension", {"2", "3"}, "2: disks on a line of base grains; 3: spheres on a square grid").defaults(std::string("2"));
+  s.real("radius", "mm", "R: half-width (2D) or radius (3D) of the base (thesis: 40 mm = 80 d)").defaults(40.0).greater_than(0);
+  s.real("grain_diameter", "mm", "d: the largest grain, the DEM's unit of length (thesis 0.5 mm)").defaults(0.5).greater_than(0);
+  s.real("grain_mass", "mg", "m: mass of the largest grain, the unit of mass (thesis 2.5e-4 g)").defaults(0.25).greater_than(0);
+  s.real("min_diameter", "d", "smallest diameter; diameters are uniform in [min_diameter, 1] (thesis: 1/√2)")
+      .defaults(0.70710678118654752).greater_than(0).at_most(1);
+  s.real("fill_slope", "1", "H/R of the filled triangle (cone); must exceed the angle of repose").defaults(0.7).greater_than(0);
+  s.real("packing_fraction", "1", "packing fraction aimed at by the fill (thesis: 0.75 in 2D, 0.55 in 3D); no initial overlaps")
+      .defaults(0.75).greater_than(0).less_than(0.9);
+  s.plugin("contact", PluginKind::kContactLaw, "the grain–grain contact law (thesis: linear_spring_dashpot, table 4.1)")
+      .default_plugin = "linear_spring_dashpot";
+  s.plugin("excitation", PluginKind::kExcitation, "the base motion (thesis: A = 0.04 mm, f = 200 Hz, T_a = 0.25 s)")
+      .default_plugin = "sinusoidal";
+  s.real("settle_resolution", "1", "settling time step dt = t_col/settle_resolution (thesis §4.1: 5)").defaults(5.0).greater_than(0);
+  s.real("settle_energy", "m g d", "settling ends when the kinetic energy per grain falls below this").defaults(1e-7).greater_than(0);
+  s.real("settle_time", "sqrt(d/g)", "longest settling, in DEM time units").defaults(400.0).greater_than(0);
+  s.real("vibration_resolution", "1", "vibration time step dt ≤ t_col/vibration_resolution (thesis §4.1: 20)").defaults(20.0).greater_than(0);
+  s.flag("allow_large_timestep", "run even when dt exceeds t_col/vibration_resolution").defaults(false);
+  s.real("vibration_time", "s", "vibration after the ramp (thesis: 5 s)").defaults(5.0).greater_than(0);
+  s.real("profile_interval", "s", "surface and depth profiles every this long (the lab profiler's 50 Hz: 0.02 s)").defaults(0.02).greater_than(0);
+  s.real("snapshot_interval", "s", "particle snapshots every this long").defaults(0.25).greater_than(0);
+  s.reals("positions", "mm", "analysis positions of the velocity and packing-fraction profiles (thesis §5.3: 10, 20, 30 mm)")
+      .defaults(std::vector<double>{10.0, 20.0, 30.0});
+  s.integer("depth_bins", "1", "depth bins of 1 d below the local surface").defaults(std::int64_t{40}).at_least(1);
+  s.integer("checkpoint_steps", "1", "checkpoint every this many steps (0: only by time and on SIGINT/SIGTERM)")
+      .defaults(std::int64_t{0}).at_least(0);
+  s.real("checkpoint_minutes", "min", "checkpoint at least this often in wall time (0: never by time)").defaults(10.0).at_least(0);
+  s.integer("threads", "1", "OpenMP threads (0: all; results are bitwise the same for any number)").defaults(std::int64_t{0}).at_least(0);
+  registry.add<Study>(
+      PluginInfo{.name = "dem_heap",
+                 .summary = "DEM heap on a vibrated base of grains (thesis §4.2–§5.3): settle, vibrate, measure; checkpointed",
+                 .doc = "Fills a triangle (2D) or cone (3D) of polydisperse grains above a base of d = 1 grains, settles it at\n"
+                        "dt = t_col/5 until its kinetic energy is below settle_energy (angle of repose from the settled\n"
+                        "profile over r in [0.25R, 0.75R]), then moves the base with the excitation at dt ≤ t_col/20 (a whole\n"
+                        "number of steps per period). Grains falling 3 d below the base leave. Writes /profiles/h (4.12),\n"
+                        "/observables (base force, vibration power (5.2) and its ratio to M g v_vib, U_g (5.4), its rate,\n"
+                        "kinetic energy, grains, outflow, velocity and packing-fraction profiles), /particles (H5MD) and\n"
+                        "run.xdmf. Checkpoints in DIR/checkpoint.h5; `vibroheap resume DIR` continues bitwise.",
+                 .source_file = __FILE__,
+                 .parameters = std::move(s)},
+      Factory<Study>([](const ParameterSet& p, const PluginContext& ctx) {
+        HeapSettings h;
+        h.dimension = p.text("dimension") == "3" ? 3 : 2;
+        h.units.length = p.real("grain_diameter") * 1e-3;
+        h.units.mass = p.real("grain_mass") * 1e-6;
+        const double d_mm = p.real("grain_diameter");
+        h.shape.radius = p.real("radius") / d_mm;
+        h.shape.fill_slope = p.real("fill_slope");
+        h.shape.packing_fraction = p.real("packing_fraction");
+        h.shape.min_diameter = p.real("min_diameter");
+        h.settle_resolution = p.real("settle_resolution");
+        h.settle_energy = p.real("settle_energy");
+        h.settle_time = p.real("settle_time");
+        h.vibration_resolution = p.real("vibration_resolution");
+        h.allow_large_timestep = p.flag("allow_large_timestep");
+        h.vibration_time = p.real("vibration_time");
+        h.profile_interval = p.real("profile_interval");
+        h.snapshot_interval = p.real("snapshot_interval");
+        for (double r : p.reals("positions")) h.positions.push_back(r / d_mm);
+        h.depth_bins = static_cast<std::size_t>(p.integer("depth_bins"));
+        h.checkpoint_steps = p.integer("checkpoint_steps");
+        h.checkpoint_minutes = p.real("checkpoint_minutes");
+        h.threads = static_cast<int>(p.integer("threads"));
+        Diagnostics problems;
+        for (double r : p.reals("positions"))
+          if (r <= 0 || r >= p.real("radius"))
+            problems.add(value_problem(p, "positions", "each position must lie inside the base, 0 < r < radius = " +
+                                                           value_str(Value{p.real("radius")}) + " mm; got " + value_str(Value{r})));
+        if (h.shape.radius < 6) problems.add(value_problem(p, "radius", "must be at least 6 grain diameters (3 mm for d = 0.5 mm)"));
+        if (!problems.empty()) throw ConfigError(problems);
+        auto excitation = ctx.registry.create<Excitation>(p.plugin("excitation"), ctx.seed);
+        auto law = ctx.registry.create<ContactLaw>(p.plugin("contact"), ctx.seed);
+        return std::make_unique<DemHeap>(std::move(h), std::move(law), std::move(excitation));
+      }));
+}
+
+}  // namespace vibroheap

@@ -1,0 +1,128 @@
+// Requirement (issue 7): a DEM heap run survives SIGKILL and SIGINT — `vibroheap resume` continues
+// from the last checkpoint to a result bitwise equal to the uninterrupted run, with no frame
+// written twice, and every HDF5 file left behind opens with h5dump; the generated XDMF references
+// only datasets that exist with the stated shapes; the reduced 2D heap's key numbers are sane.
+#include <signal.h>
+
+#include <chrono>
+#include <random>
+#include <thread>
+
+#include "cli_fixture.hpp"
+
+namespace {
+
+using vibroheap::testing::Cli;
+using vibroheap::testing::Result;
+namespace fs = std::filesystem;
+
+// The thesis's 2D study at R = 8 mm and 0.1 s of vibration after a 0.05 s ramp: about a second.
+const std::string kReduced = "'" VIBROHEAP_SOURCE_DIR
+                             "/studies/dem_heap_2d/study.toml' --set radius=8 --set settle_time=40 "
+                             "--set vibration_time=0.1 --set excitation.ramp_time=0.05 --set snapshot_interval=0.02 "
+                             "--set positions=[2.0,4.0,6.0] --set analysis.positions=[2.0,4.0,6.0] "
+                             "--set analysis.slope_window=3.0 --set checkpoint_steps=2500 --no-plot --quiet";
+
+int python(const std::string& script, const std::string& args) {
+  const std::string cmd = "'" VIBROHEAP_TEST_PYTHON "' '" VIBROHEAP_SOURCE_DIR "/tests/cli/" + script + "' " + args;
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class DemHeap : public Cli {
+ protected:
+  // Starts `vibroheap run` in the background; returns its pid.
+  pid_t start(const std::string& out) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::setpgid(0, 0);
+      const std::string cmd = "cd '" + dir_.string() + "' && exec '" VIBROHEAP_BINARY "' run " + kReduced + " --out " + out +
+                              " >" + out + ".out 2>" + out + ".err";
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    return pid;
+  }
+  // Waits until the run's first checkpoint exists, then `delay` longer.
+  void wait_for_checkpoint(const std::string& out, std::chrono::milliseconds delay) {
+    for (int i = 0; i < 600 && !fs::exists(dir_ / out / "checkpoint.h5"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_TRUE(fs::exists(dir_ / out / "checkpoint.h5")) << "the run never wrote a checkpoint";
+    std::this_thread::sleep_for(delay);
+  }
+  void expect_every_h5_readable(const std::string& out) {
+    int files = 0;
+    for (const auto& e : fs::recursive_directory_iterator(dir_ / out)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() < 3 || name.substr(name.size() - 3) != ".h5") continue;
+      ++files;
+      const std::string cmd = "h5dump -H '" + e.path().string() + "' >/dev/null 2>&1";
+      EXPECT_EQ(std::system(cmd.c_str()), 0) << e.path() << " does not open with h5dump -H";
+    }
+    EXPECT_GT(files, 0);
+  }
+};
+
+TEST_F(DemHeap, KilledRunResumesToTheSameBits) {
+  ASSERT_EQ(run("run " + kReduced + " --out whole").code, 0);
+  std::random_device seed;
+  const int delay_ms = std::uniform_int_distribution<int>(0, 700)(seed);
+  const pid_t pid = start("killed");
+  wait_for_checkpoint("killed", std::chrono::milliseconds(delay_ms));
+  ::kill(-pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_FALSE(fs::exists(dir_ / "killed" / "run.h5")) << "the run finished before the kill; delay " << delay_ms << " ms";
+  expect_every_h5_readable("killed");
+  const Result resumed = run("resume killed --quiet --no-plot");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_EQ(python("h5_compare.py", "'" + (dir_ / "whole/run.h5").string() + "' '" + (dir_ / "killed/run.h5").string() + "'"), 0)
+      << "killed " << delay_ms << " ms after the first checkpoint";
+}
+
+TEST_F(DemHeap, InterruptWritesACheckpointAndResumeFinishes) {
+  ASSERT_EQ(run("run " + kReduced + " --out whole").code, 0);
+  const pid_t pid = start("stopped");
+  wait_for_checkpoint("stopped", std::chrono::milliseconds(200));
+  ::kill(-pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const std::string err = vibroheap::testing::slurp(dir_ / "stopped.err");
+  EXPECT_NE(err.find("checkpoint written to stopped/checkpoint.h5"), std::string::npos) << err;
+  EXPECT_NE(err.find("continue with: vibroheap resume stopped"), std::string::npos) << err;
+  expect_every_h5_readable("stopped");
+  ASSERT_EQ(run("resume stopped --quiet --no-plot").code, 0);
+  EXPECT_EQ(python("h5_compare.py", "'" + (dir_ / "whole/run.h5").string() + "' '" + (dir_ / "stopped/run.h5").string() + "'"), 0);
+}
+
+TEST_F(DemHeap, XdmfReferencesExistingDatasetsWithTheirShapes) {
+  const Result r = run("run " + kReduced + " --out out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(dir_ / "out/run.xdmf"));
+  EXPECT_EQ(python("xdmf_check.py", "'" + (dir_ / "out/run.xdmf").string() + "'"), 0);
+}
+
+TEST_F(DemHeap, ReducedHeapSettlesNearTheAngleOfReposeAndRelaxes) {
+  const Result r = run("run " + kReduced + " --out out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // tanθ_c of a 16 d heap: the thesis's 0.36 with a wide band (small heaps scatter, LAMMPS 0.31–0.36 at 80 d).
+  // The base carries the heap's weight to 5e-3: the settled heap still rings a little, because the
+  // thesis's tangential springs are undamped (the bare column of tests/physics holds it to 1e-6).
+  const std::string check =
+      "import h5py, sys; f = h5py.File('" + (dir_ / "out/run.h5").string() +
+      "'); h = f['/heap'].attrs; t = float(h['tan_repose']); w = float(h['settled_base_force_ratio']); "
+      "g = f['/observables/grains/value'][()]; print(t, w, g[0], g[-1]); "
+      "sys.exit(0 if 0.2 < t < 0.55 and abs(w - 1) < 5e-3 and g[-1] < g[0] else 1)";
+  EXPECT_EQ(std::system(("'" VIBROHEAP_TEST_PYTHON "' -c \"" + check + "\"").c_str()), 0);
+}
+
+TEST_F(DemHeap, ResumeWithoutCheckpointSaysWhatToDo) {
+  fs::create_directories(dir_ / "empty");
+  const Result r = run("resume empty");
+  EXPECT_EQ(r.code, 5);
+  EXPECT_EQ(r.err, "error: no checkpoint in 'empty' (expected empty/checkpoint.h5)\n"
+                   "  only checkpointing studies (dem_heap) can be resumed; rerun others with `vibroheap run`\n");
+}
+
+}  // namespace
