@@ -11,7 +11,11 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 refs="${VIBROHEAP_LAMMPS_DIR:-$root/../shared/bench/lammps}"
 steps2d="${1:-100000}"
 steps3d="${2:-20000}"
-command -v lmp >/dev/null || { echo "LAMMPS not found: apt-get install -y lammps openmpi-bin" >&2; exit 2; }
+if ! command -v lmp >/dev/null; then
+  echo "installing the peer: apt-get install -y lammps openmpi-bin" >&2
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq lammps openmpi-bin >&2 ||
+    { echo "LAMMPS not found and could not be installed (apt-get install lammps openmpi-bin)" >&2; exit 2; }
+fi
 [ -x "$root/build/bench/dem_bench" ] || { echo "build/bench/dem_bench missing: bash scripts/setup.sh" >&2; exit 2; }
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
@@ -32,7 +36,12 @@ rr = runs(sys.argv[1])
 print(f"{sum(r['mean_atoms'] * r['steps'] for r in rr) / sum(r['loop'] for r in rr):.4g}")
 PY
 }
-ours_rate() { sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s/\1/p'; }
+ours() {  # ARGS... -> prints the run's line on stderr, its particle-steps/s on stdout
+  local line
+  line=$("$root/build/bench/dem_bench" "$@")
+  echo "$line" >&2
+  sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s/\1/p' <<< "$line"
+}
 
 row() {  # name ours1 ours2 lmp1 lmp2
   $py - "$@" <<'PY'
@@ -44,8 +53,8 @@ PY
 
 cd "$work"
 echo "== 2D: heap2d_hh_s4711 (3531 grains + 160 base), $steps2d steps, dt = 1/(640 f)"
-o1=$("$root/build/bench/dem_bench" heap2d.dump --steps "$steps2d" --threads 1 | tee /dev/stderr | ours_rate)
-o2=$("$root/build/bench/dem_bench" heap2d.dump --steps "$steps2d" --threads 2 | tee /dev/stderr | ours_rate)
+o1=$(ours heap2d.dump --steps "$steps2d" --threads 1)
+o2=$(ours heap2d.dump --steps "$steps2d" --threads 2)
 lmp -in "$root/bench/lammps/in.vib_data" -var data heap2d.data -var dim 2 -var nrun "$steps2d" -log l2d1.log > /dev/null
 "${mpi[@]}" lmp -in "$root/bench/lammps/in.vib_data" -var data heap2d.data -var dim 2 -var nrun "$steps2d" -log l2d2.log > /dev/null
 l1=$(lammps_rate l2d1.log); l2=$(lammps_rate l2d2.log)
@@ -53,8 +62,8 @@ echo "LAMMPS 2D: $l1 (1 rank), $l2 (2 ranks) particle-steps/s" >&2
 r2d="$(row 2D "$o1" "$o2" "$l1" "$l2")"
 
 echo "== 3D: heap3d_hh_np1 (15415 grains + 1961 base), $steps3d steps"
-o1=$("$root/build/bench/dem_bench" heap3d.dump --steps "$steps3d" --threads 1 | tee /dev/stderr | ours_rate)
-o2=$("$root/build/bench/dem_bench" heap3d.dump --steps "$steps3d" --threads 2 | tee /dev/stderr | ours_rate)
+o1=$(ours heap3d.dump --steps "$steps3d" --threads 1)
+o2=$(ours heap3d.dump --steps "$steps3d" --threads 2)
 lmp -in "$root/bench/lammps/in.vib_data" -var data heap3d.data -var dim 3 -var nrun "$steps3d" -log l3d1.log > /dev/null
 "${mpi[@]}" lmp -in "$root/bench/lammps/in.vib_data" -var data heap3d.data -var dim 3 -var nrun "$steps3d" -log l3d2.log > /dev/null
 l1=$(lammps_rate l3d1.log); l2=$(lammps_rate l3d2.log)

@@ -43,6 +43,7 @@ struct HeapSettings {
   DemUnits units;
   double settle_resolution = 5, settle_energy = 1e-7, settle_time = 400;
   double vibration_resolution = 20;
+  double vibration_dt = 0;                 // 0: from vibration_resolution [√(d/g)]
   bool allow_large_timestep = false;
   double vibration_time = 5;               // [s] after the ramp
   double profile_interval = 0.02;          // [s]
@@ -152,8 +153,11 @@ class HeapRun {
     fill_ = build_heap(shape, g);
     g.sort_spatially(2.3);
     settle_dt_ = shortest_collision(g, law_).collision_time / s_.settle_resolution;
-    vibration_dt_ = period_ / std::ceil(period_ / (shortest_collision(g, law_).collision_time / s_.vibration_resolution));
-    check_time_step(g, law_, vibration_dt_, s_.vibration_resolution, "the vibration time step", s_.allow_large_timestep);
+    // dt ≤ t_col/vibration_resolution with a whole number of steps per period, or the user's dt
+    // (rounded to whole steps per period) which is then checked against the same bound.
+    const double wanted = s_.vibration_dt > 0 ? s_.vibration_dt : shortest_collision(g, law_).collision_time / s_.vibration_resolution;
+    vibration_dt_ = period_ / (s_.vibration_dt > 0 ? std::max(1.0, std::round(period_ / wanted)) : std::ceil(period_ / wanted));
+    check_time_step(g, law_, vibration_dt_, s_.vibration_resolution, "vibration_dt", s_.allow_large_timestep);
     std::printf("dem_heap: %dD, R = %g d, %zu grains filled (packing fraction %.3f at lattice spacing %.3f d, %zu sites left empty)\n",
                 D, s_.shape.radius, fill_.grains, fill_.packing_fraction, fill_.lattice_spacing, fill_.skipped_sites);
     DemSettings ds;
@@ -716,7 +720,9 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
   s.real("settle_energy", "m g d", "settling ends when the kinetic energy per grain falls below this").defaults(1e-7).greater_than(0);
   s.real("settle_time", "sqrt(d/g)", "longest settling, in DEM time units").defaults(400.0).greater_than(0);
   s.real("vibration_resolution", "1", "vibration time step dt ≤ t_col/vibration_resolution (thesis §4.1: 20)").defaults(20.0).greater_than(0);
-  s.flag("allow_large_timestep", "run even when dt exceeds t_col/vibration_resolution").defaults(false);
+  s.real("vibration_dt", "sqrt(d/g)", "vibration time step (unset: the largest dt ≤ t_col/vibration_resolution with whole steps per period)")
+      .unset_by_default().greater_than(0);
+  s.flag("allow_large_timestep", "run even when vibration_dt exceeds t_col/vibration_resolution").defaults(false);
   s.real("vibration_time", "s", "vibration after the ramp (thesis: 5 s)").defaults(5.0).greater_than(0);
   s.real("profile_interval", "s", "surface and depth profiles every this long (the lab profiler's 50 Hz: 0.02 s)").defaults(0.02).greater_than(0);
   s.real("snapshot_interval", "s", "particle snapshots every this long").defaults(0.25).greater_than(0);
@@ -754,6 +760,7 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
         h.settle_time = p.real("settle_time");
         h.vibration_resolution = p.real("vibration_resolution");
         h.allow_large_timestep = p.flag("allow_large_timestep");
+        if (p.has("vibration_dt")) h.vibration_dt = p.real("vibration_dt");
         h.vibration_time = p.real("vibration_time");
         h.profile_interval = p.real("profile_interval");
         h.snapshot_interval = p.real("snapshot_interval");

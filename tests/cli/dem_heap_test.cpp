@@ -117,6 +117,15 @@ TEST_F(DemHeap, ReducedHeapSettlesNearTheAngleOfReposeAndRelaxes) {
   EXPECT_EQ(std::system(("'" VIBROHEAP_TEST_PYTHON "' -c \"" + check + "\"").c_str()), 0);
 }
 
+TEST_F(DemHeap, TooLargeTimeStepIsRefusedWithTheFix) {
+  const Result r = run("run " + kReduced + " --out out --set vibration_dt=0.0011");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_EQ(r.err, "error: time step vibration_dt = 0.001094 √(d/g) is larger than t_col/20 = 0.000789 √(d/g)\n"
+                   "  t_col = 0.01579 √(d/g) (thesis (4.11)) for the shortest collision here, two free grains of d = 0.707\n"
+                   "  use vibration_dt <= 0.000789, or set allow_large_timestep = true to run anyway\n");
+  EXPECT_FALSE(fs::exists(dir_ / "out/run.h5"));
+}
+
 TEST_F(DemHeap, ResumeWithoutCheckpointSaysWhatToDo) {
   fs::create_directories(dir_ / "empty");
   const Result r = run("resume empty");

@@ -5,69 +5,12 @@
 #include <cmath>
 #include <sstream>
 
+#include <omp.h>
+
 #include "vibroheap/core/error.hpp"
 
 namespace vibroheap::dem {
 
-namespace {
-
-// A uniform grid over the bounding box of all grains, cells at least one cutoff wide, grains
-// bucketed by a stable counting sort (so each cell lists its grains in increasing index).
-template <int D>
-struct CellGrid {
-  Vec<D> low;
-  double cell = 1;
-  std::array<std::int64_t, D> dims{};
-  std::vector<std::uint32_t> start, members, cell_of;
-
-  void build(const Grains<D>& g, double cutoff) {
-    const std::size_t n = g.size();
-    Vec<D> high = g.position[0];
-    low = g.position[0];
-    for (std::size_t k = 0; k < n; ++k)
-      for (int a = 0; a < D; ++a) {
-        low[a] = std::min(low[a], g.position[k][a]);
-        high[a] = std::max(high[a], g.position[k][a]);
-      }
-    cell = cutoff;
-    // Grains flung far apart would make the grid huge: coarsen it to at most ~4 cells per grain.
-    const double budget = 4.0 * static_cast<double>(n) + 64.0;
-    for (;;) {
-      double total = 1;
-      for (int a = 0; a < D; ++a) total *= std::floor((high[a] - low[a]) / cell) + 1;
-      if (total <= budget) break;
-      cell *= 1.5;
-    }
-    std::int64_t count = 1;
-    for (int a = 0; a < D; ++a) {
-      dims[a] = static_cast<std::int64_t>(std::floor((high[a] - low[a]) / cell)) + 1;
-      count *= dims[a];
-    }
-    cell_of.resize(n);
-    start.assign(static_cast<std::size_t>(count) + 1, 0);
-    for (std::size_t k = 0; k < n; ++k) {
-      cell_of[k] = static_cast<std::uint32_t>(linear(coords(g.position[k])));
-      ++start[cell_of[k] + 1];
-    }
-    for (std::size_t c = 0; c + 1 < start.size(); ++c) start[c + 1] += start[c];
-    members.resize(n);
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) members[fill[cell_of[k]]++] = static_cast<std::uint32_t>(k);
-  }
-  std::array<std::int64_t, D> coords(const Vec<D>& x) const {
-    std::array<std::int64_t, D> c{};
-    for (int a = 0; a < D; ++a)
-      c[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((x[a] - low[a]) / cell)), 0, dims[a] - 1);
-    return c;
-  }
-  std::int64_t linear(const std::array<std::int64_t, D>& c) const {
-    std::int64_t index = 0;
-    for (int a = 0; a < D; ++a) index = index * dims[a] + c[a];
-    return index;
-  }
-};
-
-}  // namespace
 
 template <int D>
 std::size_t ContactList<D>::touching() const {
@@ -76,27 +19,22 @@ std::size_t ContactList<D>::touching() const {
   return count;
 }
 
+// Called by one thread, or by every thread of a parallel region (DemSimulation::step): the grid
+// and the prefix sums run in `single` blocks, the two passes over the grains (count, then fill)
+// are shared out. Each grain's partners come in stencil order whatever the thread count.
 template <int D>
 void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* new_to_old) {
   const std::size_t n = g.size();
-  double r_max = 0;
-  for (double r : g.radius) r_max = std::max(r_max, r);
-  CellGrid<D> grid;
-  std::vector<std::uint32_t> new_first(n + 1, 0), new_partner;
-  std::vector<Vec<D>> new_history;
-  new_partner.reserve(partner.size() + n);
-  new_history.reserve(partner.size() + n);
-  if (n > 0) grid.build(g, 2 * r_max + skin);
-  for (std::size_t i = 0; i < n; ++i) {
-    new_first[i] = static_cast<std::uint32_t>(new_partner.size());
-    const auto home = grid.coords(g.position[i]);
-    // The old pairs of this grain, for carrying the tangential history over.
-    std::size_t old_begin = 0, old_end = 0;
-    std::int64_t old_i = new_to_old ? (*new_to_old)[i] : static_cast<std::int64_t>(i);
-    if (old_i >= 0 && static_cast<std::size_t>(old_i) + 1 < first.size()) {
-      old_begin = first[static_cast<std::size_t>(old_i)];
-      old_end = first[static_cast<std::size_t>(old_i) + 1];
-    }
+#pragma omp single
+  {
+    double r_max = 0;
+    for (double r : g.radius) r_max = std::max(r_max, r);
+    if (n > 0) grid_.build(g, 2 * r_max + skin);
+    next_first_.assign(n + 1, 0);
+  }
+  // Calls visit(j) for each partner j > i of grain i within r_i + r_j + skin.
+  auto for_each_partner = [&](std::size_t i, auto&& visit) {
+    const auto home = grid_.coords(g.position[i]);
     std::array<std::int64_t, D> offset{};
     for (int a = 0; a < D; ++a) offset[a] = -1;
     for (;;) {
@@ -104,24 +42,15 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
       bool inside = true;
       for (int a = 0; a < D; ++a) {
         c[a] = home[a] + offset[a];
-        inside = inside && c[a] >= 0 && c[a] < grid.dims[a];
+        inside = inside && c[a] >= 0 && c[a] < grid_.dims[a];
       }
       if (inside) {
-        const std::int64_t cell = grid.linear(c);
-        for (std::uint32_t q = grid.start[cell]; q < grid.start[cell + 1]; ++q) {
-          const std::uint32_t j = grid.members[q];
+        const std::int64_t cell = grid_.linear(c);
+        for (std::uint32_t q = grid_.start[cell]; q < grid_.start[cell + 1]; ++q) {
+          const std::uint32_t j = grid_.members[q];
           if (j <= i || (i < g.prescribed && j < g.prescribed)) continue;
           const double reach = g.radius[i] + g.radius[j] + skin;
-          if (norm2(g.position[i] - g.position[j]) >= reach * reach) continue;
-          Vec<D> u{};
-          const std::int64_t old_j = new_to_old ? (*new_to_old)[j] : static_cast<std::int64_t>(j);
-          for (std::size_t p = old_begin; p < old_end; ++p)
-            if (static_cast<std::int64_t>(partner[p]) == old_j) {
-              u = history[p];
-              break;
-            }
-          new_partner.push_back(j);
-          new_history.push_back(u);
+          if (norm2(g.position[i] - g.position[j]) < reach * reach) visit(j);
         }
       }
       int a = D - 1;
@@ -129,14 +58,73 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
       if (a < 0) break;
       ++offset[a];
     }
+  };
+  // Several threads count first, so that each knows where its grains' pairs go; one thread
+  // appends in a single pass. Both give the same list.
+  const bool alone = omp_get_num_threads() == 1;
+  if (alone) {
+    next_partner_.clear();
+    next_history_.clear();
+  } else {
+#pragma omp for schedule(dynamic, 64)
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint32_t count = 0;
+      for_each_partner(i, [&](std::uint32_t) { ++count; });
+      next_first_[i + 1] = count;
+    }
+#pragma omp single
+    {
+      for (std::size_t i = 0; i < n; ++i) next_first_[i + 1] += next_first_[i];
+      next_partner_.resize(next_first_[n]);
+      next_history_.resize(next_first_[n]);
+    }
   }
-  new_first[n] = static_cast<std::uint32_t>(new_partner.size());
-  first = std::move(new_first);
-  partner = std::move(new_partner);
-  history = std::move(new_history);
-  rebuild_index();
-  built_at = g.position;
-  ++builds;
+#pragma omp for schedule(dynamic, 64)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (alone) {
+      next_first_[i] = static_cast<std::uint32_t>(next_partner_.size());
+      next_partner_.resize(next_partner_.size() + 16);  // room; trimmed below
+      next_history_.resize(next_partner_.size());
+    }
+    // The old pairs of this grain, for carrying the tangential history over.
+    std::size_t old_begin = 0, old_end = 0;
+    const std::int64_t old_i = new_to_old ? (*new_to_old)[i] : static_cast<std::int64_t>(i);
+    if (old_i >= 0 && static_cast<std::size_t>(old_i) + 1 < first.size()) {
+      old_begin = first[static_cast<std::size_t>(old_i)];
+      old_end = first[static_cast<std::size_t>(old_i) + 1];
+    }
+    std::size_t out = next_first_[i];
+    for_each_partner(i, [&](std::uint32_t j) {
+      Vec<D> u{};
+      const std::int64_t old_j = new_to_old ? (*new_to_old)[j] : static_cast<std::int64_t>(j);
+      for (std::size_t p = old_begin; p < old_end; ++p)
+        if (static_cast<std::int64_t>(partner[p]) == old_j) {
+          u = history[p];
+          break;
+        }
+      if (alone && out == next_partner_.size()) {
+        next_partner_.resize(out + 16);
+        next_history_.resize(out + 16);
+      }
+      next_partner_[out] = j;
+      next_history_[out] = u;
+      ++out;
+    });
+    if (alone) {
+      next_partner_.resize(out);
+      next_history_.resize(out);
+      next_first_[i + 1] = static_cast<std::uint32_t>(out);
+    }
+  }
+#pragma omp single
+  {
+    first.swap(next_first_);
+    partner.swap(next_partner_);
+    history.swap(next_history_);
+    rebuild_index();
+    built_at = g.position;
+    ++builds;
+  }
 }
 
 template <int D>

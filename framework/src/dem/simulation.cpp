@@ -96,7 +96,7 @@ void DemSimulation<D>::finish_forces(const OverlapRecord& worst) {
 }
 
 template <int D>
-void DemSimulation<D>::remove_if(const std::function<bool(std::size_t)>& leaves) {
+std::vector<std::int64_t> DemSimulation<D>::remove_grains(const std::function<bool(std::size_t)>& leaves) {
   const std::size_t n = grains_.size();
   std::vector<char> keep(n, 1);
   for (std::size_t k = grains_.prescribed; k < n; ++k)
@@ -109,6 +109,12 @@ void DemSimulation<D>::remove_if(const std::function<bool(std::size_t)>& leaves)
   std::vector<std::int64_t> new_to_old(grains_.size());
   for (std::size_t k = 0; k < n; ++k)
     if (old_to_new[k] >= 0) new_to_old[static_cast<std::size_t>(old_to_new[k])] = static_cast<std::int64_t>(k);
+  return new_to_old;
+}
+
+template <int D>
+void DemSimulation<D>::remove_if(const std::function<bool(std::size_t)>& leaves) {
+  const std::vector<std::int64_t> new_to_old = remove_grains(leaves);
   rebuild(&new_to_old);
 }
 
@@ -150,14 +156,11 @@ void DemSimulation<D>::step() {
 #pragma omp single
     try {
       if (moved == 2) contacts_.throw_non_finite(g, clock_.step, time());
-      if (below) {
-        remove_if([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
-      } else if (moved == 1) {
-        rebuild();
-      }
+      if (below) removal_map_ = remove_grains([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
     } catch (...) {
       failure = std::current_exception();
     }
+    if (!failure && (below || moved == 1)) contacts_.build(g, below ? &removal_map_ : nullptr);
     if (!failure) {
       law_->compute_forces(ctx);
       const std::size_t m = g.size();

@@ -8,6 +8,9 @@
 //
 // The transposed index (pairs in which a grain is the partner, in increasing pair order) lets
 // threads gather per-grain sums in the order a single thread scatters them (contact_loop.hpp).
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -15,6 +18,65 @@
 #include "vibroheap/dem/grains.hpp"
 
 namespace vibroheap::dem {
+
+namespace detail {
+// A uniform grid over the bounding box of all grains, cells at least one cutoff wide, grains
+// bucketed by a stable counting sort (so each cell lists its grains in increasing index).
+template <int D>
+struct CellGrid {
+  Vec<D> low;
+  double cell = 1;
+  std::array<std::int64_t, D> dims{};
+  std::vector<std::uint32_t> start, members, cell_of;
+
+  void build(const Grains<D>& g, double cutoff) {
+    const std::size_t n = g.size();
+    Vec<D> high = g.position[0];
+    low = g.position[0];
+    for (std::size_t k = 0; k < n; ++k)
+      for (int a = 0; a < D; ++a) {
+        low[a] = std::min(low[a], g.position[k][a]);
+        high[a] = std::max(high[a], g.position[k][a]);
+      }
+    cell = cutoff;
+    // Grains flung far apart would make the grid huge: coarsen it to at most ~4 cells per grain.
+    const double budget = 4.0 * static_cast<double>(n) + 64.0;
+    for (;;) {
+      double total = 1;
+      for (int a = 0; a < D; ++a) total *= std::floor((high[a] - low[a]) / cell) + 1;
+      if (total <= budget) break;
+      cell *= 1.5;
+    }
+    std::int64_t count = 1;
+    for (int a = 0; a < D; ++a) {
+      dims[a] = static_cast<std::int64_t>(std::floor((high[a] - low[a]) / cell)) + 1;
+      count *= dims[a];
+    }
+    cell_of.resize(n);
+    start.assign(static_cast<std::size_t>(count) + 1, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      cell_of[k] = static_cast<std::uint32_t>(linear(coords(g.position[k])));
+      ++start[cell_of[k] + 1];
+    }
+    for (std::size_t c = 0; c + 1 < start.size(); ++c) start[c + 1] += start[c];
+    members.resize(n);
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) members[fill[cell_of[k]]++] = static_cast<std::uint32_t>(k);
+  }
+  std::array<std::int64_t, D> coords(const Vec<D>& x) const {
+    std::array<std::int64_t, D> c{};
+    for (int a = 0; a < D; ++a)
+      c[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((x[a] - low[a]) / cell)), 0, dims[a] - 1);
+    return c;
+  }
+  std::int64_t linear(const std::array<std::int64_t, D>& c) const {
+    std::int64_t index = 0;
+    for (int a = 0; a < D; ++a) index = index * dims[a] + c[a];
+    return index;
+  }
+};
+
+}  // namespace detail
 
 template <int D>
 struct ContactList {
@@ -29,6 +91,11 @@ struct ContactList {
   std::vector<Vec<D>> built_at;      // positions at the last build (displacement check)
   double skin = 0.3;
   std::int64_t builds = 0;
+
+  // Scratch of build(), kept to reuse its memory.
+  detail::CellGrid<D> grid_;
+  std::vector<std::uint32_t> next_first_, next_partner_;
+  std::vector<Vec<D>> next_history_;
 
   std::size_t pairs() const { return partner.size(); }
   std::size_t touching() const;

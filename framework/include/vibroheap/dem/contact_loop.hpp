@@ -111,7 +111,7 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
     ctx.worst_overlap = worst;
     return;
   }
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 256)
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t p = c.first[i]; p < c.first[i + 1]; ++p) {
       c.pair_force[p] = Vec<D>{};

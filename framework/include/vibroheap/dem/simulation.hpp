@@ -87,6 +87,8 @@ class DemSimulation {
   void move_base();
   void evaluate_forces();
   void finish_forces(const OverlapRecord& worst);
+  // Compacts the grains, counting the removed ones; returns new index → old index.
+  std::vector<std::int64_t> remove_grains(const std::function<bool(std::size_t)>& leaves);
   void rebuild(const std::vector<std::int64_t>* new_to_old = nullptr);
 
   Grains<D> grains_;
@@ -97,6 +99,7 @@ class DemSimulation {
   DemClock clock_;
   BaseState base_;
   Vec<D> base_force_;
+  std::vector<std::int64_t> removal_map_;
   double base_power_ = 0;
 };
 
