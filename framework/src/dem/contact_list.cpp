@@ -32,28 +32,32 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
     if (n > 0) grid_.build(g, 2 * r_max + skin);
     next_first_.assign(n + 1, 0);
   }
-  // Calls visit(j) for each partner j > i of grain i within r_i + r_j + skin.
+  // Calls visit(j) for each partner j > i of grain i within r_i + r_j + skin. Cells along the last
+  // axis are adjacent in the grid's order, so each run of three is one contiguous member range.
   auto for_each_partner = [&](std::size_t i, auto&& visit) {
     const auto home = grid_.coords(g.position[i]);
-    std::array<std::int64_t, D> offset{};
-    for (int a = 0; a < D; ++a) offset[a] = -1;
+    const std::int64_t last = grid_.dims[D - 1] - 1;
+    std::array<std::int64_t, D> c = home;
+    c[D - 1] = std::max<std::int64_t>(home[D - 1] - 1, 0);
+    std::array<std::int64_t, D - 1> offset{};
+    for (int a = 0; a < D - 1; ++a) offset[a] = -1;
     for (;;) {
-      std::array<std::int64_t, D> c{};
       bool inside = true;
-      for (int a = 0; a < D; ++a) {
+      for (int a = 0; a < D - 1; ++a) {
         c[a] = home[a] + offset[a];
         inside = inside && c[a] >= 0 && c[a] < grid_.dims[a];
       }
       if (inside) {
-        const std::int64_t cell = grid_.linear(c);
-        for (std::uint32_t q = grid_.start[cell]; q < grid_.start[cell + 1]; ++q) {
+        const std::int64_t from = grid_.linear(c);
+        const std::int64_t to = from + (std::min(home[D - 1] + 1, last) - c[D - 1]);
+        for (std::uint32_t q = grid_.start[from]; q < grid_.start[to + 1]; ++q) {
           const std::uint32_t j = grid_.members[q];
           if (j <= i || (i < g.prescribed && j < g.prescribed)) continue;
           const double reach = g.radius[i] + g.radius[j] + skin;
           if (norm2(g.position[i] - g.position[j]) < reach * reach) visit(j);
         }
       }
-      int a = D - 1;
+      int a = D - 2;
       while (a >= 0 && offset[a] == 1) offset[a--] = -1;
       if (a < 0) break;
       ++offset[a];
@@ -122,8 +126,24 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
     partner.swap(next_partner_);
     history.swap(next_history_);
     rebuild_index();
+    partition(static_cast<std::size_t>(omp_get_num_threads()));
     built_at = g.position;
     ++builds;
+  }
+}
+
+template <int D>
+void ContactList<D>::partition(std::size_t threads) {
+  const std::size_t n = first.size() - 1;
+  thread_first.assign(threads + 1, n);
+  thread_first[0] = 0;
+  // Work of grain i: its own pairs, the pairs it gathers as a partner, and the grain itself.
+  const double total = static_cast<double>(2 * partner.size() + n);
+  std::size_t t = 1;
+  double done = 0;
+  for (std::size_t i = 0; i < n && t < threads; ++i) {
+    done += static_cast<double>(first[i + 1] - first[i] + first_as_partner[i + 1] - first_as_partner[i] + 1);
+    if (done >= total * static_cast<double>(t) / static_cast<double>(threads)) thread_first[t++] = i + 1;
   }
 }
 
@@ -139,6 +159,7 @@ void ContactList<D>::rebuild_index() {
   for (std::size_t p = 0; p < partner.size(); ++p) pair_as_partner[fill[partner[p]]++] = static_cast<std::uint32_t>(p);
   pair_force.resize(partner.size());
   pair_moment.resize(partner.size());
+  pair_touching.resize(partner.size());
 }
 
 template <int D>

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+
+#include <omp.h>
 #include <limits>
 #include <sstream>
 
@@ -133,39 +135,53 @@ void DemSimulation<D>::step() {
   const bool driven = static_cast<bool>(drive_);
   ForceContext<D> ctx{grains_, contacts_, dt};
   std::exception_ptr failure;
-  int moved = 0, below = 0;
+  if (contacts_.thread_first.size() != static_cast<std::size_t>(threads) + 1) contacts_.partition(static_cast<std::size_t>(threads));
+  // Per-thread flags, combined after a barrier (each thread keeps to its own grains).
+  std::vector<int> moved_by(static_cast<std::size_t>(threads), 0), below_by(static_cast<std::size_t>(threads), 0);
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
-    const std::size_t nb = g.prescribed, n = g.size();
+    const std::size_t nb = g.prescribed;
+    const int me = omp_get_thread_num();
     // Kick and drift the free grains, move the base, and check displacements and outflow at once.
-#pragma omp for schedule(static) reduction(max : moved, below)
-    for (std::size_t k = 0; k < n; ++k) {
-      if (k < nb) {
-        if (driven) {
-          g.position[k] = g.anchor[k] + lift;
-          g.velocity[k] = base_velocity;
+    {
+      const auto [lo, hi] = contacts_.my_grains(me);
+      int moved = 0, below = 0;
+      for (std::size_t k = lo; k < hi; ++k) {
+        if (k < nb) {
+          if (driven) {
+            g.position[k] = g.anchor[k] + lift;
+            g.velocity[k] = base_velocity;
+          }
+        } else {
+          g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
+          g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
+          g.position[k] += dt * g.velocity[k];
+          below = std::max(below, static_cast<int>(g.position[k][D - 1] < outflow));
         }
-      } else {
-        g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
-        g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
-        g.position[k] += dt * g.velocity[k];
-        below = std::max(below, static_cast<int>(g.position[k][D - 1] < outflow));
+        moved = std::max(moved, contacts_.moved(g, k));
       }
-      moved = std::max(moved, contacts_.moved(g, k));
+      moved_by[static_cast<std::size_t>(me)] = moved;
+      below_by[static_cast<std::size_t>(me)] = below;
     }
+#pragma omp barrier
+    // Every thread combines the same flags, so all take the same branch.
+    const int moved = *std::max_element(moved_by.begin(), moved_by.end());
+    const int below = *std::max_element(below_by.begin(), below_by.end());
+    if (moved == 2 || below) {
 #pragma omp single
-    try {
-      if (moved == 2) contacts_.throw_non_finite(g, clock_.step, time());
-      if (below) removal_map_ = remove_grains([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
-    } catch (...) {
-      failure = std::current_exception();
+      try {
+        if (moved == 2) contacts_.throw_non_finite(g, clock_.step, time());
+        removal_map_ = remove_grains([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
+      } catch (...) {
+        failure = std::current_exception();
+      }
     }
     if (!failure && (below || moved == 1)) contacts_.build(g, below ? &removal_map_ : nullptr);
     if (!failure) {
       law_->compute_forces(ctx);
-      const std::size_t m = g.size();
-#pragma omp for schedule(static)
-      for (std::size_t k = nb; k < m; ++k) {
+      // The kernel's partition: these grains' forces were gathered by this thread.
+      const auto [lo, hi] = contacts_.my_grains(me);
+      for (std::size_t k = std::max(lo, nb); k < hi; ++k) {
         g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
         g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
       }

@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <utility>
 #include <cstdint>
 #include <vector>
 
@@ -88,9 +89,19 @@ struct ContactList {
   // Per-pair results for the threaded gather.
   std::vector<Vec<D>> pair_force;    // force on i from j
   std::vector<Spin<D>> pair_moment;  // n_ij × f_t, times −r for each grain's torque (4.7)
+  std::vector<std::uint8_t> pair_touching;  // whether pair_force/pair_moment hold this step's values
   std::vector<Vec<D>> built_at;      // positions at the last build (displacement check)
   double skin = 0.3;
   std::int64_t builds = 0;
+
+  // Each thread's grains [thread_first[t], thread_first[t+1]): contiguous ranges of about equal
+  // pair work, used by every per-grain loop of a step so that a grain's data stays with one core.
+  // Results do not depend on it.
+  std::vector<std::size_t> thread_first{0, 0};
+  void partition(std::size_t threads);
+  std::pair<std::size_t, std::size_t> my_grains(int thread) const {
+    return {thread_first[static_cast<std::size_t>(thread)], thread_first[static_cast<std::size_t>(thread) + 1]};
+  }
 
   // Scratch of build(), kept to reuse its memory.
   detail::CellGrid<D> grid_;

@@ -111,28 +111,29 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
     ctx.worst_overlap = worst;
     return;
   }
-#pragma omp for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t p = c.first[i]; p < c.first[i + 1]; ++p) {
-      c.pair_force[p] = Vec<D>{};
-      c.pair_moment[p] = Spin<D>{};
-    }
+  // Each thread takes its own grains (ContactList::thread_first) for both loops.
+  const auto [lo, hi] = c.my_grains(omp_get_thread_num());
+  for (std::size_t i = lo; i < hi; ++i) {
+    for (std::size_t p = c.first[i]; p < c.first[i + 1]; ++p) c.pair_touching[p] = 0;
     detail::for_each_contact(law, g, c, i, dt, worst, [&](std::size_t p, std::size_t, const Vec<D>& f, const Spin<D>& m) {
       c.pair_force[p] = f;
       c.pair_moment[p] = m;
+      c.pair_touching[p] = 1;
     });
   }
-#pragma omp for schedule(static) nowait
-  for (std::size_t k = 0; k < n; ++k) {
+#pragma omp barrier
+  for (std::size_t k = lo; k < hi; ++k) {
     Vec<D> f{}, own_f{};
     Spin<D> t{}, own_t{};
     const double r_k = g.radius[k];
     for (std::size_t q = c.first_as_partner[k]; q < c.first_as_partner[k + 1]; ++q) {
       const std::size_t p = c.pair_as_partner[q];
+      if (!c.pair_touching[p]) continue;
       f -= c.pair_force[p];
       t += detail::lever<D>(r_k, c.pair_moment[p]);
     }
     for (std::size_t p = c.first[k]; p < c.first[k + 1]; ++p) {
+      if (!c.pair_touching[p]) continue;
       own_f += c.pair_force[p];
       own_t += detail::lever<D>(r_k, c.pair_moment[p]);
     }
@@ -141,7 +142,8 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   }
 #pragma omp critical(vibroheap_overlap)
   ctx.worst_overlap.merge(worst);
-#pragma omp barrier
+  // No barrier here: each thread's grains got their forces from the thread itself (the caller's
+  // next loop uses the same partition), and ctx.worst_overlap is read after the region.
 }
 
 // The plugin object: owns the law, runs the loop for either dimension.
