@@ -156,10 +156,19 @@ void ContactList<D>::rebuild_index() {
   for (std::size_t k = 0; k < n; ++k) first_as_partner[k + 1] += first_as_partner[k];
   pair_as_partner.resize(partner.size());
   std::vector<std::uint32_t> fill(first_as_partner.begin(), first_as_partner.end() - 1);
-  for (std::size_t p = 0; p < partner.size(); ++p) pair_as_partner[fill[partner[p]]++] = static_cast<std::uint32_t>(p);
-  pair_force.resize(partner.size());
-  pair_moment.resize(partner.size());
-  pair_touching.resize(partner.size());
+  partner_slot.resize(partner.size());
+  for (std::size_t p = 0; p < partner.size(); ++p) {
+    partner_slot[p] = fill[partner[p]];
+    pair_as_partner[fill[partner[p]]++] = static_cast<std::uint32_t>(p);
+  }
+  const std::size_t pairs = partner.size();
+  pair_force.resize(pairs);
+  pair_moment.resize(pairs);
+  partner_force.resize(pairs);
+  partner_moment.resize(pairs);
+  pair_stamp.assign(pairs, 0);
+  partner_stamp.assign(pairs, 0);
+  stamp = 0;
 }
 
 template <int D>

@@ -71,6 +71,8 @@ void DemSimulation<D>::rebuild(const std::vector<std::int64_t>* new_to_old) {
 template <int D>
 void DemSimulation<D>::evaluate_forces() {
   ForceContext<D> ctx{grains_, contacts_, settings_.dt};
+  ++contacts_.stamp;
+  contacts_.partition(static_cast<std::size_t>(settings_.threads));
 #pragma omp parallel num_threads(settings_.threads) if (settings_.threads > 1)
   law_->compute_forces(ctx);
   finish_forces(ctx.worst_overlap);
@@ -178,6 +180,8 @@ void DemSimulation<D>::step() {
     }
     if (!failure && (below || moved == 1)) contacts_.build(g, below ? &removal_map_ : nullptr);
     if (!failure) {
+#pragma omp single
+      ++contacts_.stamp;
       law_->compute_forces(ctx);
       // The kernel's partition: these grains' forces were gathered by this thread.
       const auto [lo, hi] = contacts_.my_grains(me);

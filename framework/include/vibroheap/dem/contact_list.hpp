@@ -86,10 +86,14 @@ struct ContactList {
   std::vector<Vec<D>> history;          // u_ij, zero while the pair does not touch
   std::vector<std::uint32_t> first_as_partner{0};
   std::vector<std::uint32_t> pair_as_partner;
-  // Per-pair results for the threaded gather.
-  std::vector<Vec<D>> pair_force;    // force on i from j
-  std::vector<Spin<D>> pair_moment;  // n_ij × f_t, times −r for each grain's torque (4.7)
-  std::vector<std::uint8_t> pair_touching;  // whether pair_force/pair_moment hold this step's values
+  std::vector<std::uint32_t> partner_slot;  // pair p's position in pair_as_partner
+  // Per-pair results for the threaded gather, stored twice: in pair order for the grain's own
+  // pairs and in partner order, so that both gathers read memory in sequence. A slot holds this
+  // evaluation's value only when its stamp equals `stamp` (no clearing of untouched pairs).
+  std::vector<Vec<D>> pair_force, partner_force;    // force on i from j
+  std::vector<Spin<D>> pair_moment, partner_moment; // n_ij × f_t, times −r for each grain's torque (4.7)
+  std::vector<std::uint64_t> pair_stamp, partner_stamp;
+  std::uint64_t stamp = 0;                          // advanced before each threaded evaluation
   std::vector<Vec<D>> built_at;      // positions at the last build (displacement check)
   double skin = 0.3;
   std::int64_t builds = 0;
@@ -99,8 +103,9 @@ struct ContactList {
   // Results do not depend on it.
   std::vector<std::size_t> thread_first{0, 0};
   void partition(std::size_t threads);
+  // Valid after partition(T) for the team size T of the calling region.
   std::pair<std::size_t, std::size_t> my_grains(int thread) const {
-    return {thread_first[static_cast<std::size_t>(thread)], thread_first[static_cast<std::size_t>(thread) + 1]};
+    return {thread_first.at(static_cast<std::size_t>(thread)), thread_first.at(static_cast<std::size_t>(thread) + 1)};
   }
 
   // Scratch of build(), kept to reuse its memory.

@@ -113,12 +113,16 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   }
   // Each thread takes its own grains (ContactList::thread_first) for both loops.
   const auto [lo, hi] = c.my_grains(omp_get_thread_num());
+  const std::uint64_t stamp = c.stamp;
   for (std::size_t i = lo; i < hi; ++i) {
-    for (std::size_t p = c.first[i]; p < c.first[i + 1]; ++p) c.pair_touching[p] = 0;
     detail::for_each_contact(law, g, c, i, dt, worst, [&](std::size_t p, std::size_t, const Vec<D>& f, const Spin<D>& m) {
       c.pair_force[p] = f;
       c.pair_moment[p] = m;
-      c.pair_touching[p] = 1;
+      c.pair_stamp[p] = stamp;
+      const std::size_t q = c.partner_slot[p];
+      c.partner_force[q] = f;
+      c.partner_moment[q] = m;
+      c.partner_stamp[q] = stamp;
     });
   }
 #pragma omp barrier
@@ -127,13 +131,12 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
     Spin<D> t{}, own_t{};
     const double r_k = g.radius[k];
     for (std::size_t q = c.first_as_partner[k]; q < c.first_as_partner[k + 1]; ++q) {
-      const std::size_t p = c.pair_as_partner[q];
-      if (!c.pair_touching[p]) continue;
-      f -= c.pair_force[p];
-      t += detail::lever<D>(r_k, c.pair_moment[p]);
+      if (c.partner_stamp[q] != stamp) continue;
+      f -= c.partner_force[q];
+      t += detail::lever<D>(r_k, c.partner_moment[q]);
     }
     for (std::size_t p = c.first[k]; p < c.first[k + 1]; ++p) {
-      if (!c.pair_touching[p]) continue;
+      if (c.pair_stamp[p] != stamp) continue;
       own_f += c.pair_force[p];
       own_t += detail::lever<D>(r_k, c.pair_moment[p]);
     }
