@@ -15,7 +15,7 @@ namespace vibroheap::dem {
 template <int D>
 std::size_t ContactList<D>::touching() const {
   std::size_t count = 0;
-  for (const auto& u : history) count += norm2(u) > 0;
+  for (std::uint8_t flag : in_contact) count += flag;
   return count;
 }
 
@@ -169,6 +169,8 @@ void ContactList<D>::rebuild_index() {
   pair_stamp.assign(pairs, 0);
   partner_stamp.assign(pairs, 0);
   stamp = 0;
+  in_contact.resize(pairs);
+  for (std::size_t p = 0; p < pairs; ++p) in_contact[p] = norm2(history[p]) > 0;
 }
 
 template <int D>

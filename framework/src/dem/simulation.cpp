@@ -181,7 +181,11 @@ void DemSimulation<D>::step() {
     if (!failure && (below || moved == 1)) contacts_.build(g, below ? &removal_map_ : nullptr);
     if (!failure) {
 #pragma omp single
-      ++contacts_.stamp;
+      if (++contacts_.stamp == 0) {  // wrapped after 2³² evaluations without a rebuild
+        std::fill(contacts_.pair_stamp.begin(), contacts_.pair_stamp.end(), 0u);
+        std::fill(contacts_.partner_stamp.begin(), contacts_.partner_stamp.end(), 0u);
+        contacts_.stamp = 1;
+      }
       law_->compute_forces(ctx);
       // The kernel's partition: these grains' forces were gathered by this thread.
       const auto [lo, hi] = contacts_.my_grains(me);

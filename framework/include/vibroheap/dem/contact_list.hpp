@@ -92,8 +92,9 @@ struct ContactList {
   // evaluation's value only when its stamp equals `stamp` (no clearing of untouched pairs).
   std::vector<Vec<D>> pair_force, partner_force;    // force on i from j
   std::vector<Spin<D>> pair_moment, partner_moment; // n_ij × f_t, times −r for each grain's torque (4.7)
-  std::vector<std::uint64_t> pair_stamp, partner_stamp;
-  std::uint64_t stamp = 0;                          // advanced before each threaded evaluation
+  std::vector<std::uint32_t> pair_stamp, partner_stamp;
+  std::uint32_t stamp = 0;                          // advanced before each evaluation; reset by each build
+  std::vector<std::uint8_t> in_contact;             // the pair touched at the last evaluation (history ≠ 0)
   std::vector<Vec<D>> built_at;      // positions at the last build (displacement check)
   double skin = 0.3;
   std::int64_t builds = 0;

@@ -62,11 +62,17 @@ template <int D, class Law, class Body>
     const Vec<D> r_ij = a.x - g.position[j];
     const double reach = a.r + g.radius[j];
     const double dist2 = norm2(r_ij);
-    Vec<D>& u = c.history[p];
     if (dist2 >= reach * reach) {
-      u = Vec<D>{};
+      // Clear the spring of a contact that just opened; the flag keeps the other pairs' histories
+      // out of the cache (the loop is bound by memory traffic).
+      if (c.in_contact[p]) {
+        c.history[p] = Vec<D>{};
+        c.in_contact[p] = 0;
+      }
       continue;
     }
+    c.in_contact[p] = 1;
+    Vec<D>& u = c.history[p];
     Vec<D> f;
     Spin<D> m;
     double overlap, smaller;
@@ -113,7 +119,7 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   }
   // Each thread takes its own grains (ContactList::thread_first) for both loops.
   const auto [lo, hi] = c.my_grains(omp_get_thread_num());
-  const std::uint64_t stamp = c.stamp;
+  const std::uint32_t stamp = c.stamp;
   for (std::size_t i = lo; i < hi; ++i) {
     detail::for_each_contact(law, g, c, i, dt, worst, [&](std::size_t p, std::size_t, const Vec<D>& f, const Spin<D>& m) {
       c.pair_force[p] = f;
