@@ -218,6 +218,7 @@ class HeapRun {
     const std::int64_t per_sample = std::max<std::int64_t>(1, steps_per_period_ / 8);
     const std::int64_t per_force = std::max<std::int64_t>(1, steps_per_period_ / 32);
     ctx_.progress.start("vibrating", s_.vibration_time - vibration_start_);
+    const auto started = std::chrono::steady_clock::now();
     while (sim.step_count() < total) {
       sim.step();
       const std::int64_t k = sim.step_count();
@@ -226,6 +227,7 @@ class HeapRun {
       force_sum_ += force;
       previous_force_ = force;
       previous_base_ = z;
+      const auto measuring = std::chrono::steady_clock::now();
       if (k % per_force == 0) {
         frames_.append("base_force/time", seconds(sim));
         frames_.append("base_force/value", force * s_.units.force());
@@ -235,9 +237,11 @@ class HeapRun {
       if (k % per_profile == 0) record_profile(sim);
       if (k % per_snapshot == 0) record_snapshot(sim);
       maybe_checkpoint(sim);
+      output_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - measuring).count();
       if (k % 256 == 0) ctx_.progress.update(seconds(sim) - vibration_start_, static_cast<std::uint64_t>(k), sim.grains().size());
     }
     ctx_.progress.finish();
+    vibration_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     phase_ = "done";
     write_checkpoint(sim);
   }
@@ -295,12 +299,14 @@ class HeapRun {
     const std::size_t np = s_.positions.size(), nb = s_.depth_bins;
     std::vector<double> v(np * nb, std::nan("")), phi(np * nb, std::nan("")), surface(np);
     for (std::size_t p = 0; p < np; ++p) {
-      surface[p] = interpolate(h, s_.positions[p]) * s_.units.length;
+      const double local = interpolate(h, s_.positions[p]);
+      surface[p] = local * s_.units.length;
       const double volume = depth_bin_volume<D>(s_.positions[p], s_.window) * std::max(1.0, samples_);
       for (std::size_t b = 0; b < nb; ++b) {
         const DepthProfileSums& sum = depth_[p];
         if (sum.count[b] > 0) v[p * nb + b] = sum.velocity[b] / sum.count[b] * s_.units.velocity();
-        phi[p * nb + b] = sum.volume[b] / volume;
+        // Bins below the base are not part of the heap: no packing fraction there.
+        if (static_cast<double>(b) < local + 1) phi[p * nb + b] = sum.volume[b] / volume;
       }
     }
     frames_.append("depth/time", seconds(sim));
@@ -320,6 +326,7 @@ class HeapRun {
     samples_ = 0;
   }
   void sample_depth_profiles(const DemSimulation<D>& sim) {
+    if (s_.positions.empty()) return;
     if (depth_.size() != s_.positions.size()) reset_depth_profiles();
     const std::vector<double> h = surface_profile(sim.grains(), s_.shape.radius, base_top(sim));
     for (std::size_t p = 0; p < s_.positions.size(); ++p)
@@ -588,14 +595,17 @@ class HeapRun {
     out.set_attribute("/observables/power_ratio", "mean_after_ramp", mean_ratio);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
     out.set_attribute("/heap", "wall_time_this_session", wall);
+    // What the measurements, segments and checkpoints cost while vibrating (this session).
+    const double output_fraction = vibration_seconds_ > 0 ? output_seconds_ / vibration_seconds_ : std::nan("");
+    out.set_attribute("/heap", "output_time_fraction", output_fraction);
     // XDMF next to the run file, for ParaView.
     SnapshotLayout layout{D, max_grains_, st, {}, ctx_.out.final_path().filename().string()};
     for (double c : all["snapshot/count"].data) layout.counts.push_back(static_cast<std::size_t>(c));
     write_file_atomically(dir_ / "run.xdmf", xdmf_text(layout));
     std::printf("dem_heap: tanθ_c = %.3f (settled, %zu grains); W'_vib/(M g v_vib) = %.3f after the ramp (2/π = 0.637); "
-                "%lld grains left over the edge; %zu grains remain\n",
+                "%lld grains left over the edge; %zu grains remain; measurements and output took %.1f %% of the vibration time\n",
                 settled_.slope, settled_.grains, mean_ratio, static_cast<long long>(sim.clock().removed - removed_before_),
-                sim.grains().free_count());
+                sim.grains().free_count(), 100 * output_fraction);
     add_figures(np);
   }
 
@@ -675,6 +685,7 @@ class HeapRun {
   std::int64_t removed_before_ = 0, steps_per_period_ = 1, segments_ = 0;
   std::size_t max_grains_ = 0, spin_ = 1;
   bool snapshot_channels_ = false;
+  double output_seconds_ = 0, vibration_seconds_ = 0;  // wall time of this session
   double work_ = 0, force_sum_ = 0, previous_force_ = 0, previous_base_ = 0, previous_potential_ = 0, samples_ = 0;
   std::vector<DepthProfileSums> depth_;
   FrameStore frames_;
