@@ -103,6 +103,21 @@ TEST_F(DemHeap, XdmfReferencesExistingDatasetsWithTheirShapes) {
   EXPECT_EQ(python("xdmf_check.py", "'" + (dir_ / "out/run.xdmf").string() + "'"), 0);
 }
 
+// ParaView 5.11 (Debian `paraview`, not installed by setup.sh: 440 MB) reads the snapshots.
+TEST_F(DemHeap, ParaViewOpensTheXdmf) {
+  if (!fs::exists("/usr/bin/pvbatch")) GTEST_SKIP() << "ParaView is not installed (apt-get install paraview)";
+  const Result r = run("run " + kReduced + " --out out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string counts = "import h5py; c = h5py.File('" + (dir_ / "out/run.h5").string() +
+                             "')['/particles/grains/count/value'][()]; print(int(c[0]), int(c[-1]))";
+  const std::string cmd = "cd '" + dir_.string() + "' && '" VIBROHEAP_TEST_PYTHON "' -c \"" + counts + "\" > counts.txt";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string n = vibroheap::testing::slurp(dir_ / "counts.txt");
+  const std::string check = "cd '" + dir_.string() + "' && pvbatch '" VIBROHEAP_SOURCE_DIR "/tests/cli/paraview_check.py' out/run.xdmf " +
+                            n.substr(0, n.find('\n')) + " > paraview.txt 2>&1";
+  EXPECT_EQ(std::system(check.c_str()), 0) << vibroheap::testing::slurp(dir_ / "paraview.txt");
+}
+
 TEST_F(DemHeap, ReducedHeapSettlesNearTheAngleOfReposeAndRelaxes) {
   const Result r = run("run " + kReduced + " --out out");
   ASSERT_EQ(r.code, 0) << r.err;

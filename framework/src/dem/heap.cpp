@@ -53,8 +53,10 @@ class PlacedGrains {
 
 }  // namespace
 
+namespace {
+
 template <int D>
-FillReport build_heap(const HeapShape& shape, Grains<D>& g) {
+FillReport fill_at_spacing(const HeapShape& shape, double a, Grains<D>& g) {
   const double R = shape.radius, H = shape.fill_slope * R, m = shape.min_diameter;
   std::int64_t next_id = 0;
   if constexpr (D == 2) {
@@ -65,18 +67,7 @@ FillReport build_heap(const HeapShape& shape, Grains<D>& g) {
       for (int j = -n; j <= n; ++j)
         if (i * i + j * j <= R * R) g.add_prescribed(Vec<3>{{double(i), double(j), 0.0}}, 0.5, next_id++);
   }
-  // Lattice spacing for the aimed packing fraction with the mean grain of the size distribution;
-  // never below the largest diameter's neighbours needing more than they get (fit() shrinks those).
   FillReport report;
-  double a;
-  if constexpr (D == 2) {
-    const double mean_d2 = (1 - m * m * m) / (3 * (1 - m));
-    a = std::sqrt(kPi / (2 * std::sqrt(3.0)) * mean_d2 / shape.packing_fraction);
-  } else {
-    const double mean_d3 = (1 - m * m * m * m) / (4 * (1 - m));
-    a = std::cbrt(kPi * std::sqrt(2.0) / 6 * mean_d3 / shape.packing_fraction);
-  }
-  a = std::max(a, m);
   report.lattice_spacing = a;
   std::mt19937_64 rng(shape.seed);
   std::uniform_real_distribution<double> diameter(m, 1.0);
@@ -115,6 +106,32 @@ FillReport build_heap(const HeapShape& shape, Grains<D>& g) {
     report.packing_fraction = filled / (kPi * R * R * H / 3);
   }
   report.grains = g.free_count();
+  return report;
+}
+
+}  // namespace
+
+template <int D>
+FillReport build_heap(const HeapShape& shape, Grains<D>& g) {
+  // First guess: the lattice spacing at which the mean grain of the size distribution fills the
+  // aimed fraction. Shrinking diameters to avoid overlaps lowers the fraction reached, so the
+  // spacing is then corrected a few times (same seed each time: the fill stays deterministic).
+  const double m = shape.min_diameter;
+  double a;
+  if constexpr (D == 2) {
+    a = std::sqrt(kPi / (2 * std::sqrt(3.0)) * (1 - m * m * m) / (3 * (1 - m)) / shape.packing_fraction);
+  } else {
+    a = std::cbrt(kPi * std::sqrt(2.0) / 6 * (1 - m * m * m * m) / (4 * (1 - m)) / shape.packing_fraction);
+  }
+  FillReport report;
+  Grains<D> filled;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    filled = Grains<D>{};
+    report = fill_at_spacing(shape, std::max(a, m), filled);
+    if (std::fabs(report.packing_fraction - shape.packing_fraction) < 0.003 || a <= m) break;
+    a *= std::pow(report.packing_fraction / shape.packing_fraction, 1.0 / D);
+  }
+  g = std::move(filled);
   return report;
 }
 
