@@ -103,6 +103,14 @@ class FrameStore {
       target.rows += shape.empty() ? 0 : shape[0];
     }
   }
+  // Appends all rows of `other` (same channels).
+  void append_all(const FrameStore& other) {
+    for (const auto& [name, c] : other.channels_) {
+      Channel& target = channels_.at(name);
+      target.data.insert(target.data.end(), c.data.begin(), c.data.end());
+      target.rows += c.rows;
+    }
+  }
   const Channel& operator[](const std::string& name) const { return channels_.at(name); }
   FrameStore empty_copy() const {
     FrameStore s = *this;
@@ -269,9 +277,7 @@ class HeapRun {
     frames_.define("snapshot/time", {}, "s");
     frames_.define("snapshot/step", {}, "1");
     frames_.define("snapshot/count", {}, "1");
-    const std::size_t spin = D == 2 ? 1 : 3;
-    // Widths are known once grains exist: snapshot rows are defined in start_vibration/restore.
-    spin_ = spin;
+    // The snapshot rows' width (the grain count) is known once grains exist: define_snapshot_channels.
   }
   void define_snapshot_channels() {
     frames_.define("snapshot/position", {max_grains_, static_cast<std::size_t>(D)}, "m");
@@ -360,7 +366,7 @@ class HeapRun {
       snapshot_channels_ = true;
     }
     const Grains<D>& g = sim.grains();
-    const std::size_t n = g.free_count(), nb = g.prescribed, spin = spin_;
+    const std::size_t n = g.free_count(), nb = g.prescribed, spin = kSpin;
     std::vector<double> x(max_grains_ * D, std::nan("")), v(max_grains_ * D, std::nan("")), w(max_grains_ * spin, std::nan(""));
     std::vector<double> r(max_grains_, std::nan("")), id(max_grains_, -1);
     const double L = s_.units.length, V = s_.units.velocity(), W = 1 / s_.units.time();
@@ -507,11 +513,7 @@ class HeapRun {
       std::snprintf(name, sizeof name, "segment_%06lld.h5", static_cast<long long>(k));
       frames_.prepend_segment(InputFile(dir_ / "segments" / name), all);
     }
-    {
-      FrameStore pending = frames_;
-      for (const auto& name : channel_names())
-        if (pending[name].rows) append_rows(all, pending, name);
-    }
+    all.append_all(frames_);
     OutputFile& out = ctx_.out;
     const double L = s_.units.length;
     // Surface profiles: the analysis pipeline and the fits read /profiles/h.
@@ -609,22 +611,6 @@ class HeapRun {
     add_figures(np);
   }
 
-  std::vector<std::string> channel_names() const {
-    std::vector<std::string> names = {"profile/time", "profile/value", "depth/time", "depth/velocity", "depth/packing_fraction",
-                                      "depth/surface", "base_force/time", "base_force/value", "snapshot/time", "snapshot/step",
-                                      "snapshot/count", "snapshot/position", "snapshot/velocity", "snapshot/radius", "snapshot/id",
-                                      D == 2 ? "snapshot/omega2" : "snapshot/omega3"};
-    for (const char* o : {"time", "base_force", "vibration_power", "power_ratio", "potential_energy", "potential_rate",
-                          "kinetic_energy", "grains", "outflow", "vibration_velocity"})
-      names.push_back(std::string("observables/") + o);
-    return names;
-  }
-  static void append_rows(FrameStore& into, const FrameStore& from, const std::string& name) {
-    const Channel& c = from[name];
-    const std::size_t width = c.rows ? c.data.size() / c.rows : 0;
-    for (std::size_t r = 0; r < c.rows; ++r) into.append(name, std::span<const double>(c.data.data() + r * width, width));
-  }
-
   void add_figures(std::size_t np) {
     Figure heap{.name = "dem_heap_profiles", .title = "Surface profiles h(r, t) (4.12)"};
     Panel p{.title = "", .xlabel = "r [mm]", .ylabel = "h [mm]"};
@@ -683,7 +669,8 @@ class HeapRun {
   FillReport fill_;
   Settled settled_;
   std::int64_t removed_before_ = 0, steps_per_period_ = 1, segments_ = 0;
-  std::size_t max_grains_ = 0, spin_ = 1;
+  static constexpr std::size_t kSpin = D == 2 ? 1 : 3;  // components of ω
+  std::size_t max_grains_ = 0;
   bool snapshot_channels_ = false;
   double output_seconds_ = 0, vibration_seconds_ = 0;  // wall time of this session
   double work_ = 0, force_sum_ = 0, previous_force_ = 0, previous_base_ = 0, previous_potential_ = 0, samples_ = 0;

@@ -225,13 +225,6 @@ Vec<D> DemSimulation<D>::momentum() const {
 }
 
 template <int D>
-double DemSimulation<D>::max_speed() const {
-  double v2 = 0;
-  for (std::size_t k = grains_.prescribed; k < grains_.size(); ++k) v2 = std::max(v2, norm2(grains_.velocity[k]));
-  return std::sqrt(v2);
-}
-
-template <int D>
 CollisionTimeCheck shortest_collision(const Grains<D>& g, const ContactLaw& law) {
   double r_free = std::numeric_limits<double>::infinity(), r_fixed = r_free;
   for (std::size_t k = 0; k < g.size(); ++k) {

@@ -73,11 +73,9 @@ class DemSimulation {
   double kinetic_energy() const;      // translational + rotational, free grains [m g d]
   double potential_energy() const;    // Σ m g z over free grains [m g d]
   Vec<D> momentum() const;
-  double max_speed() const;
 
   // Removes free grains (by predicate on index) and rebuilds the contact list, keeping history.
   void remove_if(const std::function<bool(std::size_t)>& leaves);
-  void set_threads(int threads) { settings_.threads = threads; }
   void set_dt(double dt) { settings_.dt = dt; }  // between runs (heap building → vibration)
   // Re-bases the clock: step 0 at `start_time`, keeping the state (for a new phase of a run).
   void restart_clock(double start_time);
