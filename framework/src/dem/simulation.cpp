@@ -137,7 +137,10 @@ void DemSimulation<D>::step() {
   const bool driven = static_cast<bool>(drive_);
   ForceContext<D> ctx{grains_, contacts_, dt};
   std::exception_ptr failure;
-  if (contacts_.thread_first.size() != static_cast<std::size_t>(threads) + 1) contacts_.partition(static_cast<std::size_t>(threads));
+  // The partition of the last build, unless the team size or the grains changed since (a restored
+  // checkpoint has none yet).
+  if (contacts_.thread_first.size() != static_cast<std::size_t>(threads) + 1 || contacts_.thread_first.back() != g.size())
+    contacts_.partition(static_cast<std::size_t>(threads));
   // Per-thread flags, combined after a barrier (each thread keeps to its own grains).
   std::vector<int> moved_by(static_cast<std::size_t>(threads), 0), below_by(static_cast<std::size_t>(threads), 0);
 #pragma omp parallel num_threads(threads) if (threads > 1)
