@@ -51,24 +51,23 @@ print(f"{name:4s} {o1:10.3g} {l1:10.3g} {o1 / l1:7.2f} | {o2:10.3g} {l2:10.3g} {
 PY
 }
 
+compare() {  # DIM STEPS -> one table row; both codes on heap<DIM>d, 1 and 2 cores
+  local dim=$1 steps=$2 o1 o2 l1 l2
+  o1=$(ours "heap${dim}d.dump" --steps "$steps" --threads 1)
+  o2=$(ours "heap${dim}d.dump" --steps "$steps" --threads 2)
+  lmp -in "$root/bench/lammps/in.vib_data" -var data "heap${dim}d.data" -var dim "$dim" -var nrun "$steps" -log "l${dim}d1.log" > /dev/null
+  "${mpi[@]}" lmp -in "$root/bench/lammps/in.vib_data" -var data "heap${dim}d.data" -var dim "$dim" -var nrun "$steps" -log "l${dim}d2.log" > /dev/null
+  l1=$(lammps_rate "l${dim}d1.log")
+  l2=$(lammps_rate "l${dim}d2.log")
+  echo "LAMMPS ${dim}D: $l1 (1 rank), $l2 (2 ranks) particle-steps/s" >&2
+  row "${dim}D" "$o1" "$o2" "$l1" "$l2"
+}
+
 cd "$work"
 echo "== 2D: heap2d_hh_s4711 (3531 grains + 160 base), $steps2d steps, dt = 1/(640 f)"
-o1=$(ours heap2d.dump --steps "$steps2d" --threads 1)
-o2=$(ours heap2d.dump --steps "$steps2d" --threads 2)
-lmp -in "$root/bench/lammps/in.vib_data" -var data heap2d.data -var dim 2 -var nrun "$steps2d" -log l2d1.log > /dev/null
-"${mpi[@]}" lmp -in "$root/bench/lammps/in.vib_data" -var data heap2d.data -var dim 2 -var nrun "$steps2d" -log l2d2.log > /dev/null
-l1=$(lammps_rate l2d1.log); l2=$(lammps_rate l2d2.log)
-echo "LAMMPS 2D: $l1 (1 rank), $l2 (2 ranks) particle-steps/s" >&2
-r2d="$(row 2D "$o1" "$o2" "$l1" "$l2")"
-
+r2d="$(compare 2 "$steps2d")"
 echo "== 3D: heap3d_hh_np1 (15415 grains + 1961 base), $steps3d steps"
-o1=$(ours heap3d.dump --steps "$steps3d" --threads 1)
-o2=$(ours heap3d.dump --steps "$steps3d" --threads 2)
-lmp -in "$root/bench/lammps/in.vib_data" -var data heap3d.data -var dim 3 -var nrun "$steps3d" -log l3d1.log > /dev/null
-"${mpi[@]}" lmp -in "$root/bench/lammps/in.vib_data" -var data heap3d.data -var dim 3 -var nrun "$steps3d" -log l3d2.log > /dev/null
-l1=$(lammps_rate l3d1.log); l2=$(lammps_rate l3d2.log)
-echo "LAMMPS 3D: $l1 (1 rank), $l2 (2 ranks) particle-steps/s" >&2
-r3d="$(row 3D "$o1" "$o2" "$l1" "$l2")"
+r3d="$(compare 3 "$steps3d")"
 
 echo
 echo "particle-steps/s      1 core: vibroheap   LAMMPS   ratio | 2 cores: vibroheap   LAMMPS   ratio | ours 2/1"
