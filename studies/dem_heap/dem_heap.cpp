@@ -57,6 +57,12 @@ struct HeapSettings {
   double outflow_depth = 3;                // grains whose centre falls this far below the base leave [d]
 };
 
+// The per-period observables, /observables/<name>, and their units.
+const std::pair<const char*, const char*> kObservables[] = {
+    {"base_force", "N"},     {"vibration_power", "W"}, {"power_ratio", "1"}, {"potential_energy", "J"},
+    {"potential_rate", "W"}, {"kinetic_energy", "J"},  {"grains", "1"},      {"outflow", "1"},
+    {"vibration_velocity", "m/s"}};
+
 // Rows measured since the last checkpoint, by channel; each checkpoint writes them to a segment.
 struct Channel {
   std::vector<double> data;
@@ -93,14 +99,13 @@ class FrameStore {
       c.rows = 0;
     }
   }
-  // Appends a segment file's rows (read back from disk) before the rows held in memory.
-  void prepend_segment(const InputFile& in, FrameStore& into) const {
-    for (const auto& [name, c] : channels_) {
+  // Appends the rows of a segment file this store (or one with the same channels) wrote.
+  void append_file(const InputFile& in) {
+    for (auto& [name, c] : channels_) {
       std::vector<std::size_t> shape;
       const std::vector<double> rows = in.read_reals("/" + name, &shape);
-      Channel& target = into.channels_.at(name);
-      target.data.insert(target.data.end(), rows.begin(), rows.end());
-      target.rows += shape.empty() ? 0 : shape[0];
+      c.data.insert(c.data.end(), rows.begin(), rows.end());
+      c.rows += shape.empty() ? 0 : shape[0];
     }
   }
   // Appends all rows of `other` (same channels).
@@ -269,9 +274,8 @@ class HeapRun {
     frames_.define("depth/velocity", {np, s_.depth_bins}, "m/s");
     frames_.define("depth/packing_fraction", {np, s_.depth_bins}, "1");
     frames_.define("depth/surface", {np}, "m");
-    for (const char* name : {"time", "base_force", "vibration_power", "power_ratio", "potential_energy", "potential_rate",
-                             "kinetic_energy", "grains", "outflow", "vibration_velocity"})
-      frames_.define(std::string("observables/") + name, {}, "");
+    frames_.define("observables/time", {}, "s");
+    for (const auto& [name, unit] : kObservables) frames_.define(std::string("observables/") + name, {}, unit);
     frames_.define("base_force/time", {}, "s");
     frames_.define("base_force/value", {}, "N");
     frames_.define("snapshot/time", {}, "s");
@@ -394,6 +398,12 @@ class HeapRun {
   }
 
   // ---------------------------------------------------------------- checkpoints
+  fs::path segment_path(std::int64_t k) const {
+    char name[32];
+    std::snprintf(name, sizeof name, "segment_%06lld.h5", static_cast<long long>(k));
+    return dir_ / "segments" / name;
+  }
+
   void maybe_checkpoint(const DemSimulation<D>& sim) {
     const std::int64_t k = sim.step_count();
     bool due = s_.checkpoint_steps > 0 && k % s_.checkpoint_steps == 0;
@@ -412,9 +422,7 @@ class HeapRun {
 
   void write_checkpoint(const DemSimulation<D>& sim) {
     if (!frames_.empty()) {
-      char name[32];
-      std::snprintf(name, sizeof name, "segment_%06lld.h5", static_cast<long long>(segments_));
-      OutputFile segment(dir_ / "segments" / name);
+      OutputFile segment(segment_path(segments_));
       frames_.write(segment);
       segment.commit();
       frames_.clear();
@@ -458,10 +466,8 @@ class HeapRun {
     segments_ = static_cast<std::int64_t>(st.number("segments"));
     // Segments written after this checkpoint are re-measured, bit for bit, from here.
     for (std::int64_t k = segments_;; ++k) {
-      char name[32];
-      std::snprintf(name, sizeof name, "segment_%06lld.h5", static_cast<long long>(k));
       std::error_code ec;
-      if (!fs::remove(dir_ / "segments" / name, ec)) break;
+      if (!fs::remove(segment_path(k), ec)) break;
     }
     const auto& dt = st.numbers.at("dt");
     settle_dt_ = dt.at(0);
@@ -508,11 +514,7 @@ class HeapRun {
   void finish(const DemSimulation<D>& sim) {
     // All frames: the segments in order, then what is still in memory.
     FrameStore all = frames_.empty_copy();
-    for (std::int64_t k = 0; k < segments_; ++k) {
-      char name[32];
-      std::snprintf(name, sizeof name, "segment_%06lld.h5", static_cast<long long>(k));
-      frames_.prepend_segment(InputFile(dir_ / "segments" / name), all);
-    }
+    for (std::int64_t k = 0; k < segments_; ++k) all.append_file(InputFile(segment_path(k)));
     all.append_all(frames_);
     OutputFile& out = ctx_.out;
     const double L = s_.units.length;
@@ -526,11 +528,8 @@ class HeapRun {
     ctx_.publish_profiles("h", seq);
     // Observables.
     const auto& t = all["observables/time"].data;
-    const std::map<std::string, std::string> units = {
-        {"base_force", "N"},       {"vibration_power", "W"},   {"power_ratio", "1"},  {"potential_energy", "J"},
-        {"potential_rate", "W"},   {"kinetic_energy", "J"},    {"grains", "1"},       {"outflow", "1"},
-        {"vibration_velocity", "m/s"}};
-    for (const auto& [name, unit] : units) out.write_series("/observables/" + name, t, all["observables/" + name].data, unit);
+    for (const auto& [name, unit] : kObservables)
+      out.write_series(std::string("/observables/") + name, t, all[std::string("observables/") + name].data, unit);
     std::vector<double> reference(t.size(), 2 / M_PI);
     out.write_series("/observables/power_ratio_two_over_pi", t, reference, "1");
     out.write_series("/observables/base_force_samples", all["base_force/time"].data, all["base_force/value"].data, "N");

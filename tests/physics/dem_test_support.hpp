@@ -43,12 +43,6 @@ inline DemSettings settings(double dt, double gravity = 1.0) {
   return s;
 }
 
-inline double hertz_duration(const HertzMindlin& law, double m_eff, double r_eff, double v) {
-  HertzMindlin copy = law;
-  copy.impact_velocity = v;
-  return copy.collision_time(m_eff, r_eff);
-}
-
 // A binary collision along the vertical, without gravity: grain 1 above grain 0, closing at
 // `speed`. Grain 0 is prescribed (fixed) or free and at rest.
 struct Impact {

@@ -150,17 +150,13 @@ void ContactList<D>::partition(std::size_t threads) {
 template <int D>
 void ContactList<D>::rebuild_index() {
   const std::size_t n = first.size() - 1;
-  // Transposed index: for each grain, the pairs in which it is the partner, in pair order.
+  // Transposed index: each grain's pairs as a partner get consecutive slots, in pair order.
   first_as_partner.assign(n + 1, 0);
   for (std::uint32_t j : partner) ++first_as_partner[j + 1];
   for (std::size_t k = 0; k < n; ++k) first_as_partner[k + 1] += first_as_partner[k];
-  pair_as_partner.resize(partner.size());
   std::vector<std::uint32_t> fill(first_as_partner.begin(), first_as_partner.end() - 1);
   partner_slot.resize(partner.size());
-  for (std::size_t p = 0; p < partner.size(); ++p) {
-    partner_slot[p] = fill[partner[p]];
-    pair_as_partner[fill[partner[p]]++] = static_cast<std::uint32_t>(p);
-  }
+  for (std::size_t p = 0; p < partner.size(); ++p) partner_slot[p] = fill[partner[p]]++;
   const std::size_t pairs = partner.size();
   pair_force.resize(pairs);
   pair_moment.resize(pairs);

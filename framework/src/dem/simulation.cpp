@@ -18,7 +18,7 @@ DemSimulation<D>::DemSimulation(Grains<D> grains, const ContactLaw& law, DemSett
     : grains_(std::move(grains)), law_(&law), settings_(settings), drive_(std::move(drive)), clock_(clock) {
   contacts_.skin = settings_.skin;
   move_base();
-  rebuild();
+  contacts_.build(grains_);
   evaluate_forces();
 }
 
@@ -61,11 +61,6 @@ void DemSimulation<D>::restart_clock(double start_time) {
   clock_.step = 0;
   clock_.start_time = start_time;
   move_base();
-}
-
-template <int D>
-void DemSimulation<D>::rebuild(const std::vector<std::int64_t>* new_to_old) {
-  contacts_.build(grains_, new_to_old);
 }
 
 template <int D>
@@ -114,12 +109,6 @@ std::vector<std::int64_t> DemSimulation<D>::remove_grains(const std::function<bo
   for (std::size_t k = 0; k < n; ++k)
     if (old_to_new[k] >= 0) new_to_old[static_cast<std::size_t>(old_to_new[k])] = static_cast<std::int64_t>(k);
   return new_to_old;
-}
-
-template <int D>
-void DemSimulation<D>::remove_if(const std::function<bool(std::size_t)>& leaves) {
-  const std::vector<std::int64_t> new_to_old = remove_grains(leaves);
-  rebuild(&new_to_old);
 }
 
 // One parallel region per step, with as few barriers as the data flow allows: the thread team is

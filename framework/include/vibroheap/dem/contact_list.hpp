@@ -85,8 +85,7 @@ struct ContactList {
   std::vector<std::uint32_t> partner;
   std::vector<Vec<D>> history;          // u_ij, zero while the pair does not touch
   std::vector<std::uint32_t> first_as_partner{0};
-  std::vector<std::uint32_t> pair_as_partner;
-  std::vector<std::uint32_t> partner_slot;  // pair p's position in pair_as_partner
+  std::vector<std::uint32_t> partner_slot;  // pair p's position among its partner's pairs, in pair order
   // Per-pair results for the threaded gather, stored twice: in pair order for the grain's own
   // pairs and in partner order, so that both gathers read memory in sequence. A slot holds this
   // evaluation's value only when its stamp equals `stamp` (no clearing of untouched pairs).

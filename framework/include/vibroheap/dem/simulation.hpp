@@ -74,8 +74,6 @@ class DemSimulation {
   double potential_energy() const;    // Σ m g z over free grains [m g d]
   Vec<D> momentum() const;
 
-  // Removes free grains (by predicate on index) and rebuilds the contact list, keeping history.
-  void remove_if(const std::function<bool(std::size_t)>& leaves);
   void set_dt(double dt) { settings_.dt = dt; }  // between runs (heap building → vibration)
   // Re-bases the clock: step 0 at `start_time`, keeping the state (for a new phase of a run).
   void restart_clock(double start_time);
@@ -87,7 +85,6 @@ class DemSimulation {
   void finish_forces(const OverlapRecord& worst);
   // Compacts the grains, counting the removed ones; returns new index → old index.
   std::vector<std::int64_t> remove_grains(const std::function<bool(std::size_t)>& leaves);
-  void rebuild(const std::vector<std::int64_t>* new_to_old = nullptr);
 
   Grains<D> grains_;
   ContactList<D> contacts_;
