@@ -66,7 +66,8 @@ class DemHeap : public Cli {
 TEST_F(DemHeap, KilledRunResumesToTheSameBits) {
   ASSERT_EQ(run("run " + kReduced + " --out whole").code, 0);
   std::random_device seed;
-  const int delay_ms = std::uniform_int_distribution<int>(0, 700)(seed);
+  // The reduced run lasts about a second after its first checkpoint on one thread.
+  const int delay_ms = std::uniform_int_distribution<int>(0, 300)(seed);
   const pid_t pid = start("killed");
   wait_for_checkpoint("killed", std::chrono::milliseconds(delay_ms));
   ::kill(-pid, SIGKILL);
