@@ -123,18 +123,21 @@ DemSimulation<2> small_heap(const ContactLaw& law, const Excitation& excitation,
   return DemSimulation<2>(std::move(g), law, s, excitation_drive(excitation, units, excitation.start_time()));
 }
 
-TEST(DemDeterminism, OneAndTwoThreadsAreBitwiseEqual) {
+TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
   const Registry registry = make_registry();
   const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
   const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
   auto one = small_heap(kernel, *excitation, 1);
   auto two = small_heap(kernel, *excitation, 2);
+  auto three = small_heap(kernel, *excitation, 3);
   auto again = small_heap(kernel, *excitation, 1);
-  one.run(6000);
-  two.run(6000);
-  again.run(6000);
+  for (auto* sim : {&one, &two, &three, &again}) sim->run(6000);
   ASSERT_GT(one.contacts().builds, 3);
-  for (const auto* other : {&two, &again}) {
+  // The grains are stacked row by row, so each thread's range borders the next: pairs across the
+  // border go through the handoff lists, which this test must exercise.
+  EXPECT_GT(two.contacts().handoff[0].entries.size(), 10u);
+  EXPECT_GT(three.contacts().handoff[1].entries.size(), 10u);
+  for (const auto* other : {&two, &three, &again}) {
     ASSERT_EQ(one.grains().size(), other->grains().size());
     EXPECT_TRUE(one.grains().position == other->grains().position);
     EXPECT_TRUE(one.grains().velocity == other->grains().velocity);

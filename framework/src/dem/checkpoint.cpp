@@ -96,7 +96,7 @@ DemState<D> read_dem_state(const InputFile& in, const std::string& group) {
   unflat(get(in, group + "/contacts/history"), c.history);
   unflat(get(in, group + "/contacts/built_at"), c.built_at);
   c.builds = static_cast<std::int64_t>(get(in, group + "/contacts/builds").at(0));
-  c.rebuild_index();
+  c.mark_touching();
   const std::vector<double> clock = get(in, group + "/clock");
   s.clock = DemClock{static_cast<std::int64_t>(clock.at(0)), clock.at(1), static_cast<std::int64_t>(clock.at(2)), clock.at(3)};
   const std::size_t n = g.radius.size();

@@ -20,17 +20,27 @@ std::size_t ContactList<D>::touching() const {
 }
 
 // Called by one thread, or by every thread of a parallel region (DemSimulation::step): the grid
-// and the prefix sums run in `single` blocks, the two passes over the grains (count, then fill)
-// are shared out. Each grain's partners come in stencil order whatever the thread count.
+// is built in a `single` block; each thread lists the pairs of its own grains into its own chunk,
+// and the chunks are then joined in grain order. Each grain's partners come in stencil order, so
+// the list is the same whatever the thread count.
 template <int D>
 void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* new_to_old) {
   const std::size_t n = g.size();
+  const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+  const auto me = static_cast<std::size_t>(omp_get_thread_num());
 #pragma omp single
   {
     double r_max = 0;
     for (double r : g.radius) r_max = std::max(r_max, r);
     if (n > 0) grid_.build(g, 2 * r_max + skin);
-    next_first_.assign(n + 1, 0);
+    next_first_.resize(n + 1);
+    built_at.resize(n);
+    chunks_.resize(threads);
+    // The grains each thread lists: the last partition while it fits these grains.
+    if (thread_first.size() != threads + 1 || thread_first.back() != n) {
+      thread_first.resize(threads + 1);
+      for (std::size_t t = 0; t <= threads; ++t) thread_first[t] = n * t / threads;
+    }
   }
   // Calls visit(j) for each partner j > i of grain i within r_i + r_j + skin. Cells along the last
   // axis are adjacent in the grid's order, so each run of three is one contiguous member range.
@@ -63,71 +73,61 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
       ++offset[a];
     }
   };
-  // Several threads count first, so that each knows where its grains' pairs go; one thread
-  // appends in a single pass. Both give the same list.
-  const bool alone = omp_get_num_threads() == 1;
-  if (alone) {
-    next_partner_.clear();
-    next_history_.clear();
-  } else {
-#pragma omp for schedule(dynamic, 64)
-    for (std::size_t i = 0; i < n; ++i) {
-      std::uint32_t count = 0;
-      for_each_partner(i, [&](std::uint32_t) { ++count; });
-      next_first_[i + 1] = count;
-    }
-#pragma omp single
-    {
-      for (std::size_t i = 0; i < n; ++i) next_first_[i + 1] += next_first_[i];
-      next_partner_.resize(next_first_[n]);
-      next_history_.resize(next_first_[n]);
-    }
-  }
-#pragma omp for schedule(dynamic, 64)
-  for (std::size_t i = 0; i < n; ++i) {
-    if (alone) {
-      next_first_[i] = static_cast<std::uint32_t>(next_partner_.size());
-      next_partner_.resize(next_partner_.size() + 16);  // room; trimmed below
-      next_history_.resize(next_partner_.size());
-    }
-    // The old pairs of this grain, for carrying the tangential history over.
+  const std::size_t lo = thread_first[me], hi = thread_first[me + 1];
+  BuildChunk& mine = chunks_[me];
+  mine.partner.clear();
+  mine.history.clear();
+  for (std::size_t i = lo; i < hi; ++i) {
+    next_first_[i] = static_cast<std::uint32_t>(mine.partner.size());  // within the chunk for now
+    // Only the old pairs of this grain that touch carry a history (in_contact marks them).
     std::size_t old_begin = 0, old_end = 0;
     const std::int64_t old_i = new_to_old ? (*new_to_old)[i] : static_cast<std::int64_t>(i);
     if (old_i >= 0 && static_cast<std::size_t>(old_i) + 1 < first.size()) {
       old_begin = first[static_cast<std::size_t>(old_i)];
       old_end = first[static_cast<std::size_t>(old_i) + 1];
     }
-    std::size_t out = next_first_[i];
     for_each_partner(i, [&](std::uint32_t j) {
       Vec<D> u{};
       const std::int64_t old_j = new_to_old ? (*new_to_old)[j] : static_cast<std::int64_t>(j);
       for (std::size_t p = old_begin; p < old_end; ++p)
-        if (static_cast<std::int64_t>(partner[p]) == old_j) {
+        if (in_contact[p] && static_cast<std::int64_t>(partner[p]) == old_j) {
           u = history[p];
           break;
         }
-      if (alone && out == next_partner_.size()) {
-        next_partner_.resize(out + 16);
-        next_history_.resize(out + 16);
-      }
-      next_partner_[out] = j;
-      next_history_[out] = u;
-      ++out;
+      mine.partner.push_back(j);
+      mine.history.push_back(u);
     });
-    if (alone) {
-      next_partner_.resize(out);
-      next_history_.resize(out);
-      next_first_[i + 1] = static_cast<std::uint32_t>(out);
-    }
   }
+#pragma omp barrier
+  std::size_t offset = 0, total = 0;
+  for (std::size_t t = 0; t < threads; ++t) {
+    if (t == me) offset = total;
+    total += chunks_[t].partner.size();
+  }
+#pragma omp single
+  {
+    next_partner_.resize(total);
+    next_history_.resize(total);
+    next_in_contact_.resize(total);
+    next_first_[n] = static_cast<std::uint32_t>(total);
+  }
+  for (std::size_t i = lo; i < hi; ++i) {
+    next_first_[i] += static_cast<std::uint32_t>(offset);
+    built_at[i] = g.position[i];
+  }
+  for (std::size_t p = 0; p < mine.partner.size(); ++p) {
+    next_partner_[offset + p] = mine.partner[p];
+    next_history_[offset + p] = mine.history[p];
+    next_in_contact_[offset + p] = norm2(mine.history[p]) > 0;
+  }
+#pragma omp barrier
 #pragma omp single
   {
     first.swap(next_first_);
     partner.swap(next_partner_);
     history.swap(next_history_);
-    rebuild_index();
-    partition(static_cast<std::size_t>(omp_get_num_threads()));
-    built_at = g.position;
+    in_contact.swap(next_in_contact_);
+    partition(threads);
     ++builds;
   }
 }
@@ -137,36 +137,21 @@ void ContactList<D>::partition(std::size_t threads) {
   const std::size_t n = first.size() - 1;
   thread_first.assign(threads + 1, n);
   thread_first[0] = 0;
-  // Work of grain i: its own pairs, the pairs it gathers as a partner, and the grain itself.
-  const double total = static_cast<double>(2 * partner.size() + n);
+  handoff.resize(threads);
+  // Work of grain i: its pairs and the grain itself.
+  const double total = static_cast<double>(partner.size() + n);
   std::size_t t = 1;
   double done = 0;
   for (std::size_t i = 0; i < n && t < threads; ++i) {
-    done += static_cast<double>(first[i + 1] - first[i] + first_as_partner[i + 1] - first_as_partner[i] + 1);
+    done += static_cast<double>(first[i + 1] - first[i] + 1);
     if (done >= total * static_cast<double>(t) / static_cast<double>(threads)) thread_first[t++] = i + 1;
   }
 }
 
 template <int D>
-void ContactList<D>::rebuild_index() {
-  const std::size_t n = first.size() - 1;
-  // Transposed index: each grain's pairs as a partner get consecutive slots, in pair order.
-  first_as_partner.assign(n + 1, 0);
-  for (std::uint32_t j : partner) ++first_as_partner[j + 1];
-  for (std::size_t k = 0; k < n; ++k) first_as_partner[k + 1] += first_as_partner[k];
-  std::vector<std::uint32_t> fill(first_as_partner.begin(), first_as_partner.end() - 1);
-  partner_slot.resize(partner.size());
-  for (std::size_t p = 0; p < partner.size(); ++p) partner_slot[p] = fill[partner[p]]++;
-  const std::size_t pairs = partner.size();
-  pair_force.resize(pairs);
-  pair_moment.resize(pairs);
-  partner_force.resize(pairs);
-  partner_moment.resize(pairs);
-  pair_stamp.assign(pairs, 0);
-  partner_stamp.assign(pairs, 0);
-  stamp = 0;
-  in_contact.resize(pairs);
-  for (std::size_t p = 0; p < pairs; ++p) in_contact[p] = norm2(history[p]) > 0;
+void ContactList<D>::mark_touching() {
+  in_contact.resize(history.size());
+  for (std::size_t p = 0; p < history.size(); ++p) in_contact[p] = norm2(history[p]) > 0;
 }
 
 template <int D>

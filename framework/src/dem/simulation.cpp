@@ -66,7 +66,6 @@ void DemSimulation<D>::restart_clock(double start_time) {
 template <int D>
 void DemSimulation<D>::evaluate_forces() {
   ForceContext<D> ctx{grains_, contacts_, settings_.dt};
-  ++contacts_.stamp;
   contacts_.partition(static_cast<std::size_t>(settings_.threads));
 #pragma omp parallel num_threads(settings_.threads) if (settings_.threads > 1)
   law_->compute_forces(ctx);
@@ -172,12 +171,6 @@ void DemSimulation<D>::step() {
     }
     if (!failure && (below || moved == 1)) contacts_.build(g, below ? &removal_map_ : nullptr);
     if (!failure) {
-#pragma omp single
-      if (++contacts_.stamp == 0) {  // wrapped after 2³² evaluations without a rebuild
-        std::fill(contacts_.pair_stamp.begin(), contacts_.pair_stamp.end(), 0u);
-        std::fill(contacts_.partner_stamp.begin(), contacts_.partner_stamp.end(), 0u);
-        contacts_.stamp = 1;
-      }
       law_->compute_forces(ctx);
       // The kernel's partition: these grains' forces were gathered by this thread.
       const auto [lo, hi] = contacts_.my_grains(me);

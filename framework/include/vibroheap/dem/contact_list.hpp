@@ -4,10 +4,7 @@
 // A half list in CSR form: the candidate partners j > i of grain i are partner[first[i] ..
 // first[i+1]), every pair whose centres are closer than r_i + r_j + skin at the last build. The
 // tangential displacement u_ij of each pair lives next to it (history[p]) and is carried over to
-// the new list at every rebuild.
-//
-// The transposed index (pairs in which a grain is the partner, in increasing pair order) lets
-// threads gather per-grain sums in the order a single thread scatters them (contact_loop.hpp).
+// the new list at every rebuild. The list is the same for any number of threads.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -19,6 +16,15 @@
 #include "vibroheap/dem/grains.hpp"
 
 namespace vibroheap::dem {
+
+// A force one thread's pair puts on a grain of another thread: −force and −radius·moment are
+// added to the grain (contact_loop.hpp).
+template <int D>
+struct Crossing {
+  std::uint32_t grain;
+  Vec<D> force;
+  Spin<D> moment;
+};
 
 namespace detail {
 // A uniform grid over the bounding box of all grains, cells at least one cutoff wide, grains
@@ -84,15 +90,6 @@ struct ContactList {
   std::vector<std::uint32_t> first{0};  // size n + 1
   std::vector<std::uint32_t> partner;
   std::vector<Vec<D>> history;          // u_ij, zero while the pair does not touch
-  std::vector<std::uint32_t> first_as_partner{0};
-  std::vector<std::uint32_t> partner_slot;  // pair p's position among its partner's pairs, in pair order
-  // Per-pair results for the threaded gather, stored twice: in pair order for the grain's own
-  // pairs and in partner order, so that both gathers read memory in sequence. A slot holds this
-  // evaluation's value only when its stamp equals `stamp` (no clearing of untouched pairs).
-  std::vector<Vec<D>> pair_force, partner_force;    // force on i from j
-  std::vector<Spin<D>> pair_moment, partner_moment; // n_ij × f_t, times −r for each grain's torque (4.7)
-  std::vector<std::uint32_t> pair_stamp, partner_stamp;
-  std::uint32_t stamp = 0;                          // advanced before each evaluation; reset by each build
   std::vector<std::uint8_t> in_contact;             // the pair touched at the last evaluation (history ≠ 0)
   std::vector<Vec<D>> built_at;      // positions at the last build (displacement check)
   double skin = 0.3;
@@ -102,6 +99,12 @@ struct ContactList {
   // pair work, used by every per-grain loop of a step so that a grain's data stays with one core.
   // Results do not depend on it.
   std::vector<std::size_t> thread_first{0, 0};
+  // What thread t's pairs owe grains of later threads, in the order it evaluated them
+  // (contact_loop.hpp); one cache line apart so that threads do not share one.
+  struct alignas(64) Handoff {
+    std::vector<Crossing<D>> entries;
+  };
+  std::vector<Handoff> handoff{1};
   void partition(std::size_t threads);
   // Valid after partition(T) for the team size T of the calling region.
   std::pair<std::size_t, std::size_t> my_grains(int thread) const {
@@ -112,6 +115,12 @@ struct ContactList {
   detail::CellGrid<D> grid_;
   std::vector<std::uint32_t> next_first_, next_partner_;
   std::vector<Vec<D>> next_history_;
+  std::vector<std::uint8_t> next_in_contact_;
+  struct alignas(64) BuildChunk {  // one thread's grains' new pairs, before they are joined
+    std::vector<std::uint32_t> partner;
+    std::vector<Vec<D>> history;
+  };
+  std::vector<BuildChunk> chunks_;
 
   std::size_t pairs() const { return partner.size(); }
   std::size_t touching() const;
@@ -119,8 +128,8 @@ struct ContactList {
   // Rebuilds from the current positions. `new_to_old[k]` is grain k's index in the previous list
   // (after a compaction; null: unchanged); the history of pairs that survive is copied over.
   void build(const Grains<D>& grains, const std::vector<std::int64_t>* new_to_old = nullptr);
-  // Recomputes the transposed index and pair buffers from first/partner (after a checkpoint).
-  void rebuild_index();
+  // Sets in_contact from the histories (after a checkpoint).
+  void mark_touching();
   // 0: grain k is within skin/2 of where it was at the last build; 1: it moved further (rebuild,
   // LAMMPS "check yes"); 2: its position is not finite.
   int moved(const Grains<D>& grains, std::size_t k) const {

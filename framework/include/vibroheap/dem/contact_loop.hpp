@@ -84,74 +84,54 @@ template <int D, class Law, class Body>
 
 }  // namespace detail
 
-// Per grain: F_k = (Σ over pairs where k is the partner, in pair order, of −f) + (Σ over k's own
-// pairs, in list order, of f), and the same for torques. One thread scatters pair by pair; several
-// threads store each pair's force and then gather per grain. Both add in exactly this order, so
-// forces are bitwise identical for any number of threads. Called by every thread of the
-// simulation's parallel region (DemSimulation::step), or by one thread outside any region.
+// The sums, in one order for any number of threads: grains are visited from the last to the first,
+// and each grain's force is set to the sum of its own pairs (in list order) when it is visited;
+// since a pair (i, j) has j > i, every −f that reaches j as a partner arrives afterwards, in order
+// of decreasing i. Each thread takes a contiguous range of grains (ContactList::thread_first) and
+// adds the partner forces that stay in its range at once; those for a later thread's grains go
+// into its handoff list, which the owner adds after a barrier, threads in decreasing order: the
+// very sequence one thread would use. So forces are bitwise identical for 1 and N threads, and
+// the only extra work is at the ranges' borders. Called by every thread of the simulation's
+// parallel region (DemSimulation::step), or by one thread outside any region.
 template <int D, class Law>
 void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   Grains<D>& g = ctx.grains;
   ContactList<D>& c = ctx.contacts;
-  const std::size_t n = g.size();
   const double dt = ctx.dt;
+  const int me = omp_get_thread_num();
+  const auto [lo, hi] = c.my_grains(me);
+  std::vector<Crossing<D>>& owed = c.handoff[static_cast<std::size_t>(me)].entries;
+  owed.clear();
   OverlapRecord worst;
-  if (omp_get_num_threads() == 1) {
-    for (std::size_t k = 0; k < n; ++k) {
-      g.force[k] = Vec<D>{};
-      g.torque[k] = Spin<D>{};
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      Vec<D> own_f{};
-      Spin<D> own_t{};
-      const double r_i = g.radius[i];
-      detail::for_each_contact(law, g, c, i, dt, worst, [&](std::size_t, std::size_t j, const Vec<D>& f, const Spin<D>& m) {
-        own_f += f;
-        own_t += detail::lever<D>(r_i, m);
+  for (std::size_t i = hi; i-- > lo;) {
+    Vec<D> own_f{};
+    Spin<D> own_t{};
+    const double r_i = g.radius[i];
+    detail::for_each_contact(law, g, c, i, dt, worst, [&](std::size_t, std::size_t j, const Vec<D>& f, const Spin<D>& m) {
+      own_f += f;
+      own_t += detail::lever<D>(r_i, m);
+      if (j < hi) {
         g.force[j] -= f;
         g.torque[j] += detail::lever<D>(g.radius[j], m);
-      });
-      g.force[i] += own_f;
-      g.torque[i] += own_t;
-    }
-    ctx.worst_overlap = worst;
-    return;
-  }
-  // Each thread takes its own grains (ContactList::thread_first) for both loops.
-  const auto [lo, hi] = c.my_grains(omp_get_thread_num());
-  const std::uint32_t stamp = c.stamp;
-  for (std::size_t i = lo; i < hi; ++i) {
-    detail::for_each_contact(law, g, c, i, dt, worst, [&](std::size_t p, std::size_t, const Vec<D>& f, const Spin<D>& m) {
-      c.pair_force[p] = f;
-      c.pair_moment[p] = m;
-      c.pair_stamp[p] = stamp;
-      const std::size_t q = c.partner_slot[p];
-      c.partner_force[q] = f;
-      c.partner_moment[q] = m;
-      c.partner_stamp[q] = stamp;
+      } else {
+        owed.push_back({static_cast<std::uint32_t>(j), f, m});
+      }
     });
+    g.force[i] = own_f;
+    g.torque[i] = own_t;
   }
+  if (omp_get_num_threads() > 1) {
 #pragma omp barrier
-  for (std::size_t k = lo; k < hi; ++k) {
-    Vec<D> f{}, own_f{};
-    Spin<D> t{}, own_t{};
-    const double r_k = g.radius[k];
-    for (std::size_t q = c.first_as_partner[k]; q < c.first_as_partner[k + 1]; ++q) {
-      if (c.partner_stamp[q] != stamp) continue;
-      f -= c.partner_force[q];
-      t += detail::lever<D>(r_k, c.partner_moment[q]);
-    }
-    for (std::size_t p = c.first[k]; p < c.first[k + 1]; ++p) {
-      if (c.pair_stamp[p] != stamp) continue;
-      own_f += c.pair_force[p];
-      own_t += detail::lever<D>(r_k, c.pair_moment[p]);
-    }
-    g.force[k] = f + own_f;
-    g.torque[k] = t + own_t;
+    for (int t = me - 1; t >= 0; --t)
+      for (const Crossing<D>& e : c.handoff[static_cast<std::size_t>(t)].entries)
+        if (e.grain >= lo && e.grain < hi) {
+          g.force[e.grain] -= e.force;
+          g.torque[e.grain] += detail::lever<D>(g.radius[e.grain], e.moment);
+        }
   }
 #pragma omp critical(vibroheap_overlap)
   ctx.worst_overlap.merge(worst);
-  // No barrier here: each thread's grains got their forces from the thread itself (the caller's
+  // No barrier here: each thread's grains have their forces from the thread itself (the caller's
   // next loop uses the same partition), and ctx.worst_overlap is read after the region.
 }
 
