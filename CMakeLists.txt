@@ -14,6 +14,17 @@ option(VIBROHEAP_WERROR "Treat compiler warnings as errors" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic)
 # sqrt and friends inline to one instruction; nothing in vibroheap reads errno after maths.
 add_compile_options(-fno-math-errno)
+# The DEM's contact loop gains ~20 % from the host's vector instructions (bench/README.md); a
+# build meant for other machines sets VIBROHEAP_NATIVE=OFF.
+option(VIBROHEAP_NATIVE "Compile for the instruction set of the building machine (-march=native)" ON)
+if(VIBROHEAP_NATIVE)
+  add_compile_options(-march=native)
+  # GCC 12 reports -Wmaybe-uninitialized inside its own AVX-512 intrinsics headers when the
+  # standard library's string code is vectorised (GCC bug 105593, fixed in 13).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
+endif()
 # GCC 12 reports -Wrestrict inside std::string concatenation at -O2 (GCC bug 105329): a false
 # positive in the standard library, not in our code.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
