@@ -134,9 +134,9 @@ TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
   for (auto* sim : {&one, &two, &three, &again}) sim->run(6000);
   ASSERT_GT(one.contacts().builds, 3);
   // The grains are stacked row by row, so each thread's range borders the next: pairs across the
-  // border go through the handoff lists, which this test must exercise.
-  EXPECT_GT(two.contacts().handoff[0].entries.size(), 10u);
-  EXPECT_GT(three.contacts().handoff[1].entries.size(), 10u);
+  // border go through the lists of owed forces, which this test must exercise.
+  EXPECT_GT(two.contacts().threads[0].owed.size(), 10u);
+  EXPECT_GT(three.contacts().threads[1].owed.size(), 10u);
   for (const auto* other : {&two, &three, &again}) {
     ASSERT_EQ(one.grains().size(), other->grains().size());
     EXPECT_TRUE(one.grains().position == other->grains().position);

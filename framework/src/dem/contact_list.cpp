@@ -133,19 +133,47 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
 }
 
 template <int D>
-void ContactList<D>::partition(std::size_t threads) {
+void ContactList<D>::partition(std::size_t team) {
   const std::size_t n = first.size() - 1;
-  thread_first.assign(threads + 1, n);
-  thread_first[0] = 0;
-  handoff.resize(threads);
-  // Work of grain i: its pairs and the grain itself.
-  const double total = static_cast<double>(partner.size() + n);
-  std::size_t t = 1;
-  double done = 0;
-  for (std::size_t i = 0; i < n && t < threads; ++i) {
-    done += static_cast<double>(first[i + 1] - first[i] + 1);
-    if (done >= total * static_cast<double>(t) / static_cast<double>(threads)) thread_first[t++] = i + 1;
+  // Work of grain i in units of one distance check: its candidate pairs, the force of those that
+  // touch (~8 checks each on the 3D bench heap) and the grain's own update (~2).
+  auto work = [&](std::size_t i) {
+    double w = 2;
+    for (std::size_t p = first[i]; p < first[i + 1]; ++p) w += 1 + 8 * in_contact[p];
+    return w;
+  };
+  if (threads.size() != team) {
+    threads.assign(team, ThreadShare{});
+    for (ThreadShare& t : threads) t.share = 1.0 / static_cast<double>(team);
+  } else {
+    // Give more to the threads that got through their work faster (half-way each time, so that
+    // noise in the timings does not make the borders swing).
+    bool timed = true;
+    double speed_sum = 0;
+    for (const ThreadShare& t : threads) {
+      timed = timed && t.seconds > 0 && t.work > 0;
+      if (timed) speed_sum += t.work / t.seconds;
+    }
+    if (timed)
+      for (ThreadShare& t : threads) t.share = 0.5 * t.share + 0.5 * (t.work / t.seconds) / speed_sum;
   }
+  double total = 0;
+  for (std::size_t i = 0; i < n; ++i) total += work(i);
+  thread_first.assign(team + 1, n);
+  thread_first[0] = 0;
+  std::size_t t = 0;
+  double done = 0, border = threads[0].share * total, last_border_work = 0;
+  for (std::size_t i = 0; i < n && t + 1 < team; ++i) {
+    if (done >= border) {
+      threads[t].work = done - last_border_work;
+      last_border_work = done;
+      thread_first[++t] = i;
+      border += threads[t].share * total;
+    }
+    done += work(i);
+  }
+  threads[t].work = total - last_border_work;
+  for (ThreadShare& s : threads) s.seconds = 0;
 }
 
 template <int D>

@@ -95,16 +95,18 @@ struct ContactList {
   double skin = 0.3;
   std::int64_t builds = 0;
 
-  // Each thread's grains [thread_first[t], thread_first[t+1]): contiguous ranges of about equal
-  // pair work, used by every per-grain loop of a step so that a grain's data stays with one core.
-  // Results do not depend on it.
+  // Each thread's grains [thread_first[t], thread_first[t+1]): contiguous ranges, used by every
+  // per-grain loop of a step so that a grain's data stays with one core. Results do not depend on
+  // them; partition() sizes them to the pair work and to how fast each thread got through its
+  // share since the last partition.
   std::vector<std::size_t> thread_first{0, 0};
-  // What thread t's pairs owe grains of later threads, in the order it evaluated them
-  // (contact_loop.hpp); one cache line apart so that threads do not share one.
-  struct alignas(64) Handoff {
-    std::vector<Crossing<D>> entries;
+  struct alignas(64) ThreadShare {  // one cache line apart, so that threads do not share one
+    std::vector<Crossing<D>> owed;  // forces on later threads' grains, in evaluation order (contact_loop.hpp)
+    double seconds = 0;             // time in the pair loop since the last partition
+    double work = 0;                // estimated work of its grains at the last partition
+    double share = 1;               // fraction of the work it was given
   };
-  std::vector<Handoff> handoff{1};
+  std::vector<ThreadShare> threads{1};
   void partition(std::size_t threads);
   // Valid after partition(T) for the team size T of the calling region.
   std::pair<std::size_t, std::size_t> my_grains(int thread) const {

@@ -89,7 +89,7 @@ template <int D, class Law, class Body>
 // since a pair (i, j) has j > i, every −f that reaches j as a partner arrives afterwards, in order
 // of decreasing i. Each thread takes a contiguous range of grains (ContactList::thread_first) and
 // adds the partner forces that stay in its range at once; those for a later thread's grains go
-// into its handoff list, which the owner adds after a barrier, threads in decreasing order: the
+// into its list of owed forces, which the owner adds after a barrier, threads in decreasing order: the
 // very sequence one thread would use. So forces are bitwise identical for 1 and N threads, and
 // the only extra work is at the ranges' borders. Called by every thread of the simulation's
 // parallel region (DemSimulation::step), or by one thread outside any region.
@@ -100,9 +100,11 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   const double dt = ctx.dt;
   const int me = omp_get_thread_num();
   const auto [lo, hi] = c.my_grains(me);
-  std::vector<Crossing<D>>& owed = c.handoff[static_cast<std::size_t>(me)].entries;
+  typename ContactList<D>::ThreadShare& share = c.threads[static_cast<std::size_t>(me)];
+  std::vector<Crossing<D>>& owed = share.owed;
   owed.clear();
   OverlapRecord worst;
+  const double start = omp_get_wtime();
   for (std::size_t i = hi; i-- > lo;) {
     Vec<D> own_f{};
     Spin<D> own_t{};
@@ -120,10 +122,11 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
     g.force[i] = own_f;
     g.torque[i] = own_t;
   }
+  share.seconds += omp_get_wtime() - start;
   if (omp_get_num_threads() > 1) {
 #pragma omp barrier
     for (int t = me - 1; t >= 0; --t)
-      for (const Crossing<D>& e : c.handoff[static_cast<std::size_t>(t)].entries)
+      for (const Crossing<D>& e : c.threads[static_cast<std::size_t>(t)].owed)
         if (e.grain >= lo && e.grain < hi) {
           g.force[e.grain] -= e.force;
           g.torque[e.grain] += detail::lever<D>(g.radius[e.grain], e.moment);
