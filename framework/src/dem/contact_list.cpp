@@ -42,15 +42,22 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
       for (std::size_t t = 0; t <= threads; ++t) thread_first[t] = n * t / threads;
     }
   }
-  // Calls visit(j) for each partner j > i of grain i within r_i + r_j + skin. Cells along the last
-  // axis are adjacent in the grid's order, so each run of three is one contiguous member range.
-  auto for_each_partner = [&](std::size_t i, auto&& visit) {
-    const auto home = grid_.coords(g.position[i]);
+  // Writes to `found` each partner j > i of grain i within r_i + r_j + skin, in stencil order, and
+  // returns how many. Cells along the last axis are adjacent in the grid's order, so each run of
+  // three is one contiguous member range. The test is written without branches: which members
+  // pass is close to random, and mispredicted jumps cost more than the arithmetic.
+  auto find_partners = [&](std::size_t i, std::vector<std::uint32_t>& found) {
+    const Vec<D> x_i = g.position[i];
+    const double r_i = g.radius[i];
+    const std::uint32_t self = static_cast<std::uint32_t>(i);
+    const std::uint32_t fixed_below = i < g.prescribed ? static_cast<std::uint32_t>(g.prescribed) : 0;
+    const auto home = grid_.coords(x_i);
     const std::int64_t last = grid_.dims[D - 1] - 1;
     std::array<std::int64_t, D> c = home;
     c[D - 1] = std::max<std::int64_t>(home[D - 1] - 1, 0);
     std::array<std::int64_t, D - 1> offset{};
     for (int a = 0; a < D - 1; ++a) offset[a] = -1;
+    std::size_t count = 0;
     for (;;) {
       bool inside = true;
       for (int a = 0; a < D - 1; ++a) {
@@ -60,11 +67,14 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
       if (inside) {
         const std::int64_t from = grid_.linear(c);
         const std::int64_t to = from + (std::min(home[D - 1] + 1, last) - c[D - 1]);
-        for (std::uint32_t q = grid_.start[from]; q < grid_.start[to + 1]; ++q) {
+        const std::uint32_t begin = grid_.start[from], end = grid_.start[to + 1];
+        if (found.size() < count + (end - begin)) found.resize(2 * (count + (end - begin)));
+        for (std::uint32_t q = begin; q < end; ++q) {
           const std::uint32_t j = grid_.members[q];
-          if (j <= i || (i < g.prescribed && j < g.prescribed)) continue;
-          const double reach = g.radius[i] + g.radius[j] + skin;
-          if (norm2(g.position[i] - g.position[j]) < reach * reach) visit(j);
+          const double reach = r_i + grid_.at[q].r + skin;
+          const bool near = norm2(x_i - grid_.at[q].x) < reach * reach;
+          found[count] = j;
+          count += static_cast<std::size_t>(near & (j > self) & (j >= fixed_below));
         }
       }
       int a = D - 2;
@@ -72,6 +82,7 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
       if (a < 0) break;
       ++offset[a];
     }
+    return count;
   };
   const std::size_t lo = thread_first[me], hi = thread_first[me + 1];
   BuildChunk& mine = chunks_[me];
@@ -86,7 +97,9 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
       old_begin = first[static_cast<std::size_t>(old_i)];
       old_end = first[static_cast<std::size_t>(old_i) + 1];
     }
-    for_each_partner(i, [&](std::uint32_t j) {
+    const std::size_t count = find_partners(i, mine.found);
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::uint32_t j = mine.found[k];
       Vec<D> u{};
       const std::int64_t old_j = new_to_old ? (*new_to_old)[j] : static_cast<std::int64_t>(j);
       for (std::size_t p = old_begin; p < old_end; ++p)
@@ -96,7 +109,7 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
         }
       mine.partner.push_back(j);
       mine.history.push_back(u);
-    });
+    }
   }
 #pragma omp barrier
   std::size_t offset = 0, total = 0;

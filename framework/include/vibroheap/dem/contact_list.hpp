@@ -28,13 +28,19 @@ struct Crossing {
 
 namespace detail {
 // A uniform grid over the bounding box of all grains, cells at least one cutoff wide, grains
-// bucketed by a stable counting sort (so each cell lists its grains in increasing index).
+// bucketed by a stable counting sort (so each cell lists its grains in increasing index). Each
+// member's position and radius are copied next to it, so that the search reads them in sequence.
 template <int D>
 struct CellGrid {
+  struct Member {
+    Vec<D> x;
+    double r;
+  };
   Vec<D> low;
   double cell = 1;
   std::array<std::int64_t, D> dims{};
   std::vector<std::uint32_t> start, members, cell_of;
+  std::vector<Member> at;  // at[q]: position and radius of grain members[q]
 
   void build(const Grains<D>& g, double cutoff) {
     const std::size_t n = g.size();
@@ -68,7 +74,12 @@ struct CellGrid {
     for (std::size_t c = 0; c + 1 < start.size(); ++c) start[c + 1] += start[c];
     members.resize(n);
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) members[fill[cell_of[k]]++] = static_cast<std::uint32_t>(k);
+    at.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t q = fill[cell_of[k]]++;
+      members[q] = static_cast<std::uint32_t>(k);
+      at[q] = {g.position[k], g.radius[k]};
+    }
   }
   std::array<std::int64_t, D> coords(const Vec<D>& x) const {
     std::array<std::int64_t, D> c{};
@@ -102,6 +113,7 @@ struct ContactList {
   std::vector<std::size_t> thread_first{0, 0};
   struct alignas(64) ThreadShare {  // one cache line apart, so that threads do not share one
     std::vector<Crossing<D>> owed;  // forces on later threads' grains, in evaluation order (contact_loop.hpp)
+    std::vector<std::uint32_t> hits;  // scratch: one grain's touching pairs
     double seconds = 0;             // time in the pair loop since the last partition
     double work = 0;                // estimated work of its grains at the last partition
     double share = 1;               // fraction of the work it was given
@@ -119,6 +131,7 @@ struct ContactList {
   std::vector<Vec<D>> next_history_;
   std::vector<std::uint8_t> next_in_contact_;
   struct alignas(64) BuildChunk {  // one thread's grains' new pairs, before they are joined
+    std::vector<std::uint32_t> found;  // one grain's partners
     std::vector<std::uint32_t> partner;
     std::vector<Vec<D>> history;
   };

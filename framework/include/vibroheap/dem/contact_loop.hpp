@@ -50,33 +50,38 @@ template <int D, class Law>
   smaller = a.r < g.radius[j] ? a.r : g.radius[j];
 }
 
-// Runs `body(p, j, force, moment)` for every touching pair of grain i; clears the history of pairs
-// that do not touch. Returns the grain's own-pair sums through `body`.
+// Runs `body(p, j, force, moment)` for every touching pair of grain i, in list order; clears the
+// history of pairs that stopped touching. Which candidates touch is found first without branches
+// (it is close to random in a dense heap, where mispredicted jumps would cost more than the
+// arithmetic); `hits` is the calling thread's scratch.
 template <int D, class Law, class Body>
 [[gnu::always_inline]] inline void for_each_contact(const Law& law, const Grains<D>& g, ContactList<D>& c, std::size_t i,
-                                                    double dt, OverlapRecord& worst, Body&& body) {
+                                                    double dt, OverlapRecord& worst, std::vector<std::uint32_t>& hits,
+                                                    Body&& body) {
   const Home<D> a{g.position[i], g.velocity[i], g.omega[i], g.radius[i], g.inv_mass[i]};
-  const std::size_t end = c.first[i + 1];
-  for (std::size_t p = c.first[i]; p < end; ++p) {
+  const std::uint32_t begin = c.first[i], end = c.first[i + 1];
+  if (hits.size() < end - begin) hits.resize(2 * (end - begin));
+  std::size_t count = 0;
+  for (std::uint32_t p = begin; p < end; ++p) {
+    const std::size_t j = c.partner[p];
+    const double reach = a.r + g.radius[j];
+    const bool touches = norm2(a.x - g.position[j]) < reach * reach;
+    hits[count] = p;
+    count += touches;
+    // A contact that just opened loses its spring; the flag keeps the other pairs' histories out
+    // of the cache (the loop is bound by memory traffic).
+    if (c.in_contact[p] > touches) c.history[p] = Vec<D>{};
+    c.in_contact[p] = touches;
+  }
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint32_t p = hits[k];
     const std::size_t j = c.partner[p];
     const Vec<D> r_ij = a.x - g.position[j];
     const double reach = a.r + g.radius[j];
-    const double dist2 = norm2(r_ij);
-    if (dist2 >= reach * reach) {
-      // Clear the spring of a contact that just opened; the flag keeps the other pairs' histories
-      // out of the cache (the loop is bound by memory traffic).
-      if (c.in_contact[p]) {
-        c.history[p] = Vec<D>{};
-        c.in_contact[p] = 0;
-      }
-      continue;
-    }
-    c.in_contact[p] = 1;
-    Vec<D>& u = c.history[p];
     Vec<D> f;
     Spin<D> m;
     double overlap, smaller;
-    touching_pair(law, a, g, j, r_ij, dist2, reach, u, dt, f, m, overlap, smaller);
+    touching_pair(law, a, g, j, r_ij, norm2(r_ij), reach, c.history[p], dt, f, m, overlap, smaller);
     if (worst.worse(overlap, smaller)) worst = {overlap, smaller, p};
     body(p, j, f, m);
   }
@@ -109,7 +114,7 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
     Vec<D> own_f{};
     Spin<D> own_t{};
     const double r_i = g.radius[i];
-    detail::for_each_contact(law, g, c, i, dt, worst, [&](std::size_t, std::size_t j, const Vec<D>& f, const Spin<D>& m) {
+    detail::for_each_contact(law, g, c, i, dt, worst, share.hits, [&](std::size_t, std::size_t j, const Vec<D>& f, const Spin<D>& m) {
       own_f += f;
       own_t += detail::lever<D>(r_i, m);
       if (j < hi) {
