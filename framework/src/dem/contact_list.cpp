@@ -174,6 +174,7 @@ void ContactList<D>::partition(std::size_t team) {
   for (std::size_t i = 0; i < n; ++i) total += work(i);
   thread_first.assign(team + 1, n);
   thread_first[0] = 0;
+  for (ThreadShare& s : threads) s.work = 0;
   std::size_t t = 0;
   double done = 0, border = threads[0].share * total, last_border_work = 0;
   for (std::size_t i = 0; i < n && t + 1 < team; ++i) {

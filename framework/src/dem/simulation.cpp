@@ -136,24 +136,32 @@ void DemSimulation<D>::step() {
     const std::size_t nb = g.prescribed;
     const int me = omp_get_thread_num();
     // Kick and drift the free grains, move the base, and check displacements and outflow at once.
+    // The flags are or-ed without branches so that the loops vectorise: `far` asks for a rebuild
+    // (a grain moved more than half the skin, or its position is not finite), `broken` for the
+    // error (not finite).
     {
       const auto [lo, hi] = contacts_.my_grains(me);
-      int moved = 0, below = 0;
-      for (std::size_t k = lo; k < hi; ++k) {
-        if (k < nb) {
-          if (driven) {
-            g.position[k] = g.anchor[k] + lift;
-            g.velocity[k] = base_velocity;
-          }
-        } else {
-          g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
-          g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
-          g.position[k] += dt * g.velocity[k];
-          below = std::max(below, static_cast<int>(g.position[k][D - 1] < outflow));
+      const double quarter_skin2 = 0.25 * contacts_.skin * contacts_.skin;
+      const std::vector<Vec<D>>& built_at = contacts_.built_at;
+      int far = 0, broken = 0, below = 0;
+      for (std::size_t k = lo; k < std::min(hi, nb); ++k) {
+        if (driven) {
+          g.position[k] = g.anchor[k] + lift;
+          g.velocity[k] = base_velocity;
         }
-        moved = std::max(moved, contacts_.moved(g, k));
+        const double d2 = norm2(g.position[k] - built_at[k]);
+        far |= !(d2 <= quarter_skin2);
       }
-      moved_by[static_cast<std::size_t>(me)] = moved;
+      for (std::size_t k = std::max(lo, nb); k < hi; ++k) {
+        g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
+        g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
+        g.position[k] += dt * g.velocity[k];
+        below |= g.position[k][D - 1] < outflow;
+        const double d2 = norm2(g.position[k] - built_at[k]);
+        far |= !(d2 <= quarter_skin2);
+        broken |= !(d2 - d2 == 0);
+      }
+      moved_by[static_cast<std::size_t>(me)] = broken ? 2 : far;
       below_by[static_cast<std::size_t>(me)] = below;
     }
 #pragma omp barrier
