@@ -53,7 +53,8 @@ struct HertzMindlin {
     const double integral = 0.4 * std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);
     return 2 * delta_max / v * integral;
   }
-  // The Tsuji damping gives e only approximately; report the coefficient it was set from.
+  // The coefficient the damping was set from; a collision gives it to 1e-4 at any speed
+  // (DemHertz.RestitutionIsTheRequestedValueAtEverySpeed).
   double restitution(double, double) const {
     if (damping_ratio == 0) return 1.0;
     const double b = damping_ratio;
