@@ -4,8 +4,9 @@
 #
 #   bash bench/dem_vs_lammps.sh [STEPS_2D] [STEPS_3D]      (defaults 100000 and 20000)
 #
-# Needs build/bench/dem_bench (bash scripts/setup.sh), LAMMPS (`apt-get install lammps openmpi-bin`)
-# and the reference heaps in ../shared/bench/lammps (or VIBROHEAP_LAMMPS_DIR).
+# Needs build/bench/dem_bench (bash scripts/setup.sh; VIBROHEAP_DEM_BENCH names another build's, e.g.
+# one configured with -DVIBROHEAP_NATIVE=OFF), LAMMPS (`apt-get install lammps openmpi-bin`) and the
+# reference heaps in ../shared/bench/lammps (or VIBROHEAP_LAMMPS_DIR).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 refs="${VIBROHEAP_LAMMPS_DIR:-$root/../shared/bench/lammps}"
@@ -16,7 +17,8 @@ if ! command -v lmp >/dev/null; then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq lammps openmpi-bin >&2 ||
     { echo "LAMMPS not found and could not be installed (apt-get install lammps openmpi-bin)" >&2; exit 2; }
 fi
-[ -x "$root/build/bench/dem_bench" ] || { echo "build/bench/dem_bench missing: bash scripts/setup.sh" >&2; exit 2; }
+bench="${VIBROHEAP_DEM_BENCH:-$root/build/bench/dem_bench}"
+[ -x "$bench" ] || { echo "$bench missing: bash scripts/setup.sh" >&2; exit 2; }
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 py=/usr/bin/python3
@@ -38,7 +40,7 @@ PY
 }
 ours() {  # ARGS... -> prints the run's line on stderr, its particle-steps/s on stdout
   local line
-  line=$("$root/build/bench/dem_bench" "$@")
+  line=$("$bench" "$@")
   echo "$line" >&2
   sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s/\1/p' <<< "$line"
 }
