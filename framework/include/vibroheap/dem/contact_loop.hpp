@@ -94,10 +94,10 @@ template <int D, class Law, class Body>
 // since a pair (i, j) has j > i, every −f that reaches j as a partner arrives afterwards, in order
 // of decreasing i. Each thread takes a contiguous range of grains (ContactList::thread_first) and
 // adds the partner forces that stay in its range at once; those for a later thread's grains go
-// into its list of owed forces, which the owner adds after a barrier, threads in decreasing order: the
-// very sequence one thread would use. So forces are bitwise identical for 1 and N threads, and
-// the only extra work is at the ranges' borders. Called by every thread of the simulation's
-// parallel region (DemSimulation::step), or by one thread outside any region.
+// into its list of owed forces, which the owner adds after a barrier, threads in decreasing
+// order: the very sequence one thread would use. So forces are bitwise identical for 1 and N
+// threads, and the only extra work is at the ranges' borders. Called by every thread of the
+// simulation's parallel region (DemSimulation::step), or by one thread outside any region.
 template <int D, class Law>
 void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   Grains<D>& g = ctx.grains;
