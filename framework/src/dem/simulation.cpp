@@ -130,7 +130,10 @@ void DemSimulation<D>::step() {
   if (contacts_.thread_first.size() != static_cast<std::size_t>(threads) + 1 || contacts_.thread_first.back() != g.size())
     contacts_.partition(static_cast<std::size_t>(threads));
   // Per-thread flags, combined after a barrier (each thread keeps to its own grains).
-  std::vector<int> moved_by(static_cast<std::size_t>(threads), 0), below_by(static_cast<std::size_t>(threads), 0);
+  std::vector<int>& moved_by = moved_by_;
+  std::vector<int>& below_by = below_by_;
+  moved_by.resize(static_cast<std::size_t>(threads));
+  below_by.resize(static_cast<std::size_t>(threads));
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const std::size_t nb = g.prescribed;

@@ -95,6 +95,7 @@ class DemSimulation {
   BaseState base_;
   Vec<D> base_force_;
   std::vector<std::int64_t> removal_map_;
+  std::vector<int> moved_by_, below_by_;  // per-thread flags of a step's first kick
   double base_power_ = 0;
 };
 
