@@ -199,7 +199,7 @@ void ContactList<D>::mark_touching() {
 template <int D>
 void ContactList<D>::throw_non_finite(const Grains<D>& g, std::int64_t step, double time) const {
   std::size_t k = 0;
-  while (k + 1 < g.size() && moved(g, k) != 2) ++k;
+  while (k + 1 < g.size() && std::isfinite(norm2(g.position[k]))) ++k;
   std::ostringstream msg;
   msg.precision(6);
   msg << "grain " << g.id[k] << " has a non-finite position at step " << step << " (t = " << time << " √(d/g)): x = (";

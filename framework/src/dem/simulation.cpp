@@ -140,8 +140,8 @@ void DemSimulation<D>::step() {
     const int me = omp_get_thread_num();
     // Kick and drift the free grains, move the base, and check displacements and outflow at once.
     // The flags are or-ed without branches so that the loops vectorise: `far` asks for a rebuild
-    // (a grain moved more than half the skin, or its position is not finite), `broken` for the
-    // error (not finite).
+    // (a grain moved more than half the skin since the last build, LAMMPS's "check yes", or its
+    // position is not finite), `broken` for the error (not finite).
     {
       const auto [lo, hi] = contacts_.my_grains(me);
       const double quarter_skin2 = 0.25 * contacts_.skin * contacts_.skin;

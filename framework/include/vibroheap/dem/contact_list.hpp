@@ -145,12 +145,6 @@ struct ContactList {
   void build(const Grains<D>& grains, const std::vector<std::int64_t>* new_to_old = nullptr);
   // Sets in_contact from the histories (after a checkpoint).
   void mark_touching();
-  // 0: grain k is within skin/2 of where it was at the last build; 1: it moved further (rebuild,
-  // LAMMPS "check yes"); 2: its position is not finite.
-  int moved(const Grains<D>& grains, std::size_t k) const {
-    const double d2 = norm2(grains.position[k] - built_at[k]);
-    return d2 <= 0.25 * skin * skin ? 0 : (d2 - d2 == 0 ? 1 : 2);
-  }
   // Throws a runtime Error naming the first grain whose position is not finite.
   [[noreturn]] void throw_non_finite(const Grains<D>& grains, std::int64_t step, double time) const;
 };
