@@ -21,6 +21,10 @@ class Aggregate final : public FittingModel {
         throw_located(Location{}, "aggregate: row " + std::to_string(i) + " of '" + name + "' has no value", {}, ErrorCategory::kUsage);
       }
       x.push_back(values[i]);
+      if (sigma && !(std::isfinite((*sigma)[i]) && (*sigma)[i] > 0))
+        throw_located(Location{}, "aggregate: row " + std::to_string(i) + " has stddev = " + std::to_string((*sigma)[i]) +
+                                      "; a weight 1/σ² needs every σ finite and > 0",
+                      {"leave the 'stddev' column out for the unweighted mean"}, ErrorCategory::kUsage);
       if (sigma) w.push_back(1.0 / ((*sigma)[i] * (*sigma)[i]));
     }
     if (x.size() < 2) {

@@ -73,6 +73,38 @@ ceres::Solver::Options solver_options() {
   return options;
 }
 
+namespace {
+
+class SolverWatch final : public ceres::IterationCallback {
+ public:
+  explicit SolverWatch(Progress* progress) : progress_(progress) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    // Ceres is not exception-safe across its callbacks: stop it, and throw once it has returned.
+    if (interrupt_requested()) return ceres::SOLVER_ABORT;
+    if (progress_) progress_->update(it.iteration, static_cast<std::uint64_t>(it.iteration));
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  Progress* progress_;
+};
+
+}  // namespace
+
+void run_solver(const std::string& model, ceres::Problem& problem, ceres::Solver::Summary& summary,
+                const SolverBudget& budget) {
+  ceres::Solver::Options options = solver_options();
+  options.max_num_iterations = budget.max_iterations;
+  options.max_solver_time_in_seconds = budget.max_seconds;
+  SolverWatch watch(budget.progress);
+  options.callbacks.push_back(&watch);
+  if (budget.progress) budget.progress->start("fit " + model + " (iterations, at most " + std::to_string(budget.max_iterations) + ")",
+                                              budget.max_iterations);
+  ceres::Solve(options, &problem, &summary);
+  if (budget.progress) budget.progress->finish();
+  throw_if_interrupted("fit " + model);
+}
+
 ceres::LossFunction* make_loss(const Problem& p) {
   if (p.loss == "huber") return new ceres::HuberLoss(p.loss_scale);
   if (p.loss == "soft_l1") return new ceres::SoftLOneLoss(p.loss_scale);
@@ -80,8 +112,20 @@ ceres::LossFunction* make_loss(const Problem& p) {
   return nullptr;
 }
 
+namespace {
+void check_converged(const std::string& model, const ceres::Solver::Summary& summary) {
+  if (summary.termination_type == ceres::CONVERGENCE || summary.termination_type == ceres::USER_SUCCESS) return;
+  throw Error(ErrorCategory::kRuntime,
+              model + ": the fit did not converge (" + ceres::TerminationTypeToString(summary.termination_type) + " after " +
+                  std::to_string(summary.iterations.size()) + " iterations: " + summary.message +
+                  ")\n  the values it reached are no estimate; try start values closer to the data, fix a parameter, "
+                  "or check that the data follow the law");
+}
+}  // namespace
+
 void finish(FitResult& r, ceres::Problem& problem, double* block, const ceres::Solver::Summary& summary, std::size_t m,
             std::size_t n_free) {
+  check_converged(r.model, summary);
   const std::size_t n = r.value.size();
   r.cost = summary.final_cost;
   r.iterations = static_cast<int>(summary.iterations.size());
@@ -125,7 +169,22 @@ void finish(FitResult& r, ceres::Problem& problem, double* block, const ceres::S
     else deficient = true;
   }
   const Eigen::MatrixXd cov = eigen.eigenvectors() * inverse.asDiagonal() * eigen.eigenvectors().transpose();
-  if (deficient) r.termination += " (the data do not determine every parameter: rank-deficient Jacobian)";
+  if (deficient) {
+    // The parameters along the directions J does not see are the ones the data leave open.
+    std::vector<std::string> open;
+    for (std::size_t a = 0; a < free.size(); ++a) {
+      double weight = 0;
+      for (long i = 0; i < lambda.size(); ++i)
+        if (inverse(i) == 0) weight = std::max(weight, std::abs(eigen.eigenvectors()(long(a), i)));
+      if (weight > 0.1) open.push_back(r.names[free[a]]);
+    }
+    throw Error(ErrorCategory::kRuntime,
+                r.model + ": the data do not determine " + join(open) +
+                    " (the residuals do not change with " + (open.size() == 1 ? "it" : "them") +
+                    ": rank-deficient Jacobian), so there is no estimate or 1σ for " + (open.size() == 1 ? "it" : "them") +
+                    "\n  fix " + (open.size() == 1 ? "it" : "one of them") + " in the model's table, or fit data that vary in " +
+                    r.x_name);
+  }
   for (std::size_t a = 0; a < free.size(); ++a)
     for (std::size_t b = 0; b < free.size(); ++b) r.covariance[free[a] * n + free[b]] = cov(long(a), long(b));
   for (auto& v : r.covariance) v *= r.residual_variance;
@@ -133,6 +192,8 @@ void finish(FitResult& r, ceres::Problem& problem, double* block, const ceres::S
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = 0; j < n; ++j)
       if (r.stddev[i] > 0 && r.stddev[j] > 0) r.correlation[i * n + j] = r.covariance[i * n + j] / (r.stddev[i] * r.stddev[j]);
+  check_fit_result(r);
 }
+
 
 }  // namespace vibroheap::fitting

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "vibroheap/core/error.hpp"
+#include "vibroheap/core/progress.hpp"
 #include "vibroheap/core/parameters.hpp"
 #include "vibroheap/fitting/fitting_model.hpp"
 
@@ -48,7 +49,20 @@ void check_problem(const Problem& p, const ParameterSet& options);
 ceres::LossFunction* make_loss(const Problem& p);
 // Solver options shared by every fit: Levenberg–Marquardt with tight tolerances.
 ceres::Solver::Options solver_options();
-// Fills covariance/correlation/stddev/summary fields after Solve.
+
+// What one fit may spend; a fit that reaches a limit did not converge and fails (exit 4).
+struct SolverBudget {
+  int max_iterations = 500;
+  double max_seconds = 1e6;
+  Progress* progress = nullptr;  // long fits (a solver in the cost) report iterations on it
+};
+// The one call of ceres::Solve: stops between iterations on SIGINT/SIGTERM and then throws the
+// interruption, so every fit can be interrupted like every run.
+void run_solver(const std::string& model, ceres::Problem& problem, ceres::Solver::Summary& summary,
+                const SolverBudget& budget = {});
+// Fills covariance/correlation/stddev/summary fields after Solve, and refuses what is no result:
+// a fit that did not converge, a non-finite value, cost or σ, or a parameter the data do not
+// determine (a rank-deficient Jacobian) all throw Error(kRuntime) naming the parameter (exit 4).
 void finish(FitResult& r, ceres::Problem& problem, double* block, const ceres::Solver::Summary& summary, std::size_t m,
             std::size_t n_free);
 
@@ -132,7 +146,7 @@ FitResult solve(const Problem& p, const Model& model) {
     if (std::isfinite(p.parameters[k].upper)) problem.SetParameterUpperBound(block, k, p.parameters[k].upper);
   }
   ceres::Solver::Summary summary;
-  ceres::Solve(solver_options(), &problem, &summary);
+  run_solver(p.model, problem, summary);
 
   FitResult r;
   r.model = p.model;

@@ -75,6 +75,17 @@ class RelaxationSequenceFit final : public FittingModel {
     if (data.frames() < 2) fail("needs at least two profiles (the first is the initial condition)");
     for (double x : data.h)
       if (!std::isfinite(x)) fail("the profiles contain a missing value (NaN)");
+    // A heap that does not move says nothing about how fast it would: every parameter would be
+    // left open, after minutes of solver runs. Say so before the first one.
+    double change = 0, height = 0;
+    for (std::size_t k = 1; k < data.frames(); ++k)
+      for (std::size_t i = 0; i < data.r.size(); ++i) {
+        change = std::max(change, std::abs(data.frame(k)[i] - data.frame(0)[i]));
+        height = std::max(height, std::abs(data.frame(0)[i]));
+      }
+    if (!(change > 1e-9 * height))
+      fail("the profiles do not change from the first frame to the last (largest |Δh| = " + value_str(Value{change}) +
+           " m): they carry no information on c, μ or a; fit a sequence in which the heap relaxes");
     const bool shear_band = options_.text("law") == "ndt_shear_band";
     const double spacing = (data.r.back() - data.r.front()) / double(data.r.size() - 1);
     const double dr = options_.has("cell_size") ? options_.real("cell_size") * 1e-3 : spacing;
@@ -125,7 +136,10 @@ class RelaxationSequenceFit final : public FittingModel {
       throw ConfigError(std::move(d));
     }
     ceres::Solver::Summary summary;
-    ceres::Solve(fitting::solver_options(), &problem, &summary);
+    fitting::run_solver("relaxation_sequence", problem, summary,
+                        {.max_iterations = static_cast<int>(options_.integer("max_iterations")),
+                         .max_seconds = options_.real("max_seconds"),
+                         .progress = input.progress});
 
     FitResult r;
     r.model = "relaxation_sequence";
@@ -175,6 +189,9 @@ VIBROHEAP_PLUGIN(fitting_model, relaxation_sequence) {
   s.real("cell_size", "mm", "grid of the model (unset: the data's sample spacing)").unset_by_default().greater_than(0);
   s.real("rtol", "1", "tolerance of the solver inside the cost").defaults(1e-10).greater_than(0);
   s.real("relative_step", "1", "relative step of the central differences").defaults(1e-4).greater_than(0);
+  s.integer("max_iterations", "1", "Levenberg–Marquardt iterations at most (each runs the solver 1 + 2·N_free times); reaching it is a failed fit")
+      .defaults(std::int64_t{50}).at_least(1);
+  s.real("max_seconds", "s", "wall time the fit may take at most; reaching it is a failed fit (exit 4)").defaults(600.0).greater_than(0);
   fitting::add_fitting_model<RelaxationSequenceFit>(
       registry,
       PluginInfo{.name = "relaxation_sequence",

@@ -35,7 +35,19 @@ class ProfileAnalysis final : public Analysis {
     out.write_series(g + "/relaxation_time", seq.times, r.tau, "s");
     out.set_attribute(g, "geometry", geometry_name(seq.geometry));
     out.set_attribute(g, "layout", std::string("[position, bin]: row p is analysis position p"));
-    std::printf("analysis of %s: %zu positions × %zu time bins\n", label.c_str(), np, nb);
+    // NaN in these tables means "no estimate" (a bin without slope, a window without texture); it
+    // is counted and said, never mistaken for a value.
+    std::int64_t no_slope = 0, no_surface = 0;
+    for (std::size_t i = 0; i < r.slope.size(); ++i) {
+      no_slope += !std::isfinite(r.mean_velocity[i]) || !std::isfinite(r.slope[i]);
+      no_surface += options_.surface_velocity && !std::isfinite(r.surface_velocity[i]);
+    }
+    out.set_attribute(g, "bins_without_mean_velocity", no_slope);
+    out.set_attribute(g, "bins_without_surface_velocity", no_surface);
+    std::printf("analysis of %s: %zu positions × %zu time bins", label.c_str(), np, nb);
+    if (no_slope) std::printf("; %lld without slope or v̄ (no estimate)", static_cast<long long>(no_slope));
+    if (no_surface) std::printf("; %lld without surface velocity (no texture or no accepted lag)", static_cast<long long>(no_surface));
+    std::printf("\n");
 
     Figure flux{.name = "flux_slope_" + label, .title = "Flux vs local slope (thesis fig 3.1): " + label,
                 .panels = {Panel{.xlabel = "|∇h|", .ylabel = "q [mm²/s]"}}};
@@ -108,6 +120,8 @@ VIBROHEAP_PLUGIN(analysis, profile_analysis) {
   s.real("correlation_threshold", "1", "lags whose correlation peak is below this are discarded (C.4: 0.4)").defaults(0.4)
       .at_least(0).less_than(1);
   s.real("max_shift", "mm", "largest displacement δr searched").defaults(5.0).greater_than(0);
+  s.real("pattern_contrast", "1", "a correlation peak must stand this far above the median f_cc of the searched shifts "
+                                  "(texture; a smooth profile matches itself everywhere)").defaults(0.2).greater_than(0).at_most(2);
   registry.add<Analysis>(
       PluginInfo{.name = "profile_analysis",
                  .summary = "flux, slope, v̄ = q/h, surface velocity and τ(t) from profiles (thesis §3.1, §3.3, App. A–C)",
@@ -140,6 +154,7 @@ VIBROHEAP_PLUGIN(analysis, profile_analysis) {
         o.pattern.lag_count = static_cast<int>(p.integer("lag_count"));
         o.pattern.threshold = p.real("correlation_threshold");
         o.pattern.max_shift = p.real("max_shift") * 1e-3;
+        o.pattern.min_contrast = p.real("pattern_contrast");
         if (p.has("lag_offsets")) o.lag_offsets = p.reals("lag_offsets");
         return std::make_unique<ProfileAnalysis>(std::move(o));
       }));

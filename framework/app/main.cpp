@@ -1,12 +1,16 @@
 // vibroheap — the command-line interface (SPEC §8). Exit codes: docs/errors.md.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
+#include <new>
+#include <optional>
 #include <iostream>
 #include <sstream>
 
 #include "vibroheap/app/plugins.hpp"
 #include "vibroheap/config/study_file.hpp"
+#include "vibroheap/core/progress.hpp"
 #include "vibroheap/core/version.hpp"
 #include "vibroheap/io/output_file.hpp"
 #include "vibroheap/study/study.hpp"
@@ -119,9 +123,25 @@ std::filesystem::path default_out_dir(const std::string& study_path, const std::
   return std::filesystem::path("runs") / name;
 }
 
+// A mistyped verb reaches CLI11 as an extra positional ("A subcommand is required"); name the
+// verb the user most likely meant instead.
+std::optional<std::string> unknown_verb_message(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return std::nullopt;
+  std::vector<std::string> verbs;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) verbs.push_back(sub->get_name());
+  const std::string given = argv[1];
+  if (std::find(verbs.begin(), verbs.end(), given) != verbs.end()) return std::nullopt;
+  std::string msg = "error: unknown command '" + given + "'";
+  if (auto hint = did_you_mean(given, verbs); !hint.empty()) msg += "; " + hint;
+  return msg + "\n  commands: " + join(verbs) + "\n  help: vibroheap --help, vibroheap COMMAND --help\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Before anything else, so every verb (analyze and fit too) unwinds on SIGINT/SIGTERM and removes
+  // its partial output instead of being killed where it stands.
+  install_interrupt_handlers();
   CLI::App app{"vibroheap — vibration-driven granular flow: DEM, continuum transport laws, fitting"};
   app.set_version_flag("--version", std::string("vibroheap ") + kVersion + " (" + kGitSha + ")");
   app.require_subcommand(1);
@@ -150,14 +170,15 @@ int main(int argc, char** argv) {
   run->add_option("STUDY", study_path, "study TOML file")->required();
   run->add_option("--set", overrides, "override a key: key.path=value (repeatable; recorded in the output)");
   run->add_option("--out", out_dir, "output directory (default runs/<study name>)");
-  run->add_option("--threads", threads, "OpenMP threads for studies that use them (default: all cores)")->check(CLI::NonNegativeNumber);
+  const CLI::Range thread_range(0, 4096);  // CLI11's NonNegativeNumber prints its bound as 1.8e308 in full
+  run->add_option("--threads", threads, "OpenMP threads for studies that use them (default: all cores)")->check(thread_range);
   run->add_flag("--no-plot", no_plot, "write the HDF5 file only");
   run->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
   std::string resume_dir;
   auto* resume = app.add_subcommand("resume", "continue an interrupted checkpointed run (dem_heap) to its end and finish it");
   resume->add_option("DIR", resume_dir, "the run directory holding checkpoint.h5")->required();
-  resume->add_option("--threads", threads, "OpenMP threads (default: all cores; results do not depend on it)")->check(CLI::NonNegativeNumber);
+  resume->add_option("--threads", threads, "OpenMP threads (default: all cores; results do not depend on it)")->check(thread_range);
   resume->add_flag("--no-plot", no_plot, "write the HDF5 file only");
   resume->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
@@ -186,6 +207,10 @@ int main(int argc, char** argv) {
   plot->add_option("DIR", plot_dir, "a run directory holding run.h5")->required();
   plot->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
+  if (auto message = unknown_verb_message(app, argc, argv)) {
+    std::fputs(message->c_str(), stderr);
+    return static_cast<int>(ErrorCategory::kUsage);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -284,6 +309,10 @@ int main(int argc, char** argv) {
   } catch (const Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return static_cast<int>(e.category());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "error: out of memory: the run needs more memory than this machine has\n"
+                         "  reduce its size (radius, grains, cells, frames) or run it on a larger machine\n");
+    return static_cast<int>(ErrorCategory::kRuntime);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: internal: %s\n  please report this with the command that caused it\n", e.what());
     return static_cast<int>(ErrorCategory::kRuntime);

@@ -416,7 +416,7 @@ class HeapRun {
       std::ostringstream msg;
       msg << "interrupted during " << (phase_ == "settle" ? "settling" : "vibration") << " at step " << k
           << ": checkpoint written to " << checkpoint_path_.string() << "\n  continue with: vibroheap resume " << dir_.string();
-      throw Error(ErrorCategory::kInterrupted, msg.str());
+      throw Error(interrupt_category(), msg.str());
     }
   }
 

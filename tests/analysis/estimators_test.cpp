@@ -210,12 +210,57 @@ TEST(PatternMatching, GrainScaleNoiseKeepsTheEstimateWithinTenPercent) {
 }
 
 TEST(PatternMatching, LowCorrelationLagsAreRejected) {
-  // Every frame has a fresh texture: nothing persists from one frame to the next.
+  // Every frame has a fresh texture: nothing persists from one frame to the next. Unrelated
+  // windows still reach the thesis's 0.4 at one of ~100 shifts now and then, so this is a rate:
+  // over 20 textures (120 lags) few lags pass, and none with the f_cc of a real match (> 0.9).
   SurfaceVelocityOptions o;
   o.lag_offset = 0.04;
-  const SurfaceVelocity v = surface_velocity(textured(5e-3, true, 0.0, 5, /*shuffle=*/true), 0, 20e-3, o);
-  EXPECT_EQ(v.lags_used, 0);
-  EXPECT_TRUE(std::isnan(v.velocity));
+  int accepted = 0, estimates = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const SurfaceVelocity v = surface_velocity(textured(5e-3, true, 0.0, seed, /*shuffle=*/true), 0, 20e-3, o);
+    accepted += v.lags_used;
+    estimates += v.lags_used > 0;
+    if (v.lags_used > 0) EXPECT_LT(v.correlation, 0.6) << seed;
+    else EXPECT_TRUE(std::isnan(v.velocity));
+  }
+  std::printf("unrelated textures: %d of 120 lags accepted, %d of 20 windows with an estimate\n", accepted, estimates);
+  EXPECT_LE(accepted, 12);
+}
+
+TEST(PatternMatching, SmoothProfilesWithoutTextureGiveNoEstimate) {
+  // Issue 13: identical smooth frames gave v_t0 = −26 mm/s with a "correlation" of 1.94. A smooth
+  // profile matches itself at every shift; with no texture there is nothing to follow.
+  ProfileSequence seq{.geometry = Geometry::kAxisymmetric, .r = {}, .times = {}, .h = {}};
+  for (int i = 0; i < 400; ++i) seq.r.push_back(0.1e-3 * i);
+  for (int k = 0; k <= 30; ++k) {
+    std::vector<double> h;
+    for (double r : seq.r) h.push_back(0.012 * (1 - std::pow(r / 0.04, 1.6)));  // fig 3.7's shape, frozen
+    seq.add_frame(0.02 * k, h);
+  }
+  SurfaceVelocityOptions o;
+  for (double position : {5e-3, 15e-3, 25e-3, 35e-3}) {
+    o.lag_offset = default_lag_offset(position);
+    const SurfaceVelocity v = surface_velocity(seq, 0, position, o);
+    EXPECT_EQ(v.lags_used, 0) << position;
+    EXPECT_TRUE(std::isnan(v.velocity)) << position;
+  }
+}
+
+TEST(PatternMatching, CorrelationStaysWithinPlusMinusOneWhenTheTextureGrows) {
+  // (C.3) normalises by the first window alone, so a texture whose amplitude grows from frame to
+  // frame would "correlate" above 1; vibroheap's f_cc is normalised by both windows.
+  ProfileSequence grown = textured(5e-3, true, 0.0, 6);
+  for (std::size_t k = 0; k < grown.frames(); ++k)
+    for (std::size_t i = 0; i < grown.r.size(); ++i) {
+      const double trend = 0.012 - 0.25 * grown.r[i];
+      grown.h[k * grown.r.size() + i] = trend + (1 + 0.5 * double(k)) * (grown.h[k * grown.r.size() + i] - trend);
+    }
+  SurfaceVelocityOptions o;
+  o.lag_offset = 0.04;
+  const SurfaceVelocity v = surface_velocity(grown, 0, 20e-3, o);
+  ASSERT_GT(v.lags_used, 0);
+  EXPECT_LE(v.correlation, 1.0);
+  EXPECT_GE(v.correlation, -1.0);
 }
 
 TEST(Collapse, NdtMeanVelocityCollapsesOntoTheLawAcrossPositions) {

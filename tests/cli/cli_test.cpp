@@ -270,7 +270,7 @@ TEST_F(Cli, InterruptedRunExitsWith130AndLeavesNoFile) {
                           "pid=$!; sleep 1; kill -INT $pid; wait $pid; echo $? >code.txt)";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(slurp(dir_ / "code.txt"), "130\n") << slurp(dir_ / "err.txt");
-  EXPECT_EQ(slurp(dir_ / "err.txt"), "error: interrupted by signal; partial output removed\n");
+  EXPECT_EQ(slurp(dir_ / "err.txt"), "error: interrupted by SIGINT during continuum_relaxation; partial output removed\n");
   expect_no_output();
 }
 

@@ -1,7 +1,9 @@
 #include "vibroheap/analysis/profile_analysis.hpp"
+#include "vibroheap/core/progress.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "vibroheap/core/error.hpp"
 
@@ -181,23 +183,35 @@ SurfaceVelocity surface_velocity(const ProfileSequence& seq, std::size_t frame, 
       std::vector<double> part;
       detrend(r, seq.frame(frame), static_cast<std::size_t>(a), static_cast<std::size_t>(b), part);
       detrend(r, seq.frame(other), static_cast<std::size_t>(a + m), static_cast<std::size_t>(b + m), second);
-      double cross = 0, norm = 0;
+      // Normalised by both windows, √(H′(t) H′(t + Δt)): (C.3) divides by H′(t) alone, which equals
+      // this for a texture that keeps its amplitude and exceeds 1 for one that grows; a
+      // correlation stays in [−1, 1].
+      double cross = 0, norm = 0, norm_other = 0;
       for (std::size_t j = 0; j < part.size(); ++j) {
         cross += part[j] * second[j];
         norm += part[j] * part[j];
+        norm_other += second[j] * second[j];
       }
-      f.push_back(norm > 0 ? cross / norm : -1.0);
+      f.push_back(norm > 0 && norm_other > 0 ? std::clamp(cross / std::sqrt(norm * norm_other), -1.0, 1.0) : -1.0);
     }
     if (f.empty()) continue;
     const std::size_t best = static_cast<std::size_t>(std::max_element(f.begin(), f.end()) - f.begin());
     // A maximum on the edge of the searched shifts is no peak: the pattern moved further, or there
     // is no pattern (a smooth profile changing shape correlates best at the largest shift).
     if (best == 0 || best + 1 == f.size()) continue;
+    // Texture is what makes a peak: grain-scale bumps decorrelate within a few grain diameters, so
+    // at most shifts f_cc is that of unrelated windows (median ≈ 0) and a match stands far above
+    // it. A smooth profile (a continuum solution, the same frame twice) matches itself at every
+    // shift, f_cc ≈ 1 everywhere; unrelated textures reach 0.4 at one shift by chance. Neither
+    // stands `min_contrast` above the median: no lag.
+    std::vector<double> sorted = f;
+    std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 2), sorted.end());
+    if (f[best] - sorted[sorted.size() / 2] < o.min_contrast) continue;
     const double fm = f[best - 1], f0 = f[best], fp = f[best + 1], curvature = fm - 2 * f0 + fp;
     double offset = 0, peak = f0;
     if (curvature < 0) {  // parabola through the best shift and its neighbours
       offset = 0.5 * (fm - fp) / curvature;
-      peak = f0 - 0.25 * (fm - fp) * offset;
+      peak = std::min(1.0, f0 - 0.25 * (fm - fp) * offset);  // the parabola may overshoot a perfect match
     }
     if (peak <= o.threshold) continue;
     const double shift = (double(lo + long(best)) + offset) * dr;
@@ -214,6 +228,15 @@ SurfaceVelocity surface_velocity(const ProfileSequence& seq, std::size_t frame, 
 }
 
 ProfileAnalysisResult analyze_profiles(const ProfileSequence& seq, const ProfileAnalysisOptions& o) {
+  check_profiles(seq, "profile analysis input", ErrorCategory::kUsage);
+  if (seq.frames() < 2) throw Error(ErrorCategory::kUsage, "profile analysis: needs at least two profiles, the data have one");
+  for (double x : o.positions)
+    if (!(x >= seq.r.front() && x <= seq.r.back())) {
+      char range[160];
+      std::snprintf(range, sizeof range, "analysis position %.4g mm lies outside the data's r range [%.4g, %.4g] mm", x * 1e3,
+                    seq.r.front() * 1e3, seq.r.back() * 1e3);
+      throw Error(ErrorCategory::kUsage, std::string(range) + "\n  choose positions inside the measured profiles (`positions` of the analysis, or --positions)");
+    }
   ProfileAnalysisResult out;
   out.positions = o.positions;
   const auto bins = o.bin_edges.empty() ? log_time_bins(seq.times, o.start_time, o.first_bin, o.bin_growth)
@@ -227,6 +250,7 @@ ProfileAnalysisResult analyze_profiles(const ProfileSequence& seq, const Profile
     v->assign(np * nb, kNaN);
   std::vector<double> mean(seq.r.size());
   for (std::size_t b = 0; b < nb; ++b) {
+    throw_if_interrupted("the profile analysis");
     const auto [first, last] = bins[b];
     // Slope and height from the profile averaged over the bin's two ends.
     for (std::size_t i = 0; i < mean.size(); ++i) mean[i] = 0.5 * (seq.frame(first)[i] + seq.frame(last)[i]);

@@ -13,9 +13,45 @@
 
 namespace vibroheap {
 
+namespace {
+std::string g17(double x, int digits = 17) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return buf;
+}
+}  // namespace
+
 void ProfileSequence::add_frame(double t, std::span<const double> profile) {
   times.push_back(t);
   h.insert(h.end(), profile.begin(), profile.end());
+}
+
+void check_profiles(const ProfileSequence& seq, const std::string& source, ErrorCategory category) {
+  auto fail = [&](const std::string& what) {
+    throw Error(category, source + ": " + what + "\n  profiles must have r >= 0 increasing, times increasing, and a finite h >= 0 at every sample "
+                                               "(docs/profile-csv.md)");
+  };
+  if (seq.r.size() < 2) fail("needs at least two r positions, has " + std::to_string(seq.r.size()));
+  if (seq.frames() == 0) fail("has no profiles");
+  if (seq.h.size() != seq.frames() * seq.r.size())
+    fail("holds " + std::to_string(seq.h.size()) + " heights for " + std::to_string(seq.frames()) + " times × " +
+         std::to_string(seq.r.size()) + " positions");
+  for (std::size_t i = 0; i < seq.r.size(); ++i) {
+    if (!std::isfinite(seq.r[i]) || seq.r[i] < 0) fail("r[" + std::to_string(i) + "] = " + g17(seq.r[i], 6) + " m is not a position >= 0");
+    if (i > 0 && !(seq.r[i] > seq.r[i - 1]))
+      fail("r must increase: r[" + std::to_string(i) + "] = " + g17(seq.r[i], 6) + " m follows " + g17(seq.r[i - 1], 6) + " m");
+  }
+  for (std::size_t k = 0; k < seq.frames(); ++k) {
+    if (!std::isfinite(seq.times[k])) fail("time[" + std::to_string(k) + "] = " + g17(seq.times[k], 6) + " is not finite");
+    if (k > 0 && !(seq.times[k] > seq.times[k - 1]))
+      fail("time must increase: time[" + std::to_string(k) + "] = " + g17(seq.times[k], 6) + " s follows " + g17(seq.times[k - 1], 6) + " s");
+    for (std::size_t i = 0; i < seq.r.size(); ++i) {
+      const double h = seq.frame(k)[i];
+      if (!std::isfinite(h) || h < 0)
+        fail("h = " + g17(h, 6) + " m at t = " + g17(seq.times[k], 6) + " s, r = " + g17(seq.r[i], 6) + " m (frame " +
+             std::to_string(k) + ", sample " + std::to_string(i) + ") is not a height >= 0");
+    }
+  }
 }
 
 ProfileSequence read_profiles_hdf5(const std::filesystem::path& file, const std::string& group) {
@@ -35,6 +71,7 @@ ProfileSequence read_profiles_hdf5(const std::filesystem::path& file, const std:
     throw Error(ErrorCategory::kIo, "'" + file.string() + "': " + group + " has geometry '" + geometry +
                                         "'; expected planar or axisymmetric");
   seq.geometry = geometry == "planar" ? Geometry::kPlanar : Geometry::kAxisymmetric;
+  check_profiles(seq, file.string() + ":" + group, ErrorCategory::kUsage);
   return seq;
 }
 
@@ -47,11 +84,6 @@ void write_profiles(OutputFile& out, const std::string& group, const ProfileSequ
 
 namespace {
 
-std::string g17(double x, int digits = 17) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
-  return buf;
-}
 
 class CsvReader {
  public:
@@ -161,6 +193,7 @@ class CsvReader {
     }
     if (seq.frames() == 0) fail(0, 0, "no data rows");
     if (seq.r.size() < 2) fail(0, 0, "needs at least two r positions");
+    check_profiles(seq, file_.string(), ErrorCategory::kUsage);  // what no single cell shows (r < 0)
     return seq;
   }
 

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <map>
 #include <iterator>
+#include <limits>
 #include <sstream>
 #include <toml.hpp>
 
@@ -83,7 +84,14 @@ ConfigNode convert(const TomlValue& v) {
   n.where = location_of(v.location());
   switch (v.type()) {
     case toml::value_t::boolean: n.kind = ConfigNode::Kind::kBool; n.boolean = v.as_boolean(); break;
-    case toml::value_t::integer: n.kind = ConfigNode::Kind::kInt; n.integer = v.as_integer(); break;
+    case toml::value_t::integer:
+      n.kind = ConfigNode::Kind::kInt;
+      n.integer = v.as_integer();
+      // toml11 clamps an integer beyond 64 bits to the limit without a word; no value means that.
+      if (n.integer == std::numeric_limits<std::int64_t>::max() || n.integer == std::numeric_limits<std::int64_t>::min())
+        throw_located(n.where, "integer beyond the 64-bit range (|x| < 9.2e18)",
+                      {"a seed or a count must fit in 64 bits; a very large real number needs a decimal point or exponent"});
+      break;
     case toml::value_t::floating: n.kind = ConfigNode::Kind::kReal; n.real = v.as_floating(); break;
     case toml::value_t::string: n.kind = ConfigNode::Kind::kString; n.string = v.as_string().str; break;
     case toml::value_t::array:
@@ -133,10 +141,49 @@ ConfigNode convert(const TomlValue& v) {
   throw ConfigError(std::move(all));
 }
 
+// toml11 parses nested arrays and inline tables recursively; a hostile file nested ten thousand
+// deep overflows the stack. No study needs more than a few levels, so refuse before parsing.
+constexpr int kMaxNesting = 64;
+
+void check_nesting(const std::string& text, const std::string& name) {
+  int depth = 0, line = 1, column = 0;
+  char quote = 0;
+  bool comment = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    ++column;
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      comment = false;
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (c == '\\' && quote == '"') ++i, ++column;
+      else if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '#') comment = true;
+    else if (c == '"' || c == '\'') quote = c;
+    else if (c == '[' || c == '{') {
+      if (++depth > kMaxNesting)
+        throw_located(Location{name, line, column},
+                      "arrays or inline tables nested deeper than " + std::to_string(kMaxNesting) + " levels",
+                      {"a study file needs a few levels at most; check for an unclosed '[' or '{'"});
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+    }
+  }
+}
+
 StudyFile parse_stream(std::istream& in, const std::string& name) {
   StudyFile study;
   study.path = name;
   study.text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  // Editors on Windows start UTF-8 files with a byte-order mark, which TOML does not allow.
+  if (study.text.rfind("\xEF\xBB\xBF", 0) == 0) study.text.erase(0, 3);
+  check_nesting(study.text, name);
   std::istringstream again(study.text);
   try {
     study.root = convert(toml::parse<toml::discard_comments, std::map, std::vector>(again, name));
@@ -150,6 +197,13 @@ StudyFile parse_stream(std::istream& in, const std::string& name) {
 }  // namespace
 
 StudyFile load_study_file(const std::filesystem::path& path) {
+  std::error_code kind_ec;
+  if (std::filesystem::is_directory(path, kind_ec)) {
+    std::string hint = "give the study's TOML file";
+    if (std::filesystem::exists(path / "study.toml", kind_ec)) hint = "did you mean '" + (path / "study.toml").string() + "'?";
+    else if (std::filesystem::exists(path / "checkpoint.h5", kind_ec)) hint = "a run directory: continue it with `vibroheap resume " + path.string() + "`";
+    throw_located(Location{path.string(), 0, 0}, "is a directory, not a study file", {hint}, ErrorCategory::kIo);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     Diagnostic d;
@@ -222,6 +276,27 @@ void apply_override(StudyFile& study, const std::string& assignment) {
   ConfigNode* table = &study.root;
   for (std::size_t i = 0; i < keys.size(); ++i) {
     if (keys[i].empty()) fail("empty key in '" + key_path + "'");
+    if (table->kind == ConfigNode::Kind::kArray) {
+      // `fits.0.friction`: an element of an array of tables ([[fits]]), counted from 0.
+      std::string so_far = keys[0];
+      for (std::size_t k = 1; k < i; ++k) so_far += "." + keys[k];
+      const bool digits = keys[i].size() < 10 && keys[i].find_first_not_of("0123456789") == std::string::npos;
+      const std::size_t index = digits ? std::stoul(keys[i]) : table->array.size();
+      if (index >= table->array.size())
+        fail("'" + so_far + "' is an array of " + std::to_string(table->array.size()) + " element(s); '" + keys[i] +
+                 "' is not an index of it",
+             {"address an element by its index from 0, e.g. --set " + so_far + ".0." +
+              (i + 1 < keys.size() ? keys[i + 1] : std::string("key")) + "=..."});
+      ConfigNode& element = table->array[index];
+      if (i + 1 == keys.size()) {
+        element = std::move(value);
+        break;
+      }
+      if (element.kind != ConfigNode::Kind::kTable)
+        fail("'" + so_far + "." + keys[i] + "' is a " + element.kind_str() + ", not a table, so '" + key_path + "' cannot be set");
+      table = &element;
+      continue;
+    }
     ConfigNode* next = table->get(keys[i]);
     if (i + 1 == keys.size()) {
       if (next) {
@@ -236,8 +311,16 @@ void apply_override(StudyFile& study, const std::string& assignment) {
       t.where = t.key_where = origin;
       table->table.emplace_back(keys[i], std::move(t));
       next = &table->table.back().second;
+    } else if (next->kind == ConfigNode::Kind::kArray && i + 1 < keys.size() &&
+               keys[i + 1].find_first_not_of("0123456789") == std::string::npos) {
+      // an index follows: handled at the top of the next round
     } else if (next->kind != ConfigNode::Kind::kTable) {
-      fail("'" + keys[i] + "' is a " + next->kind_str() + ", not a table, so '" + key_path + "' cannot be set");
+      fail("'" + keys[i] + "' is " + (next->kind == ConfigNode::Kind::kArray ? "an " : "a ") + next->kind_str() +
+               ", not a table, so '" + key_path + "' cannot be set",
+           next->kind == ConfigNode::Kind::kArray
+               ? std::vector<std::string>{"address an element by its index from 0: --set " + keys[i] + ".0." +
+                                          keys[i + 1 < keys.size() ? i + 1 : i] + "=..."}
+               : std::vector<std::string>{});
     }
     table = next;
   }
@@ -256,7 +339,11 @@ std::string expected_str(const ParameterSpec& spec) {
     case ParamType::kInt: return "an integer" + (spec.unit == "1" ? "" : " (" + spec.unit + ")");
     case ParamType::kReal: return "a number" + (spec.unit == "1" ? "" : " (" + spec.unit + ")");
     case ParamType::kString: return "a string";
-    case ParamType::kChoice: return "one of " + join(spec.choices);
+    case ParamType::kChoice: {
+      std::vector<std::string> quoted;
+      for (const auto& c : spec.choices) quoted.push_back(json_quote(c));
+      return "one of " + join(quoted);
+    }
     case ParamType::kRealList: return "an array of numbers" + (spec.unit == "1" ? "" : " (" + spec.unit + ")");
     case ParamType::kPlugin: return "a table with type = <" + kind_name(spec.plugin_kind) + " name>";
     case ParamType::kPluginList: return "an array of tables [[" + spec.name + "]], each with type = <" + kind_name(spec.plugin_kind) + " name>";
@@ -274,9 +361,12 @@ std::optional<Value> convert_value(const ConfigNode& node, const ParameterSpec& 
     return std::nullopt;
   };
   auto out_of_range = [&](double x) -> bool {
-    if (spec.range.contains(x)) return false;
+    const bool finite_enough = std::isfinite(x) || (spec.infinite_allowed && !std::isnan(x));
+    if (finite_enough && spec.range.contains(x)) return false;
     std::string msg = key_path + " = " + vibroheap::value_str(Value{x}) + " violates " + spec.range.str(spec.name);
-    if (std::isnan(x)) msg = key_path + " = nan is not a number; the constraint is " + spec.range.str(spec.name);
+    const std::string constraint = spec.range.unbounded() ? "" : "; the constraint is " + spec.range.str(spec.name);
+    if (std::isnan(x)) msg = key_path + " = nan is not a number" + constraint;
+    else if (!finite_enough) msg = key_path + " = " + vibroheap::value_str(Value{x}) + " is not a finite number" + constraint;
     out.add(Diagnostic{node.where, msg, {plugin_note(info), "doc: " + spec.doc + " [" + spec.unit + "]"}});
     return true;
   };
@@ -310,9 +400,12 @@ std::optional<Value> convert_value(const ConfigNode& node, const ParameterSpec& 
       if (node.kind != K::kString) return wrong_type();
       return Value{node.string};
     case ParamType::kChoice: {
-      if (node.kind != K::kString) return wrong_type();
+      // `dimension = 2` means the choice "2": an integer names a choice spelled as that number.
+      const std::string given = node.kind == K::kInt ? std::to_string(node.integer) : node.string;
+      if (node.kind != K::kString && node.kind != K::kInt) return wrong_type();
       for (const auto& c : spec.choices)
-        if (c == node.string) return Value{node.string};
+        if (c == given) return Value{given};
+      if (node.kind != K::kString) return wrong_type();
       std::string msg = key_path + " = " + node.value_str() + " is not one of " + join(spec.choices);
       if (auto hint = did_you_mean(node.string, spec.choices); !hint.empty()) msg += "; " + hint;
       out.add(Diagnostic{node.where, msg, {plugin_note(info), "doc: " + spec.doc}});

@@ -11,8 +11,8 @@
 namespace vibroheap {
 
 namespace {
-volatile std::sig_atomic_t g_interrupt = 0;
-extern "C" void on_signal(int) { g_interrupt = 1; }
+volatile std::sig_atomic_t g_interrupt = 0;  // the signal number, 0 while none arrived
+extern "C" void on_signal(int signal) { g_interrupt = signal; }
 
 std::string duration_str(double seconds) {
   char buf[32];
@@ -28,8 +28,11 @@ void install_interrupt_handlers() {
   std::signal(SIGTERM, on_signal);
 }
 bool interrupt_requested() { return g_interrupt != 0; }
-void throw_if_interrupted() {
-  if (g_interrupt) throw Error(ErrorCategory::kInterrupted, "interrupted by signal; partial output removed");
+ErrorCategory interrupt_category() { return g_interrupt == SIGTERM ? ErrorCategory::kTerminated : ErrorCategory::kInterrupted; }
+void throw_if_interrupted(const std::string& what) {
+  if (!g_interrupt) return;
+  throw Error(interrupt_category(), std::string(g_interrupt == SIGTERM ? "terminated by SIGTERM" : "interrupted by SIGINT") +
+                                        (what.empty() ? "" : " during " + what) + "; partial output removed");
 }
 
 void Progress::start(std::string label, double total) {
@@ -40,7 +43,7 @@ void Progress::start(std::string label, double total) {
 }
 
 void Progress::update(double done, std::uint64_t steps, std::uint64_t particles) {
-  throw_if_interrupted();
+  throw_if_interrupted(label_);
   if (quiet_) return;
   const auto now = Clock::now();
   if (now - last_print_ < std::chrono::milliseconds(500)) return;

@@ -46,7 +46,29 @@ std::string FitResult::table() const {
   return s;
 }
 
+void check_fit_result(const FitResult& r) {
+  auto fail = [&](const std::string& what) {
+    throw Error(ErrorCategory::kRuntime, r.model + ": " + what + "\n  the fit produced no usable estimate; nothing was stored for it");
+  };
+  if (!std::isfinite(r.cost)) fail("the cost at the end of the fit is " + std::to_string(r.cost));
+  if (!std::isfinite(r.residual_variance)) fail("the residual variance is " + std::to_string(r.residual_variance));
+  const std::size_t n = r.names.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(r.value[i])) fail(r.names[i] + " = " + std::to_string(r.value[i]) + " is not finite");
+    if (r.fixed[i]) continue;
+    if (!std::isfinite(r.stddev[i]) || r.stddev[i] < 0) fail("1σ of " + r.names[i] + " = " + std::to_string(r.stddev[i]));
+    for (std::size_t j = 0; j < n; ++j) {
+      const double c = r.correlation.empty() ? 0 : r.correlation[i * n + j];
+      if (!r.fixed[j] && !(std::abs(c) <= 1 + 1e-9))
+        fail("correlation(" + r.names[i] + ", " + r.names[j] + ") = " + std::to_string(c) + " lies outside [-1, 1]");
+    }
+  }
+  for (std::size_t i = 0; i < r.fitted.size(); ++i)
+    if (!std::isfinite(r.fitted[i])) fail("the fitted law is not finite at " + r.x_name + " = " + std::to_string(r.x[i]));
+}
+
 void write_fit(OutputFile& out, const std::string& group, const FitResult& r) {
+  check_fit_result(r);
   const std::size_t n = r.names.size();
   out.write_strings(group + "/names", r.names);
   out.write_strings(group + "/units", r.units);

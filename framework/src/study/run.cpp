@@ -24,6 +24,8 @@ Schema study_schema() {
 }
 
 void RunContext::publish_profiles(const std::string& label, ProfileSequence seq) {
+  // A solver or the DEM handing over a non-finite profile is a failed run, not data.
+  check_profiles(seq, config.type() + " /profiles/" + label, ErrorCategory::kRuntime);
   write_profiles(out, "/profiles/" + label, seq);
   profiles.emplace_back(label, std::move(seq));
 }
@@ -55,6 +57,7 @@ std::pair<double, std::string> display(const std::string& unit) {
 // Each fitting model on one table: /fits/<label>/<model>, a printed table, and a figure.
 void run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
               const Registry& registry, OutputFile& out, std::vector<Figure>& figures) {
+  throw_if_interrupted("the fits");
   std::map<std::string, int> seen;
   for (const ParameterSet& m : models) {
     const auto model = registry.create<FittingModel>(m, 1);
@@ -121,7 +124,7 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
       const auto analysis = registry.create<Analysis>(config.plugin("analysis"), ctx.seed);
       for (const auto& [label, seq] : ctx.profiles) {
         const DataTable table = analysis->analyze(seq, label, out, ctx.figures);
-        if (config.has("fits")) run_fits(config.plugins("fits"), FitData{&table, &seq}, label, registry, out, ctx.figures);
+        if (config.has("fits")) run_fits(config.plugins("fits"), FitData{&table, &seq, &progress}, label, registry, out, ctx.figures);
       }
     }
     if (!ctx.figures.empty()) out.set_attribute("/figures", "spec", figures_to_json(ctx.figures));
@@ -162,7 +165,8 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
   std::optional<DataTable> table;
   if (profiles_needed) seq = csv ? read_profiles_csv(file) : read_profiles_hdf5(file, "/profiles/" + label);
   if (table_needed) table = read_table(file, label);
-  const FitData data{table ? &*table : nullptr, seq ? &*seq : nullptr};
+  Progress progress(options.quiet);
+  const FitData data{table ? &*table : nullptr, seq ? &*seq : nullptr, &progress};
   RunResult result;
   result.data_file = options.out_dir / "run.h5";
   {

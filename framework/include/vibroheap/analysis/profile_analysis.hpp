@@ -60,10 +60,11 @@ struct SurfaceVelocityOptions {
   int lag_count = 6;
   double threshold = 0.4;
   double max_shift = 5e-3;   // largest |δr| searched [m]
+  double min_contrast = 0.2; // a peak must stand this far above the median f_cc of the searched shifts
 };
 struct SurfaceVelocity {
   double velocity = std::numeric_limits<double>::quiet_NaN();  // [m/s], positive outward
-  double correlation = 0;  // f_cc²-weighted mean peak correlation of the lags used
+  double correlation = std::numeric_limits<double>::quiet_NaN();  // f_cc²-weighted mean peak f_cc of the lags used, in [−1, 1]
   int lags_used = 0;
 };
 SurfaceVelocity surface_velocity(const ProfileSequence& seq, std::size_t frame, double position,

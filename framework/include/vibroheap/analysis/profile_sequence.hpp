@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "vibroheap/core/error.hpp"
 #include "vibroheap/core/geometry.hpp"
 
 namespace vibroheap {
@@ -22,7 +23,12 @@ struct ProfileSequence {
   void add_frame(double t, std::span<const double> profile);
 };
 
-// /profiles/<name>/{time, r, value} of a vibroheap run file (geometry from its attribute).
+// The one validation of every profile source (run files, lab CSVs, solvers, the DEM): at least two
+// r positions, r >= 0 and increasing, times increasing, a finite h >= 0 at every sample. Throws
+// Error(category) naming `source`, the frame, the sample and the value.
+void check_profiles(const ProfileSequence& seq, const std::string& source, ErrorCategory category);
+
+// /profiles/<name>/{time, r, value} of a vibroheap run file (geometry from its attribute), checked.
 ProfileSequence read_profiles_hdf5(const std::filesystem::path& file, const std::string& group = "/profiles/h");
 // Writes <group>/{time, r, value} with units and the geometry attribute.
 class OutputFile;

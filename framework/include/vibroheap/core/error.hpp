@@ -15,7 +15,8 @@ enum class ErrorCategory {
   kPhysics = 3,    // a valid file asking for something physically unsound (dt too large, S >= mu)
   kRuntime = 4,    // the run itself failed (non-finite values, solver did not converge)
   kIo = 5,         // a file could not be read or written
-  kInterrupted = 130,  // SIGINT/SIGTERM: partial outputs removed
+  kInterrupted = 130,  // SIGINT (128 + 2): partial outputs removed
+  kTerminated = 143,   // SIGTERM (128 + 15): the same, for batch systems and `kill`
 };
 
 // Where a value came from: a study file position or a command-line override.

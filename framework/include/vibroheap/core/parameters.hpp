@@ -55,6 +55,7 @@ struct ParameterSpec {
   std::optional<Value> default_value;
   bool optional = false;     // may stay unset with no default (checked by the plugin's own rule)
   Range range;
+  bool infinite_allowed = false;     // kReal/kRealList: ±inf is a meaningful value (never NaN)
   std::vector<std::string> choices;  // kChoice
   PluginKind plugin_kind = PluginKind::kStudy;  // kPlugin, kPluginList: the kind of nested plugin
   std::string default_plugin;                   // used when the table (or array of tables) is absent
@@ -73,6 +74,8 @@ struct ParameterSpec {
   ParameterSpec& at_least(double x) { range.lo = x; range.lo_open = false; return *this; }
   ParameterSpec& less_than(double x) { range.hi = x; range.hi_open = true; return *this; }
   ParameterSpec& at_most(double x) { range.hi = x; range.hi_open = false; return *this; }
+  // Every real parameter is finite unless its schema says that infinity means something.
+  ParameterSpec& allow_infinite() { infinite_allowed = true; return *this; }
 };
 
 class Schema {

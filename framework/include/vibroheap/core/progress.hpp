@@ -1,12 +1,14 @@
 #pragma once
 // Progress of long runs on stderr: percentage of simulated time, ETA, steps/s and, for particle
 // codes, particle-steps/s. At most two updates a second; silent with --quiet. update() is also
-// where a SIGINT/SIGTERM is noticed: it throws Error(kInterrupted) so that the run unwinds,
+// where a SIGINT/SIGTERM is noticed: it throws Error(kInterrupted/kTerminated) so that the run unwinds,
 // removing its partial output (or, for checkpointing studies, writing a checkpoint first).
 
 #include <chrono>
 #include <cstdint>
 #include <string>
+
+#include "vibroheap/core/error.hpp"
 
 namespace vibroheap {
 
@@ -26,10 +28,14 @@ class Progress {
   bool printed_ = false;
 };
 
-// Installs SIGINT/SIGTERM handlers that only set a flag (async-signal-safe).
+// Installs SIGINT/SIGTERM handlers that only record the signal (async-signal-safe). The CLI
+// installs them before any verb runs, so every verb unwinds through its destructors (removing
+// partial files) instead of dying where it stands.
 void install_interrupt_handlers();
 bool interrupt_requested();
-// Throws Error(kInterrupted) when a signal arrived.
-void throw_if_interrupted();
+// kInterrupted (exit 130) for SIGINT, kTerminated (exit 143) for SIGTERM.
+ErrorCategory interrupt_category();
+// Throws Error(interrupt_category()) when a signal arrived; `what` says what was interrupted.
+void throw_if_interrupted(const std::string& what = "");
 
 }  // namespace vibroheap

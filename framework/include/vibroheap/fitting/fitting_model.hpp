@@ -15,6 +15,7 @@
 namespace vibroheap {
 
 class OutputFile;
+class Progress;
 
 
 struct FitResult {
@@ -39,6 +40,7 @@ struct FitResult {
 struct FitData {
   const DataTable* table = nullptr;
   const ProfileSequence* profiles = nullptr;
+  Progress* progress = nullptr;  // long fits (relaxation_sequence) report their iterations here
   const DataTable& require_table(const std::string& model) const;
   const ProfileSequence& require_profiles(const std::string& model) const;
 };
@@ -54,8 +56,14 @@ class FittingModel {
   virtual bool needs_profiles() const { return false; }
 };
 
+// The one guard between a fit and its stored result: a non-finite value, cost, residual variance,
+// free-parameter σ or fitted curve, or a correlation outside [−1, 1], throws Error(kRuntime)
+// (exit 4) naming the model and the number. Every model's result passes it before it is written.
+void check_fit_result(const FitResult& fit);
+
 // /fits/<group>/{names, value, stddev, covariance, correlation, residuals, x, y, fitted, curve_x,
-// curve_y} with units and the solver summary as attributes.
+// curve_y} with units and the solver summary as attributes (checked by check_fit_result first).
 void write_fit(OutputFile& out, const std::string& group, const FitResult& fit);
+
 
 }  // namespace vibroheap
