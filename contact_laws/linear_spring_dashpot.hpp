@@ -2,6 +2,8 @@
 // The thesis's contact model (§4.1, (4.1)–(4.11)): a linear normal spring with a constant normal
 // dashpot, a tangential spring on the integrated tangential displacement, Coulomb cap μ_m|f_n|.
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "vibroheap/dem/contact_law.hpp"
 
@@ -37,6 +39,20 @@ struct LinearSpringDashpot {
   double collision_time(double m_eff, double /*r_eff*/) const {
     const double w2 = normal_stiffness / m_eff - std::pow(normal_damping / (2 * m_eff), 2);
     return w2 > 0 ? M_PI / std::sqrt(w2) : INFINITY;
+  }
+  // t_col is real only below critical damping, η² < 4 k m*; at or above it the pair creeps apart
+  // without a rebound (an overdamped oscillator).
+  std::string collision_problem(double m_eff, double /*r_eff*/) const {
+    const double critical = 4 * normal_stiffness * m_eff;
+    if (normal_damping * normal_damping < critical && normal_stiffness > 0) return "";
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "the contact is overdamped: η_n² = %.4g ≥ 4 k_n m* = %.4g (k_n = %.4g m g/d, η_n = %.4g m √(g/d), "
+                  "m* = %.4g m), so t_col = π/√(k_n/m* − (η_n/2m*)²) is not real; raise normal_stiffness above %.4g "
+                  "or lower normal_damping below %.4g",
+                  normal_damping * normal_damping, critical, normal_stiffness, normal_damping, m_eff,
+                  normal_damping * normal_damping / (4 * m_eff), std::sqrt(critical));
+    return text;
   }
   double restitution(double m_eff, double r_eff) const {
     return std::exp(-normal_damping * collision_time(m_eff, r_eff) / (2 * m_eff));

@@ -172,7 +172,9 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "output directory (default runs/<study name>)");
   const CLI::Range thread_range(0, 4096);  // CLI11's NonNegativeNumber prints its bound as 1.8e308 in full
   run->add_option("--threads", threads, "OpenMP threads for studies that use them (default: all cores)")->check(thread_range);
+  bool overwrite = false;
   run->add_flag("--no-plot", no_plot, "write the HDF5 file only");
+  run->add_flag("--overwrite", overwrite, "discard an unfinished (resumable) run in the output directory");
   run->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
   std::string resume_dir;
@@ -234,6 +236,7 @@ int main(int argc, char** argv) {
       RunOptions options;
       options.quiet = quiet;
       options.plot = !no_plot;
+      options.overwrite = overwrite;
       options.out_dir = out_dir.empty() ? default_out_dir(study_path, resolve_study(file, registry).type()) : std::filesystem::path(out_dir);
       const RunResult result = run_study(file, registry, options);
       std::printf("wrote %s\n", result.data_file.c_str());

@@ -161,6 +161,13 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
                        if (std::abs(cells - std::round(cells)) > 1e-9 * cells || cells < 4)
                          out.add(value_problem(p, "cell_size", "must divide radius = " + value_str(p.values().at("radius")) +
                                                                    " mm into at least 4 whole cells"));
+                       // Saved profiles: one row of cells per output time and per frame, for each law.
+                       const double frames = double(times.size()) + (p.real("frame_interval") > 0 && !times.empty()
+                                                                          ? times.back() / p.real("frame_interval") + 1 : 0.0);
+                       if (auto problem = memory_problem(3.0 * 8 * cells * (frames + 30), "the saved profiles (" +
+                                                             value_str(Value{cells}) + " cells × " + value_str(Value{frames}) + " frames)");
+                           !problem.empty())
+                         out.add(value_problem(p, "cell_size", "the run " + problem + "; use a coarser cell_size, a smaller radius or fewer frames"));
                      }},
       Factory<Study>([](const ParameterSet& p, const PluginContext& ctx) {
         ContinuumSetup setup;

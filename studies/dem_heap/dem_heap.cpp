@@ -461,38 +461,50 @@ class HeapRun {
       throw Error(ErrorCategory::kIo, "no checkpoint to resume in " + dir_.string() + " (expected " + checkpoint_path_.string() + ")");
     const InputFile in(checkpoint_path_);
     const StudyState st = read_study_state(in);
+    if (st.whole("dimension", 2, 3) != D) throw Error(ErrorCategory::kIo, "checkpoint " + checkpoint_path_.string() + " holds a " +
+                                                                         std::to_string(st.whole("dimension", 2, 3)) + "D heap, the study a " +
+                                                                         std::to_string(D) + "D one");
     DemState<D> state = read_dem_state<D>(in, "/dem");
-    phase_ = st.texts.at("phase");
-    segments_ = static_cast<std::int64_t>(st.number("segments"));
+    phase_ = st.text("phase", {"settle", "vibrate", "done"});
+    segments_ = st.whole("segments", 0, 1e9);
     // Segments written after this checkpoint are re-measured, bit for bit, from here.
     for (std::int64_t k = segments_;; ++k) {
       std::error_code ec;
       if (!fs::remove(segment_path(k), ec)) break;
     }
-    const auto& dt = st.numbers.at("dt");
-    settle_dt_ = dt.at(0);
-    vibration_dt_ = dt.at(1);
-    const auto& fill = st.numbers.at("fill");
-    fill_ = FillReport{static_cast<std::size_t>(fill.at(0)), fill.at(1), fill.at(2), static_cast<std::size_t>(fill.at(3))};
-    const auto& settled = st.numbers.at("settled");
-    settled_ = {settled.at(0), settled.at(1), static_cast<std::size_t>(settled.at(2)), settled.at(3), settled.at(4),
-                st.numbers.at("settled_profile")};
-    const auto& v = st.numbers.at("vibration");
-    removed_before_ = static_cast<std::int64_t>(v.at(0));
-    max_grains_ = static_cast<std::size_t>(v.at(1));
-    steps_per_period_ = static_cast<std::int64_t>(v.at(2));
-    work_ = v.at(3);
-    force_sum_ = v.at(4);
-    previous_force_ = v.at(5);
-    previous_base_ = v.at(6);
-    previous_potential_ = v.at(7);
-    samples_ = v.at(8);
+    for (std::int64_t k = 0; k < segments_; ++k)
+      if (!fs::exists(segment_path(k)))
+        throw Error(ErrorCategory::kIo, "checkpoint " + checkpoint_path_.string() + " needs " + segment_path(k).string() +
+                                            ", which is missing: the frames measured before it are lost; start the run again");
+    const auto& dt = st.values("dt", 3);
+    for (double x : dt)
+      if (!(x > 0)) throw Error(ErrorCategory::kIo, "checkpoint " + checkpoint_path_.string() + " is damaged: a time step is not > 0");
+    settle_dt_ = dt[0];
+    vibration_dt_ = dt[1];
+    const auto& fill = st.values("fill", 4);
+    fill_ = FillReport{static_cast<std::size_t>(fill[0] >= 0 ? fill[0] : 0), fill[1], fill[2],
+                       static_cast<std::size_t>(fill[3] >= 0 ? fill[3] : 0)};
+    const auto& settled = st.values("settled", 5, phase_ != "settle");  // measured when settling ends
+    settled_ = {settled[0], settled[1], static_cast<std::size_t>(settled[2] >= 0 ? settled[2] : 0), settled[3], settled[4],
+                st.values("settled_profile")};
+    const auto& v = st.values("vibration", 9);
+    removed_before_ = static_cast<std::int64_t>(v[0]);
+    max_grains_ = static_cast<std::size_t>(v[1] >= 0 && v[1] <= double(state.grains.size()) ? v[1] : double(state.grains.size()));
+    steps_per_period_ = static_cast<std::int64_t>(v[2]);
+    if (steps_per_period_ < 1 || v[0] < 0)
+      throw Error(ErrorCategory::kIo, "checkpoint " + checkpoint_path_.string() + " is damaged: its vibration counters are out of range");
+    work_ = v[3];
+    force_sum_ = v[4];
+    previous_force_ = v[5];
+    previous_base_ = v[6];
+    previous_potential_ = v[7];
+    samples_ = v[8];
     if (st.numbers.count("depth_count_0")) {
       depth_.assign(s_.positions.size(), {});
       for (std::size_t p = 0; p < depth_.size(); ++p) {
-        depth_[p].count = st.numbers.at("depth_count_" + std::to_string(p));
-        depth_[p].velocity = st.numbers.at("depth_velocity_" + std::to_string(p));
-        depth_[p].volume = st.numbers.at("depth_volume_" + std::to_string(p));
+        depth_[p].count = st.values("depth_count_" + std::to_string(p), s_.depth_bins);
+        depth_[p].velocity = st.values("depth_velocity_" + std::to_string(p), s_.depth_bins);
+        depth_[p].volume = st.values("depth_volume_" + std::to_string(p), s_.depth_bins);
       }
     }
     if (phase_ != "settle") {
@@ -500,7 +512,7 @@ class HeapRun {
       snapshot_channels_ = true;
     }
     DemSettings ds;
-    ds.dt = st.numbers.at("dt").at(2);
+    ds.dt = dt[2];
     ds.threads = threads_;
     ds.outflow_level = -s_.outflow_depth;
     BaseDrive drive = phase_ == "settle" ? BaseDrive{} : excitation_drive(excitation_, s_.units, vibration_start_);
@@ -696,6 +708,54 @@ class DemHeap final : public Study {
   std::unique_ptr<Excitation> excitation_;
 };
 
+// Grains in the filled triangle (cone) at the fill's packing fraction, with diameters uniform in
+// [min_diameter, 1]: what the fill will make, within a few per cent.
+double estimated_grains(const HeapSettings& h) {
+  const double a = h.shape.min_diameter, R = h.shape.radius, phi = h.shape.packing_fraction;
+  if (h.dimension == 2) return phi * R * R * h.shape.fill_slope / (kPi / 4 * (1 + a + a * a) / 3) + 2 * R;
+  return phi * (kPi * R * R * R * h.shape.fill_slope / 3) / (kPi / 6 * (1 + a + a * a + a * a * a) / 4) + kPi * R * R;
+}
+
+// The engine's state and neighbour lists (~1 kB a grain) and the snapshot frames, held twice while
+// run.h5 is assembled: 2D + spin + radius + id doubles per grain and frame.
+double estimated_memory(const HeapSettings& h) {
+  const double grains = estimated_grains(h), frames = h.vibration_time / h.snapshot_interval + 2;
+  const double per_snapshot = 8.0 * (2 * h.dimension + (h.dimension == 2 ? 1 : 3) + 2);
+  return grains * (1024 + 2 * per_snapshot * frames);
+}
+
+// The thesis's time steps (§4.1), checked when the study is validated, before any grain exists:
+// the smallest grain the study may draw sets the shortest collision.
+void check_time_steps(const ParameterSet& p, const HeapSettings& h, const ContactLaw& law) {
+  const double smallest = 0.5 * h.shape.min_diameter, base = 0.5;
+  const CollisionTimeCheck c = h.dimension == 2 ? shortest_collision<2>(law, smallest, base) : shortest_collision<3>(law, smallest, base);
+  Diagnostics problems;
+  if (!c.problem.empty()) {
+    problems.add(value_problem(p, "contact", "no time step can be derived for " + c.problem, ErrorCategory::kPhysics));
+    throw ConfigError(problems);
+  }
+  char tcol[160];
+  std::snprintf(tcol, sizeof tcol, "t_col = %.4g √(d/g) for %s (thesis (4.11))", c.collision_time, c.pair.c_str());
+  const auto refuse = [&](const std::string& key, const std::string& what, const std::string& fix) {
+    problems.add(value_problem(p, key, what + "; " + tcol + "\n  " + fix + ", or set allow_large_timestep = true to run anyway",
+                               ErrorCategory::kPhysics));
+  };
+  if (!h.allow_large_timestep) {
+    if (h.settle_resolution < 5)
+      refuse("settle_resolution", "dt = t_col/" + value_str(Value{h.settle_resolution}) + " is above the thesis's t_col/5 for building (§4.1)",
+             "use settle_resolution >= 5");
+    if (h.vibration_resolution < 20)
+      refuse("vibration_resolution", "dt = t_col/" + value_str(Value{h.vibration_resolution}) + " is above the thesis's t_col/20 while vibrating (§4.1)",
+             "use vibration_resolution >= 20");
+    char limit[64];
+    std::snprintf(limit, sizeof limit, "%.4g", c.collision_time / h.vibration_resolution);
+    if (h.vibration_dt > c.collision_time / h.vibration_resolution)
+      refuse("vibration_dt", "larger than t_col/" + value_str(Value{h.vibration_resolution}) + " = " + limit + " √(d/g)",
+             "use vibration_dt <= " + std::string(limit));
+  }
+  if (!problems.empty()) throw ConfigError(problems);
+}
+
 }  // namespace
 
 VIBROHEAP_PLUGIN(study, dem_heap) {
@@ -713,13 +773,13 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
       .default_plugin = "linear_spring_dashpot";
   s.plugin("excitation", PluginKind::kExcitation, "the base motion (thesis: A = 0.04 mm, f = 200 Hz, T_a = 0.25 s)")
       .default_plugin = "sinusoidal";
-  s.real("settle_resolution", "1", "settling time step dt = t_col/settle_resolution (thesis §4.1: 5)").defaults(5.0).greater_than(0);
+  s.real("settle_resolution", "1", "settling time step dt = t_col/settle_resolution (thesis §4.1: 5; below 5 only with allow_large_timestep)").defaults(5.0).greater_than(0);
   s.real("settle_energy", "m g d", "settling ends when the kinetic energy per grain falls below this").defaults(1e-7).greater_than(0);
   s.real("settle_time", "sqrt(d/g)", "longest settling, in DEM time units").defaults(400.0).greater_than(0);
-  s.real("vibration_resolution", "1", "vibration time step dt ≤ t_col/vibration_resolution (thesis §4.1: 20)").defaults(20.0).greater_than(0);
+  s.real("vibration_resolution", "1", "vibration time step dt ≤ t_col/vibration_resolution (thesis §4.1: 20; below 20 only with allow_large_timestep)").defaults(20.0).greater_than(0);
   s.real("vibration_dt", "sqrt(d/g)", "vibration time step (unset: the largest dt ≤ t_col/vibration_resolution with whole steps per period)")
       .unset_by_default().greater_than(0);
-  s.flag("allow_large_timestep", "run even when vibration_dt exceeds t_col/vibration_resolution").defaults(false);
+  s.flag("allow_large_timestep", "run with time steps above the thesis's t_col/5 (settling) and t_col/20 (vibration)").defaults(false);
   s.real("vibration_time", "s", "vibration after the ramp (thesis: 5 s)").defaults(5.0).greater_than(0);
   s.real("profile_interval", "s", "surface and depth profiles every this long (the lab profiler's 50 Hz: 0.02 s)").defaults(0.02).greater_than(0);
   s.real("snapshot_interval", "s", "particle snapshots every this long").defaults(0.25).greater_than(0);
@@ -772,9 +832,15 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
             problems.add(value_problem(p, "positions", "each position must lie inside the base, 0 < r < radius = " +
                                                            value_str(Value{p.real("radius")}) + " mm; got " + value_str(Value{r})));
         if (h.shape.radius < 6) problems.add(value_problem(p, "radius", "must be at least 6 grain diameters (3 mm for d = 0.5 mm)"));
+        if (auto memory = memory_problem(estimated_memory(h), "about " + std::to_string(std::llround(std::min(estimated_grains(h), 9e18))) +
+                                                                  " grains and their snapshots");
+            !memory.empty())
+          problems.add(value_problem(p, "radius", "the heap " + memory + "; use a smaller radius, fewer snapshots "
+                                                  "(snapshot_interval), or the LAMMPS engine on a cluster", ErrorCategory::kUsage));
         if (!problems.empty()) throw ConfigError(problems);
         auto excitation = ctx.registry.create<Excitation>(p.plugin("excitation"), ctx.seed);
         auto law = ctx.registry.create<ContactLaw>(p.plugin("contact"), ctx.seed);
+        check_time_steps(p, h, *law);
         return std::make_unique<DemHeap>(std::move(h), std::move(law), std::move(excitation));
       }));
 }

@@ -135,13 +135,18 @@ TEST_F(DemHeap, ReducedHeapSettlesNearTheAngleOfReposeAndRelaxes) {
 }
 
 TEST_F(DemHeap, TooLargeTimeStepIsRefusedWithTheFix) {
-  const Result r = run("run " + kReduced + " --out out --set vibration_dt=0.0011");
-  EXPECT_EQ(r.code, 3);
-  // The numbers depend on the smallest grain drawn (d ≈ 0.707): check each part of the message.
-  for (const char* part : {"error: time step vibration_dt = 0.0011", " √(d/g) is larger than t_col/20 = 0.00079",
-                           "(thesis (4.11)) for the shortest collision here, two free grains of d = 0.70",
-                           "  use vibration_dt <= 0.00079", ", or set allow_large_timestep = true to run anyway\n"})
-    EXPECT_NE(r.err.find(part), std::string::npos) << "missing '" << part << "' in\n" << r.err;
+  // Refused when the study is validated, before any grain exists: the smallest grain the study may
+  // draw (min_diameter = 1/√2) sets t_col. `validate` gives the same refusal as `run`.
+  const std::string keys = kReduced.substr(0, kReduced.find(" --no-plot"));
+  for (const std::string command : {"run " + kReduced + " --out out", "validate " + keys}) {
+    const std::string verb = command.substr(0, command.find(' '));
+    const Result r = run(command + " --set vibration_dt=0.0011");
+    EXPECT_EQ(r.code, 3) << verb;
+    for (const char* part : {"error: --set vibration_dt=0.0011: vibration_dt = 0.0011: larger than t_col/20.0 = 0.0007894 √(d/g); "
+                             "t_col = 0.01579 √(d/g) for two free grains of d = 0.707 (thesis (4.11))\n",
+                             "  use vibration_dt <= 0.0007894, or set allow_large_timestep = true to run anyway\n"})
+      EXPECT_NE(r.err.find(part), std::string::npos) << "missing '" << part << "' in\n" << r.err;
+  }
   EXPECT_FALSE(fs::exists(dir_ / "out/run.h5"));
 }
 

@@ -41,6 +41,9 @@ void solve_tridiagonal(std::span<const double> lower, std::span<const double> di
 ContinuumSolver::ContinuumSolver(ContinuumSetup setup, const TransportModel& law, const Excitation& excitation)
     : setup_(setup), law_(law), excitation_(excitation), n_(setup.cells), dr_(setup.radius / setup.cells) {
   if (n_ < 2) throw Error(ErrorCategory::kUsage, "the continuum grid needs at least 2 cells");
+  // 30 arrays of one double per cell (the operator, Newton and the TR-BDF2 stages).
+  if (auto problem = memory_problem(30.0 * 8 * double(n_), "a continuum grid of " + std::to_string(n_) + " cells"); !problem.empty())
+    throw Error(ErrorCategory::kUsage, "the continuum grid " + problem + "\n  use a coarser cell_size or a smaller radius");
   const auto n = static_cast<std::size_t>(n_);
   centres_.resize(n);
   cell_measure_.resize(n);

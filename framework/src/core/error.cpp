@@ -1,6 +1,10 @@
 #include "vibroheap/core/error.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <tuple>
 
 namespace vibroheap {
@@ -90,6 +94,16 @@ std::string join(const std::vector<std::string>& items, const std::string& separ
   std::string s;
   for (std::size_t i = 0; i < items.size(); ++i) s += (i ? separator : "") + items[i];
   return s;
+}
+
+std::string memory_problem(double bytes, const std::string& what) {
+  const double page = static_cast<double>(::sysconf(_SC_PAGESIZE)), pages = static_cast<double>(::sysconf(_SC_PHYS_PAGES));
+  const double available = page > 0 && pages > 0 ? page * pages : 16.0 * (1 << 30);
+  if (std::isfinite(bytes) && bytes <= available) return "";
+  char text[256];
+  std::snprintf(text, sizeof text, "needs about %.3g GiB for %s; this machine has %.3g GiB", bytes / (1 << 30), what.c_str(),
+                available / (1 << 30));
+  return text;
 }
 
 }  // namespace vibroheap

@@ -221,32 +221,43 @@ Vec<D> DemSimulation<D>::momentum() const {
 }
 
 template <int D>
+CollisionTimeCheck shortest_collision(const ContactLaw& law, double r_free, double r_fixed, bool several_free) {
+  CollisionTimeCheck best{std::numeric_limits<double>::infinity(), 0, 0, "", ""};
+  auto consider = [&](double m_eff, double r_eff, std::string what) {
+    if (const std::string problem = law.collision_problem(m_eff, r_eff); !problem.empty()) {
+      if (best.problem.empty()) best.problem = what + ": " + problem;
+      return;
+    }
+    const double t = law.collision_time(m_eff, r_eff);
+    if (t < best.collision_time) best = {t, m_eff, r_eff, std::move(what), best.problem};
+  };
+  std::ostringstream d;
+  d.precision(3);
+  d << 2 * r_free;
+  if (std::isfinite(r_free) && r_free > 0) {
+    const double m = grain_mass<D>(r_free);
+    if (several_free) consider(m / 2, r_free / 2, "two free grains of d = " + d.str());
+    if (std::isfinite(r_fixed) && r_fixed > 0)
+      consider(m, r_free * r_fixed / (r_free + r_fixed), "a free grain of d = " + d.str() + " on a base grain");
+  }
+  return best;
+}
+
+template <int D>
 CollisionTimeCheck shortest_collision(const Grains<D>& g, const ContactLaw& law) {
   double r_free = std::numeric_limits<double>::infinity(), r_fixed = r_free;
   for (std::size_t k = 0; k < g.size(); ++k) {
     double& smallest = k < g.prescribed ? r_fixed : r_free;
     smallest = std::min(smallest, g.radius[k]);
   }
-  CollisionTimeCheck best{std::numeric_limits<double>::infinity(), 0, 0, ""};
-  auto consider = [&](double m_eff, double r_eff, std::string what) {
-    const double t = law.collision_time(m_eff, r_eff);
-    if (t < best.collision_time) best = {t, m_eff, r_eff, std::move(what)};
-  };
-  std::ostringstream d;
-  d.precision(3);
-  d << 2 * r_free;
-  if (std::isfinite(r_free)) {
-    const double m = grain_mass<D>(r_free);
-    if (g.free_count() > 1) consider(m / 2, r_free / 2, "two free grains of d = " + d.str());
-    if (std::isfinite(r_fixed)) consider(m, r_free * r_fixed / (r_free + r_fixed), "a free grain of d = " + d.str() + " on a base grain");
-  }
-  return best;
+  return shortest_collision<D>(law, r_free, r_fixed, g.free_count() > 1);
 }
 
 template <int D>
 void check_time_step(const Grains<D>& grains, const ContactLaw& law, double dt, double resolution,
                      const std::string& setting_name, bool allow) {
   const CollisionTimeCheck c = shortest_collision(grains, law);
+  if (!c.problem.empty()) throw Error(ErrorCategory::kPhysics, "no time step can be derived for " + c.problem);
   if (!std::isfinite(c.collision_time) || dt <= c.collision_time / resolution || allow) return;
   std::ostringstream msg;
   msg.precision(4);
@@ -260,6 +271,8 @@ void check_time_step(const Grains<D>& grains, const ContactLaw& law, double dt, 
 template class DemSimulation<2>;
 template class DemSimulation<3>;
 template CollisionTimeCheck shortest_collision<2>(const Grains<2>&, const ContactLaw&);
+template CollisionTimeCheck shortest_collision<2>(const ContactLaw&, double, double, bool);
+template CollisionTimeCheck shortest_collision<3>(const ContactLaw&, double, double, bool);
 template CollisionTimeCheck shortest_collision<3>(const Grains<3>&, const ContactLaw&);
 template void check_time_step<2>(const Grains<2>&, const ContactLaw&, double, double, const std::string&, bool);
 template void check_time_step<3>(const Grains<3>&, const ContactLaw&, double, double, const std::string&, bool);

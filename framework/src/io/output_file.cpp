@@ -16,14 +16,37 @@ namespace vibroheap {
 namespace {
 
 [[noreturn]] void io_fail(const std::string& what, const std::filesystem::path& file) {
-  throw Error(ErrorCategory::kIo, "HDF5: " + what + " in '" + file.string() + "'");
+  // HDF5 keeps no reason; the system's last one (disk full, quota, file too large) is the useful part.
+  const int reason = errno;
+  throw Error(ErrorCategory::kIo, "HDF5: " + what + " in '" + file.string() + "'" +
+                                      (reason ? std::string(" (") + std::strerror(reason) + ")" : std::string()));
+}
+
+// Every HDF5 entry point of vibroheap passes here first. HDF5 registers an atexit handler that
+// closes files still open; a file whose flush failed (disk full) stays open in a broken state and
+// that handler then crashes inside HDF5 (seen: SIGSEGV in H5F__close_cb during exit(5)). vibroheap
+// closes every file it opens itself, so the handler is not needed: H5dont_atexit must come before
+// any other HDF5 call. Errors are reported by vibroheap, not printed by HDF5.
+void ensure_hdf5() {
+  static const bool ready = [] {
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    return true;
+  }();
+  (void)ready;
 }
 
 // RAII for one HDF5 identifier.
 class Id {
  public:
   Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~Id() { if (id_ >= 0) close_(id_); }
+  ~Id() { close(); }
+  // Closing a dataset is where HDF5 writes its data: the result must be checked.
+  herr_t close() {
+    const herr_t status = id_ >= 0 ? close_(id_) : 0;
+    id_ = -1;
+    return status;
+  }
   Id(const Id&) = delete;
   Id& operator=(const Id&) = delete;
   operator hid_t() const { return id_; }
@@ -112,15 +135,18 @@ void write_dataset(hid_t file, const std::filesystem::path& where, const std::st
   }
   Id dset(H5Dcreate2(group, name.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
   if (!dset.ok()) io_fail("cannot create dataset '" + path + "'", where);
+  errno = 0;
   if (count > 0 && H5Dwrite(dset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
     io_fail("cannot write dataset '" + path + "'", where);
   put_string_attribute(dset, "unit", unit);
+  if (dset.close() < 0) io_fail("cannot write dataset '" + path + "'", where);
 }
 
 }  // namespace
 
 OutputFile::OutputFile(std::filesystem::path final_path)
     : file_(std::make_unique<Handle>()), final_path_(std::move(final_path)) {
+  ensure_hdf5();  // before any H5T_NATIVE_* (each of which starts the library)
   partial_path_ = final_path_;
   partial_path_ += ".partial";
 }
@@ -134,7 +160,7 @@ hid_t OutputFile::id() {
   if (ec) throw Error(ErrorCategory::kIo, "cannot create directory '" + final_path_.parent_path().string() + "': " + ec.message());
   // A result from an earlier run under the same name would look current; it goes once this
   // file is committed, not before, so an interrupted rerun keeps the old result.
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  ensure_hdf5();
   file_->id = H5Fcreate(partial_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file_->id < 0)
     throw Error(ErrorCategory::kIo, "cannot create '" + partial_path_.string() + "': " + std::strerror(errno));
@@ -217,6 +243,7 @@ void OutputFile::link(const std::string& existing, const std::string& alias) {
 void OutputFile::commit() {
   if (committed_) return;
   id();  // a run that wrote nothing still leaves a valid file
+  errno = 0;
   if (H5Fflush(file_->id, H5F_SCOPE_GLOBAL) < 0 || H5Fclose(file_->id) < 0) {
     file_->id = -1;
     io_fail("cannot flush and close", partial_path_);
@@ -231,7 +258,7 @@ void OutputFile::commit() {
 }
 
 InputFile::InputFile(const std::filesystem::path& path) : file_(std::make_unique<Handle>()), path_(path) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  ensure_hdf5();
   file_->id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file_->id < 0) throw Error(ErrorCategory::kIo, "cannot open HDF5 file '" + path.string() + "'");
 }
@@ -259,12 +286,16 @@ std::vector<double> InputFile::read_reals(const std::string& path, std::vector<s
   const int rank = H5Sget_simple_extent_ndims(space);
   std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
   H5Sget_simple_extent_dims(space, dims.data(), nullptr);
-  std::size_t total = 1;
+  double total_d = 1;
   if (shape) shape->clear();
   for (auto d : dims) {
-    total *= d;
+    total_d *= double(d);
     if (shape) shape->push_back(d);
   }
+  // A damaged header can claim any extent; refuse before allocating it.
+  if (!memory_problem(8 * total_d, "").empty())
+    io_fail("dataset '" + path + "' claims " + std::to_string(total_d) + " values, more than memory holds (a damaged file?)", path_);
+  const auto total = static_cast<std::size_t>(total_d);
   std::vector<double> out(total);
   if (total && H5Dread(dset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     io_fail("cannot read '" + path + "'", path_);
@@ -306,6 +337,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 }
 
 std::string hdf5_version() {
+  ensure_hdf5();
   unsigned maj = 0, min = 0, rel = 0;
   H5get_libversion(&maj, &min, &rel);
   return std::to_string(maj) + "." + std::to_string(min) + "." + std::to_string(rel);

@@ -92,6 +92,26 @@ void write_provenance(OutputFile& out, const std::string& config_json, const std
 
 }  // namespace
 
+void prepare_out_dir(const RunOptions& options) {
+  if (options.resume) return;
+  const auto checkpoint = options.out_dir / "checkpoint.h5", result = options.out_dir / "run.h5";
+  std::error_code ec;
+  if (std::filesystem::exists(checkpoint, ec) && !options.overwrite) {
+    std::string phase = "?";
+    try {
+      phase = InputFile(checkpoint).string_attribute("/study/texts", "phase");
+    } catch (const Error&) {
+      // unreadable: treat it as unfinished, the safe side
+    }
+    if (phase != "done")
+      throw Error(ErrorCategory::kUsage, "'" + options.out_dir.string() + "' holds an unfinished run (" + checkpoint.string() +
+                                             ")\n  continue it with `vibroheap resume " + options.out_dir.string() +
+                                             "`, choose another --out, or pass --overwrite to discard it");
+  }
+  if (std::filesystem::exists(result, ec) && !options.quiet)
+    std::fprintf(stderr, "note: replacing the earlier result in %s once this run is complete\n", options.out_dir.c_str());
+}
+
 ParameterSet validate_study(const StudyFile& file, const Registry& registry) {
   ParameterSet config = resolve_study(file, registry);
   build(config, registry);  // factories throw ConfigError for physics problems
@@ -102,6 +122,7 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
   const ParameterSet config = resolve_study(file, registry);
   auto study = build(config, registry);
   install_interrupt_handlers();
+  prepare_out_dir(options);
 
   RunResult result;
   result.data_file = options.out_dir / "run.h5";
@@ -138,6 +159,7 @@ RunResult analyze_file(const std::filesystem::path& file, const std::string& gro
                        const Registry& registry, const RunOptions& options) {
   const ProfileSequence seq = read_profiles(file, group);
   const auto analyzer = registry.create<Analysis>(analysis, 1);
+  prepare_out_dir(options);
   RunResult result;
   result.data_file = options.out_dir / "run.h5";
   {
@@ -167,6 +189,7 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
   if (table_needed) table = read_table(file, label);
   Progress progress(options.quiet);
   const FitData data{table ? &*table : nullptr, seq ? &*seq : nullptr, &progress};
+  prepare_out_dir(options);
   RunResult result;
   result.data_file = options.out_dir / "run.h5";
   {

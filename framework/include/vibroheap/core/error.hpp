@@ -83,4 +83,9 @@ std::vector<std::string> closest_names(const std::string& wanted,
 std::string did_you_mean(const std::string& wanted, const std::vector<std::string>& candidates);
 std::string join(const std::vector<std::string>& items, const std::string& separator = ", ");
 
+// Sizes that imply more memory than the machine has are refused before anything is allocated (a
+// `radius = 1e308` would otherwise end in bad_alloc after minutes). Returns "" when `bytes` fits in
+// the machine's physical memory, else "needs about X GiB for <what>; this machine has Y GiB".
+std::string memory_problem(double bytes, const std::string& what);
+
 }  // namespace vibroheap

@@ -18,10 +18,17 @@ class InputFile;
 namespace vibroheap::dem {
 
 // The study's own state: named arrays of doubles and named strings.
+// Reading back checks what it reads: a missing entry, a wrong count, a non-finite number or a
+// value outside its range throws Error(kIo) "checkpoint ... is damaged: ..." (exit 5).
 struct StudyState {
   std::map<std::string, std::vector<double>> numbers;
   std::map<std::string, std::string> texts;
   double number(const std::string& name) const;
+  // `count` values (0: any number of them), all finite unless `finite` is false (a quantity not yet
+  // measured, kept as NaN: the settled slope while the heap still settles).
+  const std::vector<double>& values(const std::string& name, std::size_t count = 0, bool finite = true) const;
+  std::int64_t whole(const std::string& name, double lo, double hi) const;
+  const std::string& text(const std::string& name, const std::vector<std::string>& allowed = {}) const;
 };
 
 template <int D>
@@ -32,6 +39,9 @@ struct DemState {
   ContactList<D> contacts;
   DemClock clock;
 };
+// Validates every restored array: sizes against the grain count, finiteness, radii in (0, 1],
+// positive inverse masses of free grains, the CSR contact list (monotone offsets, partners j > i
+// in range), whole-number ids and counters.
 template <int D>
 DemState<D> read_dem_state(const InputFile& in, const std::string& group);
 

@@ -67,6 +67,9 @@ class ContactLaw {
   virtual double collision_time(double effective_mass, double effective_radius) const = 0;
   // Normal coefficient of restitution of that collision (4.10).
   virtual double restitution(double effective_mass, double effective_radius) const = 0;
+  // Why collision_time is not a finite positive number for this pair ("" when it is): an
+  // overdamped spring never rebounds, so no time step can be derived from it.
+  virtual std::string collision_problem(double effective_mass, double effective_radius) const = 0;
 };
 
 }  // namespace vibroheap::dem

@@ -152,6 +152,14 @@ class ContactKernel final : public ContactLaw {
   void compute_forces(ForceContext<3>& context) const override { compute_contact_forces<3>(law_, context); }
   double collision_time(double m, double r) const override { return law_.collision_time(m, r); }
   double restitution(double m, double r) const override { return law_.restitution(m, r); }
+  std::string collision_problem(double m, double r) const override {
+    if constexpr (requires { law_.collision_problem(m, r); }) {
+      return law_.collision_problem(m, r);
+    } else {
+      const double t = law_.collision_time(m, r);
+      return std::isfinite(t) && t > 0 ? "" : "the law gives no finite collision time for this pair";
+    }
+  }
   const Law& law() const { return law_; }
 
  private:

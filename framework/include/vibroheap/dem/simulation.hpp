@@ -105,10 +105,16 @@ struct CollisionTimeCheck {
   double collision_time = 0;
   double effective_mass = 0;
   double effective_radius = 0;
-  std::string pair;  // "two grains of d = 0.707"
+  std::string pair;     // "two grains of d = 0.707"
+  std::string problem;  // why some pair has no collision time (overdamped), "" when all have one
 };
 template <int D>
 CollisionTimeCheck shortest_collision(const Grains<D>& grains, const ContactLaw& law);
+// The same before any grain exists, for the smallest free grain a study may draw and its base
+// grains (radius 0 when there are none): what `validate` checks.
+template <int D>
+CollisionTimeCheck shortest_collision(const ContactLaw& law, double smallest_free_radius, double base_radius,
+                                      bool several_free = true);
 
 // Refuses dt > t_col/resolution (thesis §4.1: t_col/20 while vibrating, t_col/5 while building),
 // unless `allow` is set. Throws a physics Error naming both numbers and the fix.

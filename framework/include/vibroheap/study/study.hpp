@@ -49,7 +49,13 @@ struct RunOptions {
   bool quiet = false;
   bool plot = true;
   bool resume = false;  // continue a checkpointed run in out_dir
+  bool overwrite = false;  // discard an unfinished (resumable) run in out_dir
 };
+
+// Before a run writes into `out_dir`: an unfinished checkpointed run there is never discarded
+// silently (Error kUsage naming `vibroheap resume` and --overwrite, unless options.overwrite); a
+// finished result there is replaced, and a note says so.
+void prepare_out_dir(const RunOptions& options);
 
 struct RunResult {
   std::filesystem::path data_file;
