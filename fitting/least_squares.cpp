@@ -136,8 +136,10 @@ void finish(FitResult& r, ceres::Problem& problem, double* block, const ceres::S
   r.correlation.assign(n * n, 0.0);
   r.stddev.assign(n, 0.0);
   // (JᵀJ)⁻¹ over the free parameters from Ceres's Jacobian at the solution (the loss applied, as
-  // scipy's least_squares does). Pseudo-inverse with scipy curve_fit's cut-off: singular values of
-  // J below eps·max(M, N)·s_max are dropped (research/continuum.md §5).
+  // scipy's least_squares does). scipy curve_fit's pseudo-inverse drops singular values of J below
+  // eps·max(M, N)·s_max (research/continuum.md §5); vibroheap refuses the fit instead when any
+  // singular value is below that or below 1e-8·s_max (correlation ±1 to 1e-8): the data do not
+  // tell those parameters apart, and a σ from that direction (0 or 1e7) would be no uncertainty.
   ceres::CRSMatrix jacobian;
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.parameter_blocks = {block};
@@ -161,7 +163,7 @@ void finish(FitResult& r, ceres::Problem& problem, double* block, const ceres::S
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(jtj);
   const Eigen::VectorXd lambda = eigen.eigenvalues();  // the squared singular values of J
   const double s_max = std::sqrt(std::max(lambda.maxCoeff(), 0.0));
-  const double cut = std::numeric_limits<double>::epsilon() * double(std::max(m, free.size())) * s_max;
+  const double cut = std::max(std::numeric_limits<double>::epsilon() * double(std::max(m, free.size())), 1e-8) * s_max;
   Eigen::VectorXd inverse = Eigen::VectorXd::Zero(lambda.size());
   bool deficient = false;
   for (long i = 0; i < lambda.size(); ++i) {

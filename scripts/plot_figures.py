@@ -11,12 +11,18 @@ import json
 import os
 import sys
 
-import matplotlib
+# Exit codes read by `vibroheap plot` (framework/src/study/run.cpp): 3 a Python module is missing,
+# 4 the run file cannot be read, 5 a figure names data the file does not hold.
+try:
+    import matplotlib
 
-matplotlib.use("Agg")
-import h5py  # noqa: E402
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+    matplotlib.use("Agg")
+    import h5py  # noqa: E402
+    import matplotlib.pyplot as plt  # noqa: E402
+    import numpy as np  # noqa: E402
+except ImportError as e:
+    print(f"plot_figures.py: {e} (this Python is {sys.executable})", file=sys.stderr)
+    sys.exit(3)
 
 STYLES = {"line": dict(linestyle="-"), "dashed": dict(linestyle="--", linewidth=0.9),
           "points": dict(linestyle="none", marker="o", markersize=3)}
@@ -72,14 +78,26 @@ def main(argv):
         return 2
     run_file, out_dir = argv[1], argv[2]
     os.makedirs(out_dir, exist_ok=True)
-    with h5py.File(run_file, "r") as h5:
+    try:
+        h5 = h5py.File(run_file, "r")
+    except OSError as e:
+        print(f"{run_file} cannot be read: {e}", file=sys.stderr)
+        return 4
+    with h5:
         if "figures" not in h5 or "spec" not in h5["figures"].attrs:
             print(f"{run_file}: this run describes no figures", file=sys.stderr)
             return 0
-        spec = h5["figures"].attrs["spec"]
-        spec = json.loads(spec.decode() if isinstance(spec, bytes) else spec)
-        for fig_spec in spec:
-            draw(h5, fig_spec, out_dir)
+        try:
+            spec = h5["figures"].attrs["spec"]
+            spec = json.loads(spec.decode() if isinstance(spec, bytes) else spec)
+            for fig_spec in spec:
+                draw(h5, fig_spec, out_dir)
+        except KeyError as e:
+            print(f"{run_file}: a figure names data the file does not hold ({e})", file=sys.stderr)
+            return 5
+        except (OSError, ValueError) as e:
+            print(f"{run_file}: its data cannot be read ({e})", file=sys.stderr)
+            return 4
     return 0
 
 

@@ -19,7 +19,7 @@ vibroheap_test(excitation_tests
   SOURCES excitation/excitation_test.cpp
   LIBS vibroheap_plugins vibroheap_excitations)
 vibroheap_test(cli_tests
-  SOURCES cli/cli_test.cpp cli/dem_heap_test.cpp
+  SOURCES cli/cli_test.cpp cli/dem_heap_test.cpp cli/reliability_test.cpp
   LIBS vibroheap_framework)
 add_dependencies(cli_tests vibroheap)
 vibroheap_test(continuum_tests
@@ -34,3 +34,13 @@ vibroheap_test(fitting_tests
 vibroheap_test(physics_tests
   SOURCES physics/dem_contact_test.cpp physics/dem_engine_test.cpp
   LIBS vibroheap_plugins)
+
+# Issue 13: seeded mutations of every input, fed to validate, analyze, fit, plot and resume inside
+# one process (tests/fuzz/fuzz.py, fuzz_runner.cpp); the longer run is bench/fuzz.sh N.
+add_executable(fuzz_runner fuzz/fuzz_runner.cpp)
+target_link_libraries(fuzz_runner PRIVATE vibroheap_cli)
+add_dependencies(fuzz_runner vibroheap)
+add_test(NAME Fuzz.SeededMutationsOfEveryInputExitWithADocumentedCode
+         COMMAND ${VIBROHEAP_PYTHON} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz.py --binary $<TARGET_FILE:vibroheap>
+                 --runner $<TARGET_FILE:fuzz_runner> --cases 2500 --seed 1 --timeout 60)
+set_tests_properties(Fuzz.SeededMutationsOfEveryInputExitWithADocumentedCode PROPERTIES TIMEOUT 300)

@@ -489,10 +489,12 @@ class HeapRun {
                 st.values("settled_profile")};
     const auto& v = st.values("vibration", 9);
     removed_before_ = static_cast<std::int64_t>(v[0]);
-    max_grains_ = static_cast<std::size_t>(v[1] >= 0 && v[1] <= double(state.grains.size()) ? v[1] : double(state.grains.size()));
-    steps_per_period_ = static_cast<std::int64_t>(v[2]);
-    if (steps_per_period_ < 1 || v[0] < 0)
+    // max_grains: the free grains when vibration began, no fewer than are left (grains only leave).
+    const double free_now = double(state.grains.size() - state.grains.prescribed);
+    if (v[2] < 1 || v[0] < 0 || v[1] != std::floor(v[1]) || (phase_ != "settle" && !(v[1] >= free_now && v[1] < 1e12)))
       throw Error(ErrorCategory::kIo, "checkpoint " + checkpoint_path_.string() + " is damaged: its vibration counters are out of range");
+    max_grains_ = static_cast<std::size_t>(v[1]);
+    steps_per_period_ = static_cast<std::int64_t>(v[2]);
     work_ = v[3];
     force_sum_ = v[4];
     previous_force_ = v[5];

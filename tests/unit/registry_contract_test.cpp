@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "vibroheap/app/plugins.hpp"
+#include "vibroheap/config/study_file.hpp"
 
 namespace vibroheap {
 namespace {
@@ -91,6 +92,31 @@ TEST(RegistryContract, EveryPluginAndParameterIsDocumentedWithAUnit) {
       }
     }
   }
+}
+
+TEST(RegistryContract, NoRealParameterOfAnyPluginAcceptsInfinityOrNan) {
+  // Issue 13: `inf` passed every constraint. Every real parameter of every plugin is finite unless
+  // its schema says that infinity means something (allow_infinite); NaN never is a value.
+  const Registry registry = make_registry();
+  int checked = 0;
+  for (PluginKind kind : kAllPluginKinds)
+    for (const PluginInfo* info : registry.list(kind))
+      for (const ParameterSpec& spec : info->parameters.specs()) {
+        if (spec.type != ParamType::kReal && spec.type != ParamType::kRealList) continue;
+        for (const std::string bad : {"inf", "-inf", "nan"}) {
+          const std::string value = spec.type == ParamType::kReal ? bad : "[" + bad + "]";
+          StudyFile file = parse_study_text("type = \"" + info->name + "\"\n" + spec.name + " = " + value + "\n", "t.toml");
+          Diagnostics out;
+          resolve_plugin(file.root, kind, "", registry, out);
+          const std::string text = out.str();
+          const bool refused = text.find(spec.name + " = " + bad + " is not a finite number") != std::string::npos ||
+                               text.find(spec.name + " = nan is not a number") != std::string::npos;
+          EXPECT_TRUE(refused || (spec.infinite_allowed && bad != "nan"))
+              << kind_name(kind) << "/" << info->name << "." << spec.name << " = " << value << " was not refused:\n" << text;
+          ++checked;
+        }
+      }
+  EXPECT_GT(checked, 100);
 }
 
 TEST(RegistryContract, EveryStudyHasTheMasterSeed) {

@@ -3,8 +3,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <mutex>
+#include <thread>
 
 #include "vibroheap/core/error.hpp"
 
@@ -12,7 +16,47 @@ namespace vibroheap {
 
 namespace {
 volatile std::sig_atomic_t g_interrupt = 0;  // the signal number, 0 while none arrived
-extern "C" void on_signal(int signal) { g_interrupt = signal; }
+
+// Partial files in fixed slots, so that a signal handler can walk them without allocating.
+constexpr int kSlots = 32, kPathMax = 4096;
+char g_partial[kSlots][kPathMax];
+volatile std::sig_atomic_t g_partial_used[kSlots];
+std::mutex g_partial_mutex;
+
+void remove_partials() {
+  for (int k = 0; k < kSlots; ++k)
+    if (g_partial_used[k]) ::unlink(g_partial[k]);
+}
+
+extern "C" void on_signal(int signal) {
+  if (g_interrupt) {  // the second one: the user means it
+    remove_partials();
+    const char text[] = "error: second signal: stopped at once; partial output removed\n";
+    [[maybe_unused]] const auto n = ::write(STDERR_FILENO, text, sizeof text - 1);
+    ::_exit(128 + signal);
+  }
+  g_interrupt = signal;
+}
+
+std::atomic<long long> g_read_started{0};  // steady-clock ns of the read in progress, 0 when none
+std::string g_read_file;
+std::once_flag g_watchdog_once;
+
+long long steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void read_watchdog(double limit) {
+  while (true) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    const long long started = g_read_started.load();
+    if (started && (steady_ns() - started) * 1e-9 > limit) {
+      const std::string text = "error: reading '" + g_read_file + "' has not ended after " + std::to_string(int(limit)) +
+                               " s: the file is damaged (HDF5 loops on it)\n  check it with `h5dump -H`; the run is abandoned, partial output removed";
+      abandon_run(static_cast<int>(ErrorCategory::kIo), text.c_str());
+    }
+  }
+}
 
 std::string duration_str(double seconds) {
   char buf[32];
@@ -22,6 +66,41 @@ std::string duration_str(double seconds) {
   return buf;
 }
 }  // namespace
+
+void register_partial_file(const std::string& path) {
+  std::lock_guard<std::mutex> lock(g_partial_mutex);
+  for (int k = 0; k < kSlots; ++k)
+    if (!g_partial_used[k] && path.size() < kPathMax) {
+      std::snprintf(g_partial[k], kPathMax, "%s", path.c_str());
+      g_partial_used[k] = 1;
+      return;
+    }
+}
+
+void unregister_partial_file(const std::string& path) {
+  std::lock_guard<std::mutex> lock(g_partial_mutex);
+  for (int k = 0; k < kSlots; ++k)
+    if (g_partial_used[k] && path == g_partial[k]) g_partial_used[k] = 0;
+}
+
+void abandon_run(int exit_code, const char* message) {
+  remove_partials();
+  std::fprintf(stderr, "%s\n", message);
+  std::fflush(stderr);
+  ::_exit(exit_code);
+}
+
+ReadDeadline::ReadDeadline(const std::string& file) {
+  std::call_once(g_watchdog_once, [] {
+    const char* env = std::getenv("VIBROHEAP_READ_TIMEOUT");
+    const double limit = env && std::atof(env) > 0 ? std::atof(env) : 60.0;
+    std::thread(read_watchdog, limit).detach();
+  });
+  g_read_file = file;
+  g_read_started = steady_ns();
+}
+
+ReadDeadline::~ReadDeadline() { g_read_started = 0; }
 
 void install_interrupt_handlers() {
   std::signal(SIGINT, on_signal);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <tuple>
 
@@ -40,6 +41,12 @@ void from_doubles(const std::vector<double>& in, std::vector<T>& v) {
 
 // A checkpoint is read back as data from disk, not trusted: a damaged or hand-edited file must
 // give an I/O error naming the array and the entry, never a crash or a run from nonsense.
+std::string num(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.10g", x);
+  return text;
+}
+
 [[noreturn]] void damaged(const std::string& group, const std::string& what) {
   throw Error(ErrorCategory::kIo, "checkpoint " + group + " is damaged: " + what +
                                       "\n  it cannot be resumed; start the run again (vibroheap run ... --overwrite)");
@@ -47,14 +54,14 @@ void from_doubles(const std::vector<double>& in, std::vector<T>& v) {
 
 void require_finite(const std::vector<double>& v, const std::string& group, const std::string& name) {
   for (std::size_t k = 0; k < v.size(); ++k)
-    if (!std::isfinite(v[k])) damaged(group, name + "[" + std::to_string(k) + "] = " + std::to_string(v[k]) + " is not finite");
+    if (!std::isfinite(v[k])) damaged(group, name + "[" + std::to_string(k) + "] = " + num(v[k]) + " is not finite");
 }
 
 // Whole numbers in [lo, hi]: indices, counts and ids stored as doubles.
 void require_whole(const std::vector<double>& v, double lo, double hi, const std::string& group, const std::string& name) {
   for (std::size_t k = 0; k < v.size(); ++k)
     if (!(v[k] >= lo && v[k] <= hi && v[k] == std::floor(v[k])))
-      damaged(group, name + "[" + std::to_string(k) + "] = " + std::to_string(v[k]) + " is not a whole number in [" +
+      damaged(group, name + "[" + std::to_string(k) + "] = " + num(v[k]) + " is not a whole number in [" +
                          std::to_string(static_cast<long long>(lo)) + ", " + std::to_string(static_cast<long long>(hi)) + "]");
 }
 
@@ -66,7 +73,7 @@ void put(OutputFile& out, const std::string& path, const std::vector<double>& da
   out.write(path, std::span<const double>(data), "1");
 }
 std::vector<double> get(const InputFile& in, const std::string& path) {
-  if (!in.exists(path)) throw Error(ErrorCategory::kIo, "checkpoint has no dataset " + path);
+  if (!in.exists(path)) damaged(path.substr(0, path.find('/', 1)), "it has no dataset " + path);
   return in.read_reals(path);
 }
 
@@ -144,7 +151,7 @@ DemState<D> read_dem_state(const InputFile& in, const std::string& group) {
   require_size(anchor, base * D, group, "grains/anchor");
   for (std::size_t k = 0; k < n; ++k) {
     if (!(radius[k] > 0 && radius[k] <= 0.5 * (1 + 1e-12))) // the largest grain is d = 1
-      damaged(group, "grains/radius[" + std::to_string(k) + "] = " + std::to_string(radius[k]) + " is not in (0, 0.5] d");
+      damaged(group, "grains/radius[" + std::to_string(k) + "] = " + num(radius[k]) + " is not in (0, 0.5] d");
     const bool free = k >= base;
     if (free ? !(inv_mass[k] > 0 && inv_inertia[k] > 0) : !(inv_mass[k] == 0 && inv_inertia[k] == 0))
       damaged(group, "grain " + std::to_string(k) + (free ? " (free) needs inv_mass, inv_inertia > 0" : " (base) needs inv_mass = inv_inertia = 0"));
@@ -161,7 +168,7 @@ DemState<D> read_dem_state(const InputFile& in, const std::string& group) {
     if (first[i + 1] < first[i]) damaged(group, "contacts/first decreases at grain " + std::to_string(i));
     for (auto a = static_cast<std::size_t>(first[i]); a < static_cast<std::size_t>(first[i + 1]); ++a)
       if (!(partner[a] > double(i)))  // a half list: partners j > i
-        damaged(group, "contacts/partner[" + std::to_string(a) + "] = " + std::to_string(partner[a]) + " of grain " +
+        damaged(group, "contacts/partner[" + std::to_string(a) + "] = " + num(partner[a]) + " of grain " +
                            std::to_string(i) + " is not a later grain");
   }
   require_size(history, partner.size() * D, group, "contacts/history");

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "vibroheap/core/error.hpp"
+#include "vibroheap/core/progress.hpp"
 #include "vibroheap/core/version.hpp"
 
 namespace vibroheap {
@@ -161,6 +162,7 @@ hid_t OutputFile::id() {
   // A result from an earlier run under the same name would look current; it goes once this
   // file is committed, not before, so an interrupted rerun keeps the old result.
   ensure_hdf5();
+  register_partial_file(partial_path_.string());
   file_->id = H5Fcreate(partial_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file_->id < 0)
     throw Error(ErrorCategory::kIo, "cannot create '" + partial_path_.string() + "': " + std::strerror(errno));
@@ -181,6 +183,7 @@ OutputFile::~OutputFile() {
     std::error_code ec;
     std::filesystem::remove(partial_path_, ec);
   }
+  unregister_partial_file(partial_path_.string());
 }
 
 void OutputFile::write(const std::string& path, std::span<const double> data, const std::string& unit,
@@ -253,12 +256,14 @@ void OutputFile::commit() {
   std::error_code ec;
   std::filesystem::rename(partial_path_, final_path_, ec);
   if (ec) throw Error(ErrorCategory::kIo, "cannot rename '" + partial_path_.string() + "' to '" + final_path_.string() + "': " + ec.message());
+  unregister_partial_file(partial_path_.string());
   fsync_path(final_path_.parent_path().empty() ? "." : final_path_.parent_path(), true);
   committed_ = true;
 }
 
 InputFile::InputFile(const std::filesystem::path& path) : file_(std::make_unique<Handle>()), path_(path) {
   ensure_hdf5();
+  const ReadDeadline deadline(path.string());
   file_->id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file_->id < 0) throw Error(ErrorCategory::kIo, "cannot open HDF5 file '" + path.string() + "'");
 }
@@ -268,6 +273,7 @@ InputFile::~InputFile() {
 }
 
 bool InputFile::exists(const std::string& path) const {
+  const ReadDeadline deadline(path_.string());
   // H5Lexists needs every parent to exist; walk down.
   std::size_t pos = 1;
   while (true) {
@@ -280,6 +286,7 @@ bool InputFile::exists(const std::string& path) const {
 }
 
 std::vector<double> InputFile::read_reals(const std::string& path, std::vector<std::size_t>* shape) const {
+  const ReadDeadline deadline(path_.string());
   Id dset(H5Dopen2(file_->id, path.c_str(), H5P_DEFAULT), H5Dclose);
   if (!dset.ok()) io_fail("no dataset '" + path + "'", path_);
   Id space(H5Dget_space(dset), H5Sclose);
@@ -303,6 +310,7 @@ std::vector<double> InputFile::read_reals(const std::string& path, std::vector<s
 }
 
 std::string InputFile::string_attribute(const std::string& object, const std::string& name) const {
+  const ReadDeadline deadline(path_.string());
   Id obj(H5Oopen(file_->id, object.c_str(), H5P_DEFAULT), H5Oclose);
   if (!obj.ok()) io_fail("no object '" + object + "'", path_);
   Id attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose);

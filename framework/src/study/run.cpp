@@ -2,6 +2,7 @@
 #include <Eigen/Core>
 #include <cstdio>
 #include <cstdlib>
+#include <sys/wait.h>
 #include <map>
 #include <optional>
 
@@ -223,12 +224,23 @@ std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bo
   const auto fig_dir = dir / "figures";
   const std::string cmd = quote(py) + " " + quote(sc) + " " + quote(data_file.string()) + " " + quote(fig_dir.string()) +
                           (quiet ? " --quiet" : "");
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0)
-    throw Error(ErrorCategory::kIo, "plotting failed (" + cmd + " exited with " + std::to_string(rc) +
-                                        "); the data in '" + data_file.string() +
-                                        "' is complete. Install matplotlib and h5py with scripts/setup.sh, then run "
+  // A truncated or damaged file is told before Python is started, in vibroheap's own words.
+  try {
+    InputFile check(data_file);
+  } catch (const Error&) {
+    throw Error(ErrorCategory::kIo, "'" + data_file.string() + "' is not a readable HDF5 file (truncated or damaged?); "
+                                    "nothing to plot\n  run the study again to rewrite it");
+  }
+  const int status = std::system(cmd.c_str());
+  throw_if_interrupted("plotting (" + data_file.string() + " is complete)");
+  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (rc == 3)
+    throw Error(ErrorCategory::kIo, "plotting needs matplotlib, h5py and numpy for " + py + " (see its message above); '" +
+                                        data_file.string() + "' is complete\n  install them with `bash scripts/setup.sh`, then run "
                                         "`vibroheap plot " + dir.string() + "`");
+  if (rc != 0)
+    throw Error(ErrorCategory::kIo, "plotting '" + data_file.string() + "' failed (" + sc + " exited with " +
+                                        std::to_string(rc) + ", its message is above)");
   std::vector<std::filesystem::path> pngs;
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(fig_dir, ec))

@@ -33,6 +33,23 @@ class Progress {
 // partial files) instead of dying where it stands.
 void install_interrupt_handlers();
 bool interrupt_requested();
+// A second SIGINT/SIGTERM, or a read that never ends (a damaged HDF5 file can loop inside the
+// library), does not wait for the run to unwind: the partial files registered here are removed and
+// the process exits at once (128 + signal, or 5). Registration is async-signal-safe to read.
+void register_partial_file(const std::string& path);
+void unregister_partial_file(const std::string& path);
+[[noreturn]] void abandon_run(int exit_code, const char* message);
+
+// Runs while one HDF5 read is in progress; past VIBROHEAP_READ_TIMEOUT seconds (default 60) the
+// read is taken to be stuck in a damaged file and the run is abandoned with exit 5.
+class ReadDeadline {
+ public:
+  explicit ReadDeadline(const std::string& file);
+  ~ReadDeadline();
+  ReadDeadline(const ReadDeadline&) = delete;
+  ReadDeadline& operator=(const ReadDeadline&) = delete;
+};
+
 // kInterrupted (exit 130) for SIGINT, kTerminated (exit 143) for SIGTERM.
 ErrorCategory interrupt_category();
 // Throws Error(interrupt_category()) when a signal arrived; `what` says what was interrupted.

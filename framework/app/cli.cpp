@@ -1,0 +1,332 @@
+// vibroheap — the command-line interface (SPEC §8). Exit codes: docs/errors.md.
+//
+// run_cli is the whole program; main.cpp only calls it, so that the fuzz runner (tests/fuzz) can
+// run thousands of command lines in forked copies of one loaded process.
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <new>
+#include <optional>
+#include <iostream>
+#include <sstream>
+
+#include "vibroheap/app/cli.hpp"
+#include "vibroheap/app/plugins.hpp"
+#include "vibroheap/config/study_file.hpp"
+#include "vibroheap/core/progress.hpp"
+#include "vibroheap/core/version.hpp"
+#include "vibroheap/io/output_file.hpp"
+#include "vibroheap/study/study.hpp"
+
+using namespace vibroheap;
+
+namespace {
+
+std::string pad(std::string s, std::size_t width) {
+  // Pad by displayed characters, not bytes: docs are full of Γ, μ, ż.
+  std::size_t shown = 0;
+  for (unsigned char c : s) shown += (c & 0xC0) != 0x80;
+  if (shown < width) s.append(width - shown, ' ');
+  return s;
+}
+
+int list_plugins(const Registry& registry, const std::string& kind_text) {
+  std::vector<PluginKind> kinds;
+  if (kind_text.empty()) {
+    kinds.assign(std::begin(kAllPluginKinds), std::end(kAllPluginKinds));
+  } else if (auto k = parse_kind(kind_text)) {
+    kinds.push_back(*k);
+  } else {
+    std::vector<std::string> names;
+    for (PluginKind k : kAllPluginKinds) names.push_back(kind_name(k));
+    std::string msg = "unknown plugin kind '" + kind_text + "'";
+    if (auto hint = did_you_mean(kind_text, names); !hint.empty()) msg += "; " + hint;
+    throw Error(ErrorCategory::kUsage, msg + "\n  kinds: " + join(names));
+  }
+  for (PluginKind k : kinds) {
+    std::printf("%s\n", kind_name(k).c_str());
+    const auto plugins = registry.list(k);
+    if (plugins.empty()) std::printf("  (none yet)\n");
+    for (const PluginInfo* info : plugins)
+      std::printf("  %s %s\n", pad(info->name, 24).c_str(), info->summary.c_str());
+  }
+  return 0;
+}
+
+int describe_plugin(const Registry& registry, const std::string& what) {
+  const auto slash = what.find('/');
+  if (slash == std::string::npos)
+    throw Error(ErrorCategory::kUsage, "expected KIND/NAME, got '" + what + "'\n  example: vibroheap describe excitation/sinusoidal");
+  const std::string kind_text = what.substr(0, slash), name = what.substr(slash + 1);
+  const auto kind = parse_kind(kind_text);
+  if (!kind) {
+    std::vector<std::string> names;
+    for (PluginKind k : kAllPluginKinds) names.push_back(kind_name(k));
+    std::string msg = "unknown plugin kind '" + kind_text + "'";
+    if (auto hint = did_you_mean(kind_text, names); !hint.empty()) msg += "; " + hint;
+    throw Error(ErrorCategory::kUsage, msg + "\n  kinds: " + join(names));
+  }
+  const PluginInfo* info = registry.find(*kind, name);
+  if (!info) {
+    std::string msg = "unknown " + kind_name(*kind) + " '" + name + "'";
+    if (auto hint = did_you_mean(name, registry.names(*kind)); !hint.empty()) msg += "; " + hint;
+    throw Error(ErrorCategory::kUsage, msg + "\n  available: " + join(registry.names(*kind)));
+  }
+  std::printf("%s/%s — %s\n\n%s\n\nsource: %s\n\nparameters:\n", kind_name(*kind).c_str(), info->name.c_str(),
+              info->summary.c_str(), info->doc.c_str(), info->source_file.c_str());
+  std::printf("  %s %s %s %s %s %s\n", pad("name", 24).c_str(), pad("type", 9).c_str(), pad("unit", 13).c_str(),
+              pad("default", 14).c_str(), pad("constraint", 28).c_str(), "description");
+  for (const ParameterSpec& p : info->parameters.specs()) {
+    const std::string type = p.type == ParamType::kPlugin       ? kind_name(p.plugin_kind)
+                             : p.type == ParamType::kPluginList ? "[[" + kind_name(p.plugin_kind) + "]]"
+                                                                : type_name(p.type);
+    std::printf("  %s %s %s %s %s %s\n", pad(p.name, 24).c_str(), pad(type, 9).c_str(), pad(p.unit, 13).c_str(),
+                pad(p.default_str(), 14).c_str(), pad(p.constraint_str().empty() ? "-" : p.constraint_str(), 28).c_str(),
+                p.doc.c_str());
+  }
+  return 0;
+}
+
+StudyFile load_with_overrides(const std::string& path, const std::vector<std::string>& overrides) {
+  StudyFile file = load_study_file(path);
+  Diagnostics all;
+  for (const auto& o : overrides) {
+    try {
+      apply_override(file, o);
+    } catch (const ConfigError& e) {
+      for (const auto& d : e.diagnostics().items()) all.add(d);
+    }
+  }
+  if (!all.empty()) throw ConfigError(std::move(all));
+  return file;
+}
+
+// A plugin table given on the command line (`analyze`, `fit`), checked like a study file's.
+ParameterSet resolve_command_table(const std::string& table, const std::string& origin, PluginKind kind,
+                                   const std::vector<std::string>& overrides, const Registry& registry) {
+  StudyFile file = parse_study_text(table, origin);
+  Diagnostics problems;
+  for (const auto& o : overrides) {
+    try {
+      apply_override(file, o);
+    } catch (const ConfigError& e) {
+      for (const auto& d : e.diagnostics().items()) problems.add(d);
+    }
+  }
+  const ParameterSet config = resolve_plugin(file.root, kind, "", registry, problems);
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  return config;
+}
+
+std::filesystem::path default_out_dir(const std::string& study_path, const std::string& type) {
+  std::filesystem::path p(study_path);
+  std::string name = p.stem().string();
+  if (name == "study" && p.has_parent_path() && p.parent_path().has_filename()) name = p.parent_path().filename().string();
+  if (name.empty()) name = type;
+  return std::filesystem::path("runs") / name;
+}
+
+// A mistyped verb reaches CLI11 as an extra positional ("A subcommand is required"); name the
+// verb the user most likely meant instead.
+std::optional<std::string> unknown_verb_message(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return std::nullopt;
+  std::vector<std::string> verbs;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) verbs.push_back(sub->get_name());
+  const std::string given = argv[1];
+  if (std::find(verbs.begin(), verbs.end(), given) != verbs.end()) return std::nullopt;
+  std::string msg = "error: unknown command '" + given + "'";
+  if (auto hint = did_you_mean(given, verbs); !hint.empty()) msg += "; " + hint;
+  return msg + "\n  commands: " + join(verbs) + "\n  help: vibroheap --help, vibroheap COMMAND --help\n";
+}
+
+}  // namespace
+
+namespace vibroheap {
+
+int run_cli(int argc, char** argv) {
+  // Before anything else, so every verb (analyze and fit too) unwinds on SIGINT/SIGTERM and removes
+  // its partial output instead of being killed where it stands.
+  install_interrupt_handlers();
+  CLI::App app{"vibroheap — vibration-driven granular flow: DEM, continuum transport laws, fitting"};
+  app.set_version_flag("--version", std::string("vibroheap ") + kVersion + " (" + kGitSha + ")");
+  app.require_subcommand(1);
+  bool quiet = false;
+  app.add_flag("-q,--quiet", quiet, "no progress output on stderr");
+
+  std::string list_kind;
+  auto* list = app.add_subcommand("list", "list plugins by kind");
+  list->add_option("KIND", list_kind, "contact_law, excitation, transport_law, fitting_model or study");
+
+  std::string describe_what;
+  auto* describe = app.add_subcommand("describe", "print a plugin's doc and parameter table");
+  describe->add_option("KIND/NAME", describe_what, "e.g. excitation/seismic_decay")->required();
+
+  std::string study_path;
+  std::vector<std::string> overrides;
+  auto* validate = app.add_subcommand("validate", "check a study file completely without running it");
+  validate->add_option("STUDY", study_path, "study TOML file")->required();
+  validate->add_option("--set", overrides, "override a key: key.path=value (repeatable)");
+
+  std::string out_dir;
+  std::vector<double> analyze_positions;
+  bool no_plot = false;
+  int threads = 0;
+  auto* run = app.add_subcommand("run", "run a study: writes DIR/run.h5 and DIR/figures/*.png");
+  run->add_option("STUDY", study_path, "study TOML file")->required();
+  run->add_option("--set", overrides, "override a key: key.path=value (repeatable; recorded in the output)");
+  run->add_option("--out", out_dir, "output directory (default runs/<study name>)");
+  const CLI::Range thread_range(0, 4096);  // CLI11's NonNegativeNumber prints its bound as 1.8e308 in full
+  run->add_option("--threads", threads, "OpenMP threads for studies that use them (default: all cores)")->check(thread_range);
+  bool overwrite = false;
+  run->add_flag("--no-plot", no_plot, "write the HDF5 file only");
+  run->add_flag("--overwrite", overwrite, "discard an unfinished (resumable) run in the output directory");
+  run->add_flag("-q,--quiet", quiet, "no progress output on stderr");
+
+  std::string resume_dir;
+  auto* resume = app.add_subcommand("resume", "continue an interrupted checkpointed run (dem_heap) to its end and finish it");
+  resume->add_option("DIR", resume_dir, "the run directory holding checkpoint.h5")->required();
+  resume->add_option("--threads", threads, "OpenMP threads (default: all cores; results do not depend on it)")->check(thread_range);
+  resume->add_flag("--no-plot", no_plot, "write the HDF5 file only");
+  resume->add_flag("-q,--quiet", quiet, "no progress output on stderr");
+
+  std::string analyze_file_path, analyze_group = "/profiles/h";
+  auto* analyze = app.add_subcommand("analyze", "run the profile analysis on a run file or a profile CSV");
+  analyze->add_option("FILE", analyze_file_path, "a vibroheap run file (.h5) or a lab profile CSV (docs/profile-csv.md)")->required();
+  analyze->add_option("--group", analyze_group, "the profile group in a run file (default /profiles/h)");
+  analyze->add_option("--positions", analyze_positions, "analysis positions in mm, e.g. 10,20,30")->delimiter(',');
+  analyze->add_option("--set", overrides, "override a key of the analysis, e.g. slope_window=8");
+  analyze->add_option("--out", out_dir, "output directory (default runs/<file stem>_analysis)");
+  analyze->add_flag("--no-plot", no_plot, "write the HDF5 file only");
+  analyze->add_flag("-q,--quiet", quiet, "no progress output on stderr");
+
+  std::string fit_model, fit_file_path, fit_label = "h";
+  auto* fit = app.add_subcommand("fit", "fit a model to a run file's /analysis or to a CSV of named columns");
+  fit->add_option("MODEL", fit_model, "a fitting_model, e.g. ndt, roering1999 (`vibroheap list fitting_model`)")->required();
+  fit->add_option("FILE", fit_file_path, "a run file with /analysis/<label>, or a CSV with a header of column names")->required();
+  fit->add_option("--label", fit_label, "the analysis in a run file (default h; a continuum run: h_ndt, ...)");
+  fit->add_option("--set", overrides, "a parameter of the model, e.g. fix_friction=false");
+  fit->add_option("--out", out_dir, "output directory (default runs/<file stem>_fit_<model>)");
+  fit->add_flag("--no-plot", no_plot, "write the HDF5 file only");
+  fit->add_flag("-q,--quiet", quiet, "no progress output on stderr");
+
+  std::string plot_dir;
+  auto* plot = app.add_subcommand("plot", "(re)draw the figures of a finished run");
+  plot->add_option("DIR", plot_dir, "a run directory holding run.h5")->required();
+  plot->add_flag("-q,--quiet", quiet, "no progress output on stderr");
+
+  if (auto message = unknown_verb_message(app, argc, argv)) {
+    std::fputs(message->c_str(), stderr);
+    return static_cast<int>(ErrorCategory::kUsage);
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : static_cast<int>(ErrorCategory::kUsage);
+  }
+
+  try {
+    const Registry registry = make_registry();
+    if (*list) return list_plugins(registry, list_kind);
+    if (*describe) return describe_plugin(registry, describe_what);
+    if (*validate) {
+      const StudyFile file = load_with_overrides(study_path, overrides);
+      const ParameterSet config = validate_study(file, registry);
+      std::printf("%s: valid %s study\n", study_path.c_str(), config.type().c_str());
+      return 0;
+    }
+    if (*run) {
+      if (threads > 0) setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+      const StudyFile file = load_with_overrides(study_path, overrides);
+      RunOptions options;
+      options.quiet = quiet;
+      options.plot = !no_plot;
+      options.overwrite = overwrite;
+      options.out_dir = out_dir.empty() ? default_out_dir(study_path, resolve_study(file, registry).type()) : std::filesystem::path(out_dir);
+      const RunResult result = run_study(file, registry, options);
+      std::printf("wrote %s\n", result.data_file.c_str());
+      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
+      return 0;
+    }
+    if (*resume) {
+      if (threads > 0) setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+      const std::filesystem::path dir = resume_dir, checkpoint = dir / "checkpoint.h5";
+      if (!std::filesystem::exists(checkpoint))
+        throw Error(ErrorCategory::kIo, "no checkpoint in '" + resume_dir + "' (expected " + checkpoint.string() +
+                                            ")\n  only checkpointing studies (dem_heap) can be resumed; rerun others with `vibroheap run`");
+      const InputFile in(checkpoint);
+      const std::string text = in.string_attribute("/study/texts", "study_text");
+      if (text.empty()) throw Error(ErrorCategory::kIo, checkpoint.string() + " holds no study file text, so it cannot be resumed");
+      StudyFile file = parse_study_text(text, in.string_attribute("/study/texts", "study_path"));
+      std::istringstream lines(in.string_attribute("/study/texts", "overrides"));
+      for (std::string line; std::getline(lines, line);)
+        if (!line.empty()) apply_override(file, line);
+      RunOptions options;
+      options.quiet = quiet;
+      options.plot = !no_plot;
+      options.out_dir = dir;
+      options.resume = true;
+      const RunResult result = run_study(file, registry, options);
+      std::printf("wrote %s\n", result.data_file.c_str());
+      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
+      return 0;
+    }
+    if (*fit) {
+      const ParameterSet config = resolve_command_table("type = " + json_quote(fit_model) + "\n", "vibroheap fit",
+                                                        PluginKind::kFittingModel, overrides, registry);
+      RunOptions options;
+      options.quiet = quiet;
+      options.plot = !no_plot;
+      options.out_dir = out_dir.empty() ? std::filesystem::path("runs") /
+                                              (std::filesystem::path(fit_file_path).stem().string() + "_fit_" + fit_model)
+                                        : std::filesystem::path(out_dir);
+      const RunResult result = fit_file(fit_file_path, fit_label, {config}, registry, options);
+      std::printf("wrote %s\n", result.data_file.c_str());
+      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
+      return 0;
+    }
+    if (*analyze) {
+      // The analysis is configured like a study table, so the same schema checks and messages apply.
+      std::string table = "type = \"profile_analysis\"\n";
+      if (!analyze_positions.empty()) {
+        table += "positions = [";
+        for (std::size_t i = 0; i < analyze_positions.size(); ++i)
+          table += (i ? ", " : "") + std::to_string(analyze_positions[i]);
+        table += "]\n";
+      }
+      const ParameterSet config =
+          resolve_command_table(table, "vibroheap analyze", PluginKind::kAnalysis, overrides, registry);
+      RunOptions options;
+      options.quiet = quiet;
+      options.plot = !no_plot;
+      options.out_dir = out_dir.empty() ? std::filesystem::path("runs") /
+                                              (std::filesystem::path(analyze_file_path).stem().string() + "_analysis")
+                                        : std::filesystem::path(out_dir);
+      const RunResult result = analyze_file(analyze_file_path, analyze_group, config, registry, options);
+      std::printf("wrote %s\n", result.data_file.c_str());
+      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
+      return 0;
+    }
+    if (*plot) {
+      for (const auto& f : plot_run(plot_dir, quiet)) std::printf("wrote %s\n", f.c_str());
+      return 0;
+    }
+  } catch (const ConfigError& e) {
+    std::fputs(e.what(), stderr);
+    return static_cast<int>(e.category());
+  } catch (const Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return static_cast<int>(e.category());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "error: out of memory: the run needs more memory than this machine has\n"
+                         "  reduce its size (radius, grains, cells, frames) or run it on a larger machine\n");
+    return static_cast<int>(ErrorCategory::kRuntime);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: internal: %s\n  please report this with the command that caused it\n", e.what());
+    return static_cast<int>(ErrorCategory::kRuntime);
+  }
+  return 0;
+}
+
+}  // namespace vibroheap
