@@ -1,6 +1,7 @@
 #include "least_squares.hpp"
 
 #include <Eigen/Dense>
+#include <glog/logging.h>
 #include <cstdio>
 
 namespace vibroheap::fitting {
@@ -93,6 +94,9 @@ class SolverWatch final : public ceres::IterationCallback {
 
 void run_solver(const std::string& model, ceres::Problem& problem, ceres::Solver::Summary& summary,
                 const SolverBudget& budget) {
+  // Ceres reports through glog on stderr ("Logging before InitGoogleLogging() ..."); vibroheap
+  // reports a failed fit itself, with Ceres's reason in the message, so glog stays quiet.
+  FLAGS_minloglevel = google::GLOG_FATAL;
   ceres::Solver::Options options = solver_options();
   options.max_num_iterations = budget.max_iterations;
   options.max_solver_time_in_seconds = budget.max_seconds;

@@ -237,12 +237,12 @@ int run_cli(int argc, char** argv) {
       return 0;
     }
     if (*run) {
-      if (threads > 0) setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
       const StudyFile file = load_with_overrides(study_path, overrides);
       RunOptions options;
       options.quiet = quiet;
       options.plot = !no_plot;
       options.overwrite = overwrite;
+      options.threads = threads;  // to the engine itself: OpenMP read OMP_NUM_THREADS long before
       options.out_dir = out_dir.empty() ? default_out_dir(study_path, resolve_study(file, registry).type()) : std::filesystem::path(out_dir);
       const RunResult result = run_study(file, registry, options);
       std::printf("wrote %s\n", result.data_file.c_str());
@@ -250,7 +250,6 @@ int run_cli(int argc, char** argv) {
       return 0;
     }
     if (*resume) {
-      if (threads > 0) setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
       const std::filesystem::path dir = resume_dir, checkpoint = dir / "checkpoint.h5";
       if (!std::filesystem::exists(checkpoint))
         throw Error(ErrorCategory::kIo, "no checkpoint in '" + resume_dir + "' (expected " + checkpoint.string() +
@@ -267,6 +266,7 @@ int run_cli(int argc, char** argv) {
       options.plot = !no_plot;
       options.out_dir = dir;
       options.resume = true;
+      options.threads = threads;
       const RunResult result = run_study(file, registry, options);
       std::printf("wrote %s\n", result.data_file.c_str());
       for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());

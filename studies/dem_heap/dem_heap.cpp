@@ -134,7 +134,8 @@ class HeapRun {
       : s_(s), law_(law), excitation_(excitation), ctx_(ctx) {
     dir_ = ctx.out_dir;
     checkpoint_path_ = dir_ / "checkpoint.h5";
-    threads_ = s.threads > 0 ? s.threads : omp_get_max_threads();
+    // --threads first, then the study's key, then every core.
+    threads_ = ctx.threads > 0 ? ctx.threads : s.threads > 0 ? s.threads : omp_get_max_threads();
     const double tau = s.units.time();
     // Vibration step: a whole number of steps per period of the excitation's highest frequency, and
     // dt ≤ t_col/resolution for the smallest grain pair (checked once grains exist).
@@ -183,7 +184,7 @@ class HeapRun {
 
   void settle(DemSimulation<D>& sim) {
     const auto chunk = static_cast<std::int64_t>(std::ceil(1.0 / settle_dt_));  // one unit of √(d/g)
-    ctx_.progress.start("settling the heap", s_.settle_time);
+    ctx_.progress.start("settling the heap (" + std::to_string(threads_) + (threads_ == 1 ? " thread)" : " threads)"), s_.settle_time);
     double ke = sim.kinetic_energy() / std::max<std::size_t>(1, sim.grains().free_count());
     while (sim.time() < s_.settle_time) {
       sim.step();
@@ -230,7 +231,8 @@ class HeapRun {
     const auto per_snapshot = std::max<std::int64_t>(1, std::llround(s_.snapshot_interval / (vibration_dt_ * tau)));
     const std::int64_t per_sample = std::max<std::int64_t>(1, steps_per_period_ / 8);
     const std::int64_t per_force = std::max<std::int64_t>(1, steps_per_period_ / 32);
-    ctx_.progress.start("vibrating", s_.vibration_time - vibration_start_);
+    ctx_.progress.start("vibrating (" + std::to_string(threads_) + (threads_ == 1 ? " thread)" : " threads)"),
+                        s_.vibration_time - vibration_start_);
     const auto started = std::chrono::steady_clock::now();
     while (sim.step_count() < total) {
       sim.step();
@@ -598,6 +600,8 @@ class HeapRun {
     out.set_attribute("/heap", "dt_settle", settle_dt_);
     out.set_attribute("/heap", "dt_vibration", vibration_dt_);
     out.set_attribute("/heap", "steps_per_period", static_cast<std::int64_t>(steps_per_period_));
+    // The team that ran this session's last step (a resumed finished run takes none: what was asked).
+    out.set_attribute("/heap", "threads", static_cast<std::int64_t>(sim.team_size() > 0 ? sim.team_size() : threads_));
     const auto& ratio = all["observables/power_ratio"].data;
     double ratio_sum = 0;
     std::size_t ratio_n = 0;

@@ -117,6 +117,13 @@ TEST_F(Cli, FitsThatFailOrCannotDetermineAParameterExitFour) {
   r = run("fit aggregate agg.csv --out out --no-plot --quiet");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.err, "aggregate: row 1 has stddev = 0.000000")) << r.err;
+  // A fit Ceres gives up on says why in vibroheap's words, without glog's lines on the terminal.
+  write("huge.csv", "# units: slope=1, mean_velocity=mm/s\nslope,mean_velocity\n0.1,1e300\n0.2,-1e300\n0.3,1e300\n0.35,1\n");
+  r = run("fit ndt huge.csv --set fix_friction=false --out out --no-plot --quiet");
+  EXPECT_EQ(r.code, 4);
+  EXPECT_EQ(r.err.rfind("error: ndt: the fit did not converge (FAILURE after", 0), 0u) << r.err;
+  EXPECT_FALSE(contains(r.err, "InitGoogleLogging")) << r.err;
+  expect_no_output();
 }
 
 TEST_F(Cli, ASequenceThatDoesNotChangeIsRefusedBeforeTheSolverRuns) {

@@ -161,7 +161,7 @@ void ContactList<D>::partition(std::size_t team) {
   } else {
     // Give more to the threads that got through their work faster (half-way each time, so that
     // noise in the timings does not make the borders swing).
-    bool timed = true;
+    bool timed = balance_on_speed;
     double speed_sum = 0;
     for (const ThreadShare& t : threads) {
       timed = timed && t.seconds > 0 && t.work > 0;

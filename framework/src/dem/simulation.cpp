@@ -17,6 +17,7 @@ DemSimulation<D>::DemSimulation(Grains<D> grains, const ContactLaw& law, DemSett
                                 DemClock clock)
     : grains_(std::move(grains)), law_(&law), settings_(settings), drive_(std::move(drive)), clock_(clock) {
   contacts_.skin = settings_.skin;
+  contacts_.balance_on_speed = settings_.balance_on_speed;
   move_base();
   contacts_.build(grains_);
   evaluate_forces();
@@ -32,6 +33,7 @@ DemSimulation<D>::DemSimulation(Grains<D> grains, ContactList<D> contacts, const
       drive_(std::move(drive)),
       clock_(clock) {
   contacts_.skin = settings_.skin;
+  contacts_.balance_on_speed = settings_.balance_on_speed;
   if (drive_) base_ = drive_(time());
   base_force_ = {};
   for (std::size_t k = 0; k < grains_.prescribed; ++k) base_force_ += grains_.force[k];
@@ -138,6 +140,7 @@ void DemSimulation<D>::step() {
   {
     const std::size_t nb = g.prescribed;
     const int me = omp_get_thread_num();
+    if (me == 0) team_size_ = omp_get_num_threads();  // what the run reports, not what was asked
     // Kick and drift the free grains, move the base, and check displacements and outflow at once.
     // The flags are or-ed without branches so that the loops vectorise: `far` asks for a rebuild
     // (a grain moved more than half the skin since the last build, LAMMPS's "check yes", or its

@@ -134,6 +134,7 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     ctx.out_dir = options.out_dir;
     ctx.study_file = &file;
     ctx.resume = options.resume;
+    ctx.threads = options.threads;
     study->run(ctx);
     throw_if_interrupted();
     std::string overrides = "[";

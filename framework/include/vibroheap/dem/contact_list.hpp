@@ -120,6 +120,7 @@ struct ContactList {
   };
   std::vector<ThreadShare> threads{1};
   void partition(std::size_t threads);
+  bool balance_on_speed = true;  // DemSettings::balance_on_speed
   // Valid after partition(T) for the team size T of the calling region.
   std::pair<std::size_t, std::size_t> my_grains(int thread) const {
     return {thread_first.at(static_cast<std::size_t>(thread)), thread_first.at(static_cast<std::size_t>(thread) + 1)};

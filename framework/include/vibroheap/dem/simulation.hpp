@@ -31,6 +31,9 @@ struct DemSettings {
   double gravity = 1;             // along −vertical [g]
   double skin = 0.3;              // Verlet skin [d]
   int threads = 1;
+  // Thread ranges follow each thread's measured speed (faster on a busy machine); off, they follow
+  // the estimated pair work alone, so that a test reaches the same borders however loaded it is.
+  bool balance_on_speed = true;
   double max_overlap = 0.2;       // stop when δ exceeds this fraction of the smaller radius
   double outflow_level = -1e300;  // free grains whose centre falls below this height leave
 };
@@ -62,6 +65,8 @@ class DemSimulation {
   std::int64_t step_count() const { return clock_.step; }
   const DemClock& clock() const { return clock_; }
   const DemSettings& settings() const { return settings_; }
+  // Threads that ran the last step (OpenMP may give fewer than settings().threads).
+  int team_size() const { return team_size_; }
   const Grains<D>& grains() const { return grains_; }
   const ContactList<D>& contacts() const { return contacts_; }
   // Force the grains exert on the base during the last force evaluation. [m g]
@@ -96,6 +101,7 @@ class DemSimulation {
   Vec<D> base_force_;
   std::vector<std::int64_t> removal_map_;
   std::vector<int> moved_by_, below_by_;  // per-thread flags of a step's first kick
+  int team_size_ = 0;                     // threads of the last step's parallel region
   double base_power_ = 0;
 };
 

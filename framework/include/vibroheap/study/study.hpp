@@ -28,6 +28,7 @@ struct RunContext {
   std::filesystem::path out_dir = {};       // the run directory (checkpoints live here)
   const StudyFile* study_file = nullptr;    // what `resume` needs to rebuild the study
   bool resume = false;                      // continue from out_dir's checkpoint (`vibroheap resume`)
+  int threads = 0;                          // --threads: the team size asked for (0: the study's own choice)
 
   // Writes /profiles/<label>/{time, r, value} and hands the sequence to the study's [analysis].
   void publish_profiles(const std::string& label, ProfileSequence seq);
@@ -50,6 +51,7 @@ struct RunOptions {
   bool plot = true;
   bool resume = false;  // continue a checkpointed run in out_dir
   bool overwrite = false;  // discard an unfinished (resumable) run in out_dir
+  int threads = 0;         // --threads, handed to the engine (0: the study's `threads` key, else all cores)
 };
 
 // Before a run writes into `out_dir`: an unfinished checkpointed run there is never discarded
