@@ -32,24 +32,42 @@ SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file_
 
 
 # ---------------------------------------------------------------- text mutations
+def mutate_lines(lines, kind, rng, max_char):
+    """The mutations every text input gets; returns the new lines, or None for another kind."""
+    if kind == "flip":
+        s = "\n".join(lines)
+        if s:
+            i = rng.randrange(len(s))
+            s = s[:i] + chr(rng.randrange(1, max_char)) + s[i + 1:]
+        return s.split("\n")
+    if kind == "drop":
+        if lines:
+            del lines[rng.randrange(len(lines))]
+        return lines
+    if kind == "dup":
+        if lines:
+            i = rng.randrange(len(lines))
+            lines.insert(i, lines[i])
+        return lines
+    if kind == "swap":
+        if len(lines) > 1:
+            i, j = rng.randrange(len(lines)), rng.randrange(len(lines))
+            lines[i], lines[j] = lines[j], lines[i]
+        return lines
+    if kind == "truncate":
+        s = "\n".join(lines)
+        return s[:rng.randrange(len(s) + 1)].split("\n")
+    return None
+
+
 def mutate_toml(text, rng):
     lines = text.split("\n")
     for _ in range(rng.randint(1, 3)):
         kind = rng.choice(["flip", "drop", "dup", "swap", "rename", "number", "number", "string", "deep",
                            "truncate", "bom", "crlf", "table"])
-        if kind == "flip" and text:
-            s = "\n".join(lines)
-            i = rng.randrange(len(s))
-            s = s[:i] + chr(rng.randrange(1, 256)) + s[i + 1:]
-            lines = s.split("\n")
-        elif kind == "drop" and lines:
-            del lines[rng.randrange(len(lines))]
-        elif kind == "dup" and lines:
-            i = rng.randrange(len(lines))
-            lines.insert(i, lines[i])
-        elif kind == "swap" and len(lines) > 1:
-            i, j = rng.randrange(len(lines)), rng.randrange(len(lines))
-            lines[i], lines[j] = lines[j], lines[i]
+        common = mutate_lines(lines, kind, rng, 256)
+        if common is not None:
+            lines = common
         elif kind == "rename":
             keyed = [i for i, l in enumerate(lines) if "=" in l and not l.lstrip().startswith("#")]
             if keyed:
@@ -74,9 +92,6 @@ def mutate_toml(text, rng):
             depth = rng.choice([70, 1000, 20000])
             opener, closer = rng.choice([("[", "]"), ("{a = ", "}")])
             lines.insert(rng.randrange(len(lines) + 1), "deep = " + opener * depth + "1" + closer * depth)
-        elif kind == "truncate":
-            s = "\n".join(lines)
-            lines = s[:rng.randrange(len(s) + 1)].split("\n")
         elif kind == "bom":
             lines[0] = "\ufeff" + lines[0]
         elif kind == "crlf":
@@ -91,18 +106,9 @@ def mutate_csv(text, rng):
     lines = text.split("\n")
     for _ in range(rng.randint(1, 3)):
         kind = rng.choice(["flip", "drop", "dup", "swap", "cell", "cell", "cell", "truncate", "header", "column"])
-        if kind == "flip" and text:
-            s = "\n".join(lines)
-            i = rng.randrange(len(s))
-            lines = (s[:i] + chr(rng.randrange(1, 128)) + s[i + 1:]).split("\n")
-        elif kind == "drop" and lines:
-            del lines[rng.randrange(len(lines))]
-        elif kind == "dup" and lines:
-            i = rng.randrange(len(lines))
-            lines.insert(i, lines[i])
-        elif kind == "swap" and len(lines) > 1:
-            i, j = rng.randrange(len(lines)), rng.randrange(len(lines))
-            lines[i], lines[j] = lines[j], lines[i]
+        common = mutate_lines(lines, kind, rng, 128)
+        if common is not None:
+            lines = common
         elif kind == "cell":
             data = [i for i, l in enumerate(lines) if "," in l and not l.startswith("#")]
             if data:
@@ -110,9 +116,6 @@ def mutate_csv(text, rng):
                 cells = lines[i].split(",")
                 cells[rng.randrange(len(cells))] = rng.choice(WEIRD_NUMBERS + ["", "NA", "abc", "1,2", " 3 "])
                 lines[i] = ",".join(cells)
-        elif kind == "truncate":
-            s = "\n".join(lines)
-            lines = s[:rng.randrange(len(s) + 1)].split("\n")
         elif kind == "header":
             heads = [i for i, l in enumerate(lines) if l.startswith("#")]
             if heads:
