@@ -176,10 +176,13 @@ TEST_F(Cli, FitStopsOnSigintAndSigtermAndRemovesItsPartialFile) {
 }
 
 TEST_F(Cli, ASecondSignalStopsAtOnce) {
-  write("s.toml", "type = \"continuum_relaxation\"\nscheme = \"explicit\"\noutput_times = [0.0, 1000.0]\n");
-  EXPECT_EQ(shell(dir_, "('" VIBROHEAP_BINARY "' run s.toml --out out --quiet 2>err.txt & pid=$!; sleep 1; kill -INT $pid; "
-                        "kill -INT $pid; wait $pid; exit $?)"),
-            130);
+  // The first SIGINT is looked for between solver iterations (~0.5 s each here); a second one,
+  // 50 ms later, does not wait: partial files removed, exit 130 at once.
+  ASSERT_EQ(run("run '" + kStudies + "continuum_relaxation/study.toml' --set frame_interval=0.01 "
+                "--set 'output_times=[0.0, 3.0]' --out relax --quiet --no-plot").code, 0);
+  const std::string fit = "'" VIBROHEAP_BINARY "' fit relaxation_sequence relax/run.h5 --label h_ndt --out out --no-plot --quiet";
+  EXPECT_EQ(shell(dir_, "(" + fit + " 2>err.txt & pid=$!; sleep 1; kill -INT $pid; sleep 0.05; kill -INT $pid; wait $pid; exit $?)"), 130);
+  EXPECT_EQ(slurp(dir_ / "err.txt"), "error: second signal: stopped at once; partial output removed\n");
   expect_no_output();
 }
 
