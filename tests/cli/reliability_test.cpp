@@ -286,4 +286,20 @@ TEST_F(Cli, SurfaceVelocityOfASmoothContinuumRunIsNoEstimate) {
   EXPECT_EQ(shell(dir_, "'" VIBROHEAP_TEST_PYTHON "' check.py"), 0);
 }
 
+TEST_F(Cli, RunFilesThatHdf5LoopsOnOrCrashesOnEndWithExitFive) {
+  // Found by the fuzz harness (tests/fuzz/regressions): damaged run files on which HDF5 1.10 loops
+  // forever (seed 3, case 2726) or copies past a buffer (seed 7, case 10021) while reading a
+  // string attribute from a corrupt global heap.
+  for (const std::string name : {"hdf5_loops_on_global_heap", "hdf5_crashes_on_global_heap"}) {
+    ASSERT_EQ(shell(dir_, "gzip -dc '" VIBROHEAP_SOURCE_DIR "/tests/fuzz/regressions/" + name + ".h5.gz' > " + name + ".h5"), 0);
+    const auto started = std::chrono::steady_clock::now();
+    const int code = shell(dir_, "VIBROHEAP_READ_TIMEOUT=2 '" VIBROHEAP_BINARY "' fit ndt " + name +
+                                     ".h5 --label h_ndt --out out --no-plot --quiet 2>err.txt");
+    EXPECT_EQ(code, 5) << name << ": " << slurp(dir_ / "err.txt");
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), 30.0);
+    EXPECT_TRUE(contains(slurp(dir_ / "err.txt"), "error: reading '" + name + ".h5' ")) << slurp(dir_ / "err.txt");
+    expect_no_output();
+  }
+}
+
 }  // namespace

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <thread>
 
@@ -40,7 +41,36 @@ extern "C" void on_signal(int signal) {
 
 std::atomic<long long> g_read_started{0};  // steady-clock ns of the read in progress, 0 when none
 std::string g_read_file;
+char g_read_crash_message[kPathMax + 256];  // prepared outside the handler: it may only write()
 std::once_flag g_watchdog_once;
+
+// HDF5 1.10 can also crash on a damaged file (a corrupt global-heap length makes H5HG_read copy
+// beyond its buffer: seen by the fuzz harness). Inside a read of an input file that is the file's
+// fault, not vibroheap's: say so, remove the partial files, exit 5. Anywhere else the signal keeps
+// its default action, so a crash in vibroheap's own code stays visible.
+extern "C" void on_crash(int signal) {
+  if (g_read_started.load() == 0) {
+    std::signal(signal, SIG_DFL);
+    ::raise(signal);
+    return;
+  }
+  remove_partials();
+  [[maybe_unused]] const auto n = ::write(STDERR_FILENO, g_read_crash_message, std::strlen(g_read_crash_message));
+  ::_exit(static_cast<int>(ErrorCategory::kIo));
+}
+
+void install_crash_handlers() {
+  static char alternate_stack[1 << 16];  // a crash may come from a stack that is already exhausted
+  stack_t stack{};
+  stack.ss_sp = alternate_stack;
+  stack.ss_size = sizeof alternate_stack;
+  ::sigaltstack(&stack, nullptr);
+  struct sigaction action{};
+  action.sa_handler = on_crash;
+  action.sa_flags = SA_ONSTACK;
+  sigemptyset(&action.sa_mask);
+  for (int signal : {SIGSEGV, SIGBUS, SIGFPE}) ::sigaction(signal, &action, nullptr);
+}
 
 long long steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -95,8 +125,13 @@ ReadDeadline::ReadDeadline(const std::string& file) {
     const char* env = std::getenv("VIBROHEAP_READ_TIMEOUT");
     const double limit = env && std::atof(env) > 0 ? std::atof(env) : 60.0;
     std::thread(read_watchdog, limit).detach();
+    install_crash_handlers();
   });
   g_read_file = file;
+  std::snprintf(g_read_crash_message, sizeof g_read_crash_message,
+                "error: reading '%s' crashed the HDF5 library: the file is damaged\n"
+                "  check it with `h5dump -H`; the run is abandoned, partial output removed\n",
+                file.c_str());
   g_read_started = steady_ns();
 }
 

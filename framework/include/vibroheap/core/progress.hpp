@@ -41,7 +41,9 @@ void unregister_partial_file(const std::string& path);
 [[noreturn]] void abandon_run(int exit_code, const char* message);
 
 // Runs while one HDF5 read is in progress; past VIBROHEAP_READ_TIMEOUT seconds (default 60) the
-// read is taken to be stuck in a damaged file and the run is abandoned with exit 5.
+// read is taken to be stuck in a damaged file and the run is abandoned with exit 5, and a crash
+// inside the read (SIGSEGV, SIGBUS, SIGFPE in the HDF5 library) is the same: exit 5, a message,
+// no partial file.
 class ReadDeadline {
  public:
   explicit ReadDeadline(const std::string& file);
