@@ -715,7 +715,8 @@ class DemHeap final : public Study {
 };
 
 // Grains in the filled triangle (cone) at the fill's packing fraction, with diameters uniform in
-// [min_diameter, 1]: what the fill will make, within a few per cent.
+// [min_diameter, 1], plus the base: what the fill will make (dem_heap_2d: 5975 estimated, 5891 free
+// and 161 base grains made).
 double estimated_grains(const HeapSettings& h) {
   const double a = h.shape.min_diameter, R = h.shape.radius, phi = h.shape.packing_fraction;
   if (h.dimension == 2) return phi * R * R * h.shape.fill_slope / (kPi / 4 * (1 + a + a * a) / 3) + 2 * R;

@@ -138,7 +138,7 @@ TEST_F(DemHeap, TooLargeTimeStepIsRefusedWithTheFix) {
   // Refused when the study is validated, before any grain exists: the smallest grain the study may
   // draw (min_diameter = 1/√2) sets t_col. `validate` gives the same refusal as `run`.
   const std::string keys = kReduced.substr(0, kReduced.find(" --no-plot"));
-  for (const std::string command : {"run " + kReduced + " --out out", "validate " + keys}) {
+  for (const std::string& command : {"run " + kReduced + " --out out", "validate " + keys}) {
     const std::string verb = command.substr(0, command.find(' '));
     const Result r = run(command + " --set vibration_dt=0.0011");
     EXPECT_EQ(r.code, 3) << verb;
