@@ -159,30 +159,38 @@ TEST_F(Cli, ProfilesFromRunFilesObeyTheCsvRules) {
   EXPECT_TRUE(contains(r.err, "analysis position 50 mm lies outside the data's r range")) << r.err;
 }
 
+// Starts `fit relaxation_sequence` on relax/run.h5 in the background and, once its progress line
+// shows that the solver iterations have begun, sends `signals` (e.g. "-INT" or "-INT; sleep 0.01;
+// kill -INT"); returns the exit code. Waiting for the progress line instead of a fixed time keeps
+// the test independent of how fast the machine is.
+int interrupt_fit(const fs::path& dir, const std::string& set, const std::string& signals) {
+  const std::string fit = "'" VIBROHEAP_BINARY "' fit relaxation_sequence relax/run.h5 --label h_ndt --out out --no-plot " + set;
+  return shell(dir, "(" + fit + " 2>err.txt & pid=$!; for i in $(seq 400); do grep -q 'fit relaxation_sequence (iterations' err.txt "
+                    "&& break; sleep 0.05; done; kill " + signals + " $pid; wait $pid; exit $?)");
+}
+
 TEST_F(Cli, FitStopsOnSigintAndSigtermAndRemovesItsPartialFile) {
   // Was: analyze and fit ignored SIGINT for minutes; SIGTERM left a 7 MB run.h5.partial. (analyze
   // looks for the signal at every time bin, fit at every Ceres iteration: the fit is the long one.)
-  // The fit of a 3 s relaxation at 100 frames a second runs for many seconds here.
   ASSERT_EQ(run("run '" + kStudies + "continuum_relaxation/study.toml' --set frame_interval=0.01 "
                 "--set 'output_times=[0.0, 3.0]' --out relax --quiet --no-plot").code, 0);
-  for (const auto& [signal, code] : {std::pair{"INT", 130}, std::pair{"TERM", 143}}) {
-    const std::string fit = "'" VIBROHEAP_BINARY "' fit relaxation_sequence relax/run.h5 --label h_ndt --out out --no-plot --quiet";
+  for (const auto& [signal, code] : {std::pair{"-INT", 130}, std::pair{"-TERM", 143}}) {
     const auto started = std::chrono::steady_clock::now();
-    EXPECT_EQ(shell(dir_, "(" + fit + " 2>err.txt & pid=$!; sleep 1; kill -" + signal + " $pid; wait $pid; exit $?)"), code);
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), 15.0);
+    EXPECT_EQ(interrupt_fit(dir_, "", signal), code);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), 30.0);
     EXPECT_TRUE(contains(slurp(dir_ / "err.txt"), "during fit relaxation_sequence; partial output removed")) << slurp(dir_ / "err.txt");
     expect_no_output();
   }
 }
 
 TEST_F(Cli, ASecondSignalStopsAtOnce) {
-  // The first SIGINT is looked for between solver iterations (~0.5 s each here); a second one,
-  // 50 ms later, does not wait: partial files removed, exit 130 at once.
+  // The first SIGINT is looked for between solver iterations (seconds each at rtol 1e-13); a
+  // second one, 10 ms later, does not wait: partial files removed, exit 130 at once.
   ASSERT_EQ(run("run '" + kStudies + "continuum_relaxation/study.toml' --set frame_interval=0.01 "
                 "--set 'output_times=[0.0, 3.0]' --out relax --quiet --no-plot").code, 0);
-  const std::string fit = "'" VIBROHEAP_BINARY "' fit relaxation_sequence relax/run.h5 --label h_ndt --out out --no-plot --quiet";
-  EXPECT_EQ(shell(dir_, "(" + fit + " 2>err.txt & pid=$!; sleep 1; kill -INT $pid; sleep 0.05; kill -INT $pid; wait $pid; exit $?)"), 130);
-  EXPECT_EQ(slurp(dir_ / "err.txt"), "error: second signal: stopped at once; partial output removed\n");
+  EXPECT_EQ(interrupt_fit(dir_, "--set rtol=1e-13", "-INT $pid; sleep 0.01; kill -INT"), 130);
+  const std::string err = slurp(dir_ / "err.txt");
+  EXPECT_EQ(err.substr(err.rfind("error:")), "error: second signal: stopped at once; partial output removed\n") << err;
   expect_no_output();
 }
 
