@@ -82,7 +82,7 @@ class SolverWatch final : public ceres::IterationCallback {
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
     // Ceres is not exception-safe across its callbacks: stop it, and throw once it has returned.
     if (interrupt_requested()) return ceres::SOLVER_ABORT;
-    if (progress_) progress_->update(it.iteration, static_cast<std::uint64_t>(it.iteration));
+    if (progress_) progress_->update(it.iteration);  // the label says these are iterations
     return ceres::SOLVER_CONTINUE;
   }
 

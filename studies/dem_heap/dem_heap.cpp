@@ -463,9 +463,9 @@ class HeapRun {
       throw Error(ErrorCategory::kIo, "no checkpoint to resume in " + dir_.string() + " (expected " + checkpoint_path_.string() + ")");
     const InputFile in(checkpoint_path_);
     const StudyState st = read_study_state(in);
-    if (st.whole("dimension", 2, 3) != D) throw Error(ErrorCategory::kIo, "checkpoint " + checkpoint_path_.string() + " holds a " +
-                                                                         std::to_string(st.whole("dimension", 2, 3)) + "D heap, the study a " +
-                                                                         std::to_string(D) + "D one");
+    if (const std::int64_t dimension = st.whole("dimension", 2, 3); dimension != D)
+      throw Error(ErrorCategory::kIo, "checkpoint " + checkpoint_path_.string() + " holds a " + std::to_string(dimension) +
+                                          "D heap, the study a " + std::to_string(D) + "D one");
     DemState<D> state = read_dem_state<D>(in, "/dem");
     phase_ = st.text("phase", {"settle", "vibrate", "done"});
     segments_ = st.whole("segments", 0, 1e9);

@@ -84,7 +84,7 @@ double StudyState::number(const std::string& name) const { return values(name, 1
 const std::vector<double>& StudyState::values(const std::string& name, std::size_t count, bool finite) const {
   auto it = numbers.find(name);
   if (it == numbers.end()) damaged("/study", "it has no study value '" + name + "'");
-  if (count && it->second.size() != count) require_size(it->second, count, "/study", "numbers/" + name);
+  if (count) require_size(it->second, count, "/study", "numbers/" + name);
   if (finite) require_finite(it->second, "/study", "numbers/" + name);
   return it->second;
 }
