@@ -46,7 +46,7 @@ VIBROHEAP_PLUGIN(fitting_model, ndt) {
   s.real("efficiency", "1", "c: start value (the thesis's 0.068)").defaults(0.068).greater_than(0);
   s.real("friction", "1", "μ: the fixed value, or the start value when free (tan θ_c = 0.45 for material 1)").defaults(0.45).greater_than(0);
   s.flag("fix_friction", "keep μ fixed (as the thesis does with μ = tan θ_c) or fit it with c").defaults(true);
-  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the data (A = 0.04 mm, f = 200 Hz: 50.27)").defaults(kStandardVibrationVelocity).greater_than(0);
+  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the data (A = 0.04 mm, f = 200 Hz: 50.27); follows the study's excitation, typed only for data without one (a lab CSV)").defaults(kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
   s.text("x", "data column of slopes").defaults(std::string("slope"));
   s.text("y", "data column of depth-averaged velocities [m/s]").defaults(std::string("mean_velocity"));
   fitting::add_common_options(s);

@@ -41,7 +41,7 @@ VIBROHEAP_PLUGIN(fitting_model, ndt_shear_band) {
   s.real("shear_band", "1", "a: start value (fig 6.1: 3.6)").defaults(3.6).greater_than(0);
   s.real("surface_efficiency", "1", "c₀, fixed (§3.3.3: 0.12)").defaults(0.12).greater_than(0);
   s.real("friction", "1", "μ, fixed (material 1: 0.45)").defaults(0.45).greater_than(0);
-  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the data").defaults(kStandardVibrationVelocity).greater_than(0);
+  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the data; follows the study's excitation, typed only for data without one (a lab CSV)").defaults(kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
   s.text("x", "data column of slopes").defaults(std::string("slope"));
   s.text("y", "data column of depth-averaged velocities [m/s]").defaults(std::string("mean_velocity"));
   fitting::add_common_options(s);

@@ -42,7 +42,7 @@ VIBROHEAP_PLUGIN(fitting_model, ndt_steady_flow) {
   s.real("efficiency", "1", "c: start value").defaults(0.068).greater_than(0);
   s.real("friction", "1", "μ: start (or fixed) value").defaults(0.45).greater_than(0);
   s.flag("fix_friction", "keep μ fixed").defaults(false);
-  s.real("vibration_velocity", "mm/s", "v_vib of the flows (§6.2: 47 mm/s)").defaults(47.0).greater_than(0);
+  s.real("vibration_velocity", "mm/s", "v_vib of the flows (§6.2: 47 mm/s); follows the study's excitation, typed only for data without one (a lab CSV)").defaults(47.0).greater_than(0).follow("vibration_velocity", true);
   s.real("length", "mm", "R: distance from the feed to the outlet (§6.2: 600 mm)").defaults(600.0).greater_than(0);
   s.real("outlet_height", "mm", "h(R) (the thesis: 0)").defaults(0.0).at_least(0);
   s.text("x", "data column of fluxes [m²/s]").defaults(std::string("flux"));

@@ -41,7 +41,7 @@ VIBROHEAP_PLUGIN(fitting_model, ndt_surface) {
   Schema s;
   s.real("surface_efficiency", "1", "c₀: start value (the thesis's 0.11)").defaults(0.11).greater_than(0);
   s.real("friction", "1", "μ, fixed (material 1: 0.45; DEM 2D: 0.29)").defaults(0.45).greater_than(0);
-  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the data").defaults(kStandardVibrationVelocity).greater_than(0);
+  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the data; follows the study's excitation, typed only for data without one (a lab CSV)").defaults(kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
   s.text("x", "data column of slopes").defaults(std::string("slope"));
   s.text("y", "data column of surface velocities [m/s]").defaults(std::string("surface_velocity"));
   fitting::add_common_options(s);

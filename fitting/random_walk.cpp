@@ -70,7 +70,7 @@ VIBROHEAP_PLUGIN(fitting_model, random_walk) {
   s.real("friction", "1", "μ: the fixed value, or the start value when free").defaults(0.45).greater_than(0);
   s.flag("fix_friction", "keep μ fixed").defaults(true);
   s.real("gamma", "1", "Γ of the vibration (the slice's inertia enters as Γ/(2π)²)").defaults(6.0).greater_than(0);
-  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf, to turn v̂ into v = v̂·v_vib/(2π)").defaults(kStandardVibrationVelocity).greater_than(0);
+  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf, to turn v̂ into v = v̂·v_vib/(2π); follows the study's excitation, typed only for data without one (a lab CSV)").defaults(kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
   s.choice("omega", {"alternating", "random"}, "Ω(T̂_c): +1, −1 by turns every cycle (6.16), or seeded random ±1")
       .defaults(std::string("alternating"));
   s.integer("seed", "1", "seed of the random Ω").defaults(std::int64_t{1}).at_least(0);

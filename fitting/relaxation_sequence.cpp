@@ -183,7 +183,7 @@ VIBROHEAP_PLUGIN(fitting_model, relaxation_sequence) {
   s.flag("fit_efficiency", "fit c (or c₀)").defaults(true);
   s.flag("fit_friction", "fit μ").defaults(true);
   s.flag("fit_shear_band", "fit a (ndt_shear_band only)").defaults(false);
-  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the experiment").defaults(fitting::kStandardVibrationVelocity).greater_than(0);
+  s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the experiment; follows the study's excitation, typed only for data without one (a lab CSV)").defaults(fitting::kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
   s.choice("edge", {"outflow", "wall"}, "edge condition of the model").defaults(std::string("outflow"));
   s.real("edge_height", "mm", "h_R of the outflow edge").defaults(1.0).at_least(0);
   s.real("cell_size", "mm", "grid of the model (unset: the data's sample spacing)").unset_by_default().greater_than(0);

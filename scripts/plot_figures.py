@@ -44,10 +44,23 @@ def draw(h5, fig_spec, out_dir):
                     x = x[s["row"]]
             x = x * s["x_scale"]
             y = y * s["y_scale"]
-            kwargs = dict(STYLES.get(s["style"], STYLES["line"]))
-            if s["color"]:
-                kwargs["color"] = s["color"]
-            ax.plot(x, y, label=s["label"] or None, **kwargs)
+            style = s["style"]
+            err = None
+            if s.get("yerr"):
+                err = np.asarray(h5[s["yerr"]][()], dtype=float)
+                if s["row"] >= 0:
+                    err = err[s["row"]]
+                err = err * s["y_scale"]
+            colour = {"color": s["color"]} if s["color"] else {}
+            if style == "errorbar":  # seed means ± 1σ
+                ax.errorbar(x, y, yerr=err, fmt="o", capsize=3, markersize=4, label=s["label"] or None, **colour)
+            elif style == "band":  # a reference value ± 1σ (e.g. the thesis's c = 0.068 ± 0.014)
+                ax.fill_between(x, y - err, y + err, alpha=0.2, label=s["label"] or None, **colour)
+                ax.plot(x, y, linestyle=":", linewidth=0.9, **colour)
+            else:
+                kwargs = dict(STYLES.get(style, STYLES["line"]))
+                kwargs.update(colour)
+                ax.plot(x, y, label=s["label"] or None, **kwargs)
         if panel["logx"]:
             ax.set_xscale("log")
         if panel["logy"]:

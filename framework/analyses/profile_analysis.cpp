@@ -44,6 +44,8 @@ class ProfileAnalysis final : public Analysis {
     }
     out.set_attribute(g, "bins_without_mean_velocity", no_slope);
     out.set_attribute(g, "bins_without_surface_velocity", no_surface);
+    out.set_attribute(g, "bins_without_mean_velocity.unit", std::string("1"));  // counts, for the ensemble table
+    out.set_attribute(g, "bins_without_surface_velocity.unit", std::string("1"));
     std::printf("analysis of %s: %zu positions × %zu time bins", label.c_str(), np, nb);
     if (no_slope) std::printf("; %lld without slope or v̄ (no estimate)", static_cast<long long>(no_slope));
     if (no_surface) std::printf("; %lld without surface velocity (no texture or no accepted lag)", static_cast<long long>(no_surface));
@@ -103,8 +105,8 @@ std::vector<double> scaled(const std::vector<double>& xs, double factor) {
 
 VIBROHEAP_PLUGIN(analysis, profile_analysis) {
   Schema s;
-  s.reals("positions", "mm", "analysis positions r′ (experiment: 5, 15, 25, 35 mm; DEM: 10, 20, 30 mm)")
-      .defaults(std::vector<double>{5, 15, 25, 35}).greater_than(0);
+  s.reals("positions", "mm", "analysis positions r′ (experiment: 5, 15, 25, 35 mm; DEM: 10, 20, 30 mm); default: the study's measurement positions where it has them")
+      .defaults(std::vector<double>{5, 15, 25, 35}).greater_than(0).follow("positions", false);
   s.real("slope_window", "mm", "Δr: the local slope is the least-squares slope over r′ ± Δr/2").defaults(10.0).greater_than(0);
   s.reals("bin_edges", "s", "explicit time-bin edges (unset: log bins from start_time)").unset_by_default().at_least(0);
   s.real("start_time", "s", "first edge of the log bins").defaults(0.0).at_least(0);

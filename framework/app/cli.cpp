@@ -16,6 +16,7 @@
 #include "vibroheap/config/study_file.hpp"
 #include "vibroheap/core/progress.hpp"
 #include "vibroheap/core/version.hpp"
+#include "vibroheap/ensemble/runner.hpp"
 #include "vibroheap/io/output_file.hpp"
 #include "vibroheap/study/study.hpp"
 
@@ -167,6 +168,8 @@ int run_cli(int argc, char** argv) {
   auto* validate = app.add_subcommand("validate", "check a study file completely without running it");
   validate->add_option("STUDY", study_path, "study TOML file")->required();
   validate->add_option("--set", overrides, "override a key: key.path=value (repeatable)");
+  std::vector<std::string> sweeps;
+  validate->add_option("--sweep", sweeps, "sweep a key: KEY=V1,V2,... (repeatable; every point is validated)");
 
   std::string out_dir;
   std::vector<double> analyze_positions;
@@ -182,6 +185,19 @@ int run_cli(int argc, char** argv) {
   run->add_flag("--no-plot", no_plot, "write the HDF5 file only");
   run->add_flag("--overwrite", overwrite, "discard an unfinished (resumable) run in the output directory");
   run->add_flag("-q,--quiet", quiet, "no progress output on stderr");
+  run->add_option("--sweep", sweeps, "sweep a key: KEY=V1,V2,... (repeatable; adds to or replaces the file's [sweep])");
+  int jobs = 1;
+  run->add_option("--jobs", jobs, "sweep points run at once, each its own process (default 1)")->check(CLI::Range(1, 4096));
+  std::string shard_text;
+  run->add_option("--shard", shard_text, "run only the sweep points I, I+N, ... of a sweep: I/N, e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT");
+  bool as_point = false;
+  run->add_flag("--point", as_point, "run the file as one plain study, ignoring its [sweep] (how a sweep runs its points)");
+
+  std::string collect_dir;
+  auto* collect = app.add_subcommand("collect", "build a sweep's results table, ensemble fits and figures from its finished points");
+  collect->add_option("DIR", collect_dir, "the sweep directory (holding sweep.json and points/)")->required();
+  collect->add_flag("--no-plot", no_plot, "write the HDF5 and CSV files only");
+  collect->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
   std::string resume_dir;
   auto* resume = app.add_subcommand("resume", "continue an interrupted checkpointed run (dem_heap) to its end and finish it");
@@ -231,13 +247,53 @@ int run_cli(int argc, char** argv) {
     if (*list) return list_plugins(registry, list_kind);
     if (*describe) return describe_plugin(registry, describe_what);
     if (*validate) {
-      const StudyFile file = load_with_overrides(study_path, overrides);
+      StudyFile file = load_with_overrides(study_path, overrides);
+      const EnsembleSpec ensemble = take_ensemble(file, sweeps);
+      if (ensemble.sweeps()) {
+        const auto points = sweep_points(ensemble);
+        const auto configs = validate_points(file, points, registry);
+        std::printf("%s: valid sweep of %zu %s points\n", study_path.c_str(), points.size(), configs.front().type().c_str());
+        return 0;
+      }
       const ParameterSet config = validate_study(file, registry);
       std::printf("%s: valid %s study\n", study_path.c_str(), config.type().c_str());
       return 0;
     }
+    if (*collect) {
+      for (const auto& f : collect_ensemble(collect_dir, registry, quiet, !no_plot)) std::printf("wrote %s\n", f.c_str());
+      return 0;
+    }
     if (*run) {
-      const StudyFile file = load_with_overrides(study_path, overrides);
+      StudyFile file = load_with_overrides(study_path, overrides);
+      const EnsembleSpec ensemble = take_ensemble(file, as_point ? std::vector<std::string>{} : sweeps);
+      if (ensemble.sweeps() && !as_point) {
+        SweepOptions options;
+        options.study_path = study_path;
+        options.overrides = overrides;
+        options.sweeps = sweeps;
+        options.jobs = jobs;
+        options.threads = threads;
+        options.quiet = quiet;
+        options.plot = !no_plot;
+        options.overwrite = overwrite;
+        if (!shard_text.empty()) {
+          const auto slash = shard_text.find('/');
+          try {
+            if (slash == std::string::npos) throw std::invalid_argument("no slash");
+            std::size_t used = 0;
+            options.shard = std::stoul(shard_text.substr(0, slash), &used);
+            if (used != slash) throw std::invalid_argument("trailing");
+            options.shards = std::stoul(shard_text.substr(slash + 1), &used);
+            if (used != shard_text.size() - slash - 1) throw std::invalid_argument("trailing");
+          } catch (const std::exception&) {
+            throw Error(ErrorCategory::kUsage, "--shard " + shard_text + ": expected I/N, e.g. --shard 0/4 (the first of four shards)");
+          }
+        }
+        options.out_dir = out_dir.empty() ? default_out_dir(study_path, "sweep") : std::filesystem::path(out_dir);
+        return run_sweep(file, ensemble, options, registry);
+      }
+      if (!shard_text.empty() || jobs != 1)
+        throw Error(ErrorCategory::kUsage, "--jobs and --shard are for sweeps: this study has no [sweep] and no --sweep was given");
       RunOptions options;
       options.quiet = quiet;
       options.plot = !no_plot;
@@ -258,6 +314,7 @@ int run_cli(int argc, char** argv) {
       const std::string text = in.string_attribute("/study/texts", "study_text");
       if (text.empty()) throw Error(ErrorCategory::kIo, checkpoint.string() + " holds no study file text, so it cannot be resumed");
       StudyFile file = parse_study_text(text, in.string_attribute("/study/texts", "study_path"));
+      take_ensemble(file, {});  // a sweep point: its values are among the overrides
       std::istringstream lines(in.string_attribute("/study/texts", "overrides"));
       for (std::string line; std::getline(lines, line);)
         if (!line.empty()) apply_override(file, line);

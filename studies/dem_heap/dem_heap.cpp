@@ -590,15 +590,15 @@ class HeapRun {
     for (std::size_t n = 0; n < settled_h.size(); ++n) settled_h[n] = settled_.profile[n] * L;
     out.write("/heap/settled_profile", std::span<const double>(settled_h), "m");
     out.write("/heap/settled_profile_r", std::span<const double>(seq.r), "m");
-    out.set_attribute("/heap", "tan_repose", settled_.slope);
-    out.set_attribute("/heap", "settled_base_force_ratio", settled_.base_ratio);
-    out.set_attribute("/heap", "fill_packing_fraction", fill_.packing_fraction);
+    out.set_attribute("/heap", "tan_repose", settled_.slope, "1");
+    out.set_attribute("/heap", "settled_base_force_ratio", settled_.base_ratio, "1");
+    out.set_attribute("/heap", "fill_packing_fraction", fill_.packing_fraction, "1");
     out.set_attribute("/heap", "fill_grains", static_cast<std::int64_t>(fill_.grains));
     out.set_attribute("/heap", "settled_grains", static_cast<std::int64_t>(settled_.grains));
-    out.set_attribute("/heap", "settle_time", settled_.time * s_.units.time());
-    out.set_attribute("/heap", "settle_kinetic_energy_per_grain", settled_.ke);
-    out.set_attribute("/heap", "dt_settle", settle_dt_);
-    out.set_attribute("/heap", "dt_vibration", vibration_dt_);
+    out.set_attribute("/heap", "settle_time", settled_.time * s_.units.time(), "s");
+    out.set_attribute("/heap", "settle_kinetic_energy_per_grain", settled_.ke, "m g d");
+    out.set_attribute("/heap", "dt_settle", settle_dt_, "sqrt(d/g)");
+    out.set_attribute("/heap", "dt_vibration", vibration_dt_, "sqrt(d/g)");
     out.set_attribute("/heap", "steps_per_period", static_cast<std::int64_t>(steps_per_period_));
     // The team that ran this session's last step (a resumed finished run takes none: what was asked).
     out.set_attribute("/heap", "threads", static_cast<std::int64_t>(sim.team_size() > 0 ? sim.team_size() : threads_));
@@ -612,11 +612,14 @@ class HeapRun {
       }
     const double mean_ratio = ratio_n ? ratio_sum / double(ratio_n) : std::nan("");
     out.set_attribute("/observables/power_ratio", "mean_after_ramp", mean_ratio);
+    out.set_attribute("/heap", "power_ratio_after_ramp", mean_ratio, "1");  // W'_vib/(M g v_vib) (5.2), for the results table
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
-    out.set_attribute("/heap", "wall_time_this_session", wall);
+    out.set_attribute("/heap", "wall_time_this_session", wall, "s");
     // What the measurements, segments and checkpoints cost while vibrating (this session).
     const double output_fraction = vibration_seconds_ > 0 ? output_seconds_ / vibration_seconds_ : std::nan("");
-    out.set_attribute("/heap", "output_time_fraction", output_fraction);
+    out.set_attribute("/heap", "output_time_fraction", output_fraction, "1");
+    const auto left = static_cast<double>(sim.clock().removed - removed_before_);
+    out.set_attribute("/heap", "outflow_fraction", settled_.grains ? left / double(settled_.grains) : std::nan(""), "1");
     // XDMF next to the run file, for ParaView.
     SnapshotLayout layout{D, max_grains_, st, {}, ctx_.out.final_path().filename().string()};
     for (double c : all["snapshot/count"].data) layout.counts.push_back(static_cast<std::size_t>(c));
@@ -791,7 +794,7 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
   s.real("profile_interval", "s", "surface and depth profiles every this long (the lab profiler's 50 Hz: 0.02 s)").defaults(0.02).greater_than(0);
   s.real("snapshot_interval", "s", "particle snapshots every this long").defaults(0.25).greater_than(0);
   s.reals("positions", "mm", "analysis positions of the velocity and packing-fraction profiles (thesis §5.3: 10, 20, 30 mm)")
-      .defaults(std::vector<double>{10.0, 20.0, 30.0});
+      .defaults(std::vector<double>{10.0, 20.0, 30.0}).share_as("positions");
   s.integer("depth_bins", "1", "depth bins of 1 d below the local surface").defaults(std::int64_t{40}).at_least(1);
   s.integer("checkpoint_steps", "1", "checkpoint every this many steps (0: only by time and on SIGINT/SIGTERM)")
       .defaults(std::int64_t{0}).at_least(0);

@@ -29,6 +29,9 @@ class FitLabData final : public Study {
 VIBROHEAP_PLUGIN(study, fit_lab_data) {
   Schema s = study_schema();
   s.text("file", "the profile CSV (relative to the study file)");
+  s.plugin("excitation", PluginKind::kExcitation,
+           "the plate motion of the experiment that recorded the file; the fits' v_vib follows it (unset: typed in each fit)")
+      .unset_by_default();
   registry.add<Study>(
       PluginInfo{.name = "fit_lab_data",
                  .summary = "import a lab profile CSV; its [analysis] and [[fits]] give c and c₀ with uncertainties",

@@ -1,6 +1,8 @@
 #include "vibroheap/config/study_file.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <fstream>
 #include <map>
@@ -233,19 +235,7 @@ StudyFile parse_study_text(const std::string& text, const std::string& name) {
   return parse_stream(in, name);
 }
 
-void apply_override(StudyFile& study, const std::string& assignment) {
-  const Location origin{"--set " + assignment, 0, 0};
-  auto fail = [&](std::string message, std::vector<std::string> notes = {}) {
-    Diagnostics all;
-    all.add(Diagnostic{origin, std::move(message), std::move(notes), ErrorCategory::kUsage});
-    throw ConfigError(std::move(all));
-  };
-  const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    fail("expected key.path=value", {"example: --set excitation.amplitude=0.05"});
-  const std::string key_path = assignment.substr(0, eq);
-  const std::string text = assignment.substr(eq + 1);
-
+ConfigNode parse_value_text(const std::string& text, const Location& origin) {
   ConfigNode value;
   try {
     std::istringstream in("value = " + text);
@@ -265,7 +255,56 @@ void apply_override(StudyFile& study, const std::string& assignment) {
   };
   shift(value);
   value.where = value.key_where = origin;
+  return value;
+}
 
+std::string toml_text(const ConfigNode& node) {
+  using K = ConfigNode::Kind;
+  switch (node.kind) {
+    case K::kBool: return node.boolean ? "true" : "false";
+    case K::kInt: return std::to_string(node.integer);
+    case K::kReal: {
+      std::string s = exact_number_str(node.real);
+      if (s.find_first_of(".eEna") == std::string::npos) s += ".0";  // stays a TOML float
+      return s;
+    }
+    case K::kString: return json_quote(node.string);
+    case K::kArray: {
+      std::string s = "[";
+      for (std::size_t i = 0; i < node.array.size(); ++i) s += (i ? ", " : "") + toml_text(node.array[i]);
+      return s + "]";
+    }
+    case K::kTable: {
+      std::string s = "{";
+      for (std::size_t i = 0; i < node.table.size(); ++i)
+        s += (i ? ", " : "") + json_quote(node.table[i].first) + " = " + toml_text(node.table[i].second);
+      return s + "}";
+    }
+    case K::kOther: return node.string;
+  }
+  return "";
+}
+
+void apply_override(StudyFile& study, const std::string& assignment) {
+  const Location origin{"--set " + assignment, 0, 0};
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    Diagnostics all;
+    all.add(Diagnostic{origin, "expected key.path=value", {"example: --set excitation.amplitude=0.05"}, ErrorCategory::kUsage});
+    throw ConfigError(std::move(all));
+  }
+  set_study_value(study, assignment.substr(0, eq), parse_value_text(assignment.substr(eq + 1), origin), origin);
+  study.overrides.back() = assignment;
+}
+
+void set_study_value(StudyFile& study, const std::string& key_path, ConfigNode value, const Location& origin) {
+  auto fail = [&](std::string message, std::vector<std::string> notes = {}) {
+    Diagnostics all;
+    all.add(Diagnostic{origin, std::move(message), std::move(notes), ErrorCategory::kUsage});
+    throw ConfigError(std::move(all));
+  };
+  value.where = value.key_where = origin;
+  const std::string recorded = key_path + "=" + toml_text(value);
   std::vector<std::string> keys;
   for (std::size_t start = 0;;) {
     const auto dot = key_path.find('.', start);
@@ -324,7 +363,7 @@ void apply_override(StudyFile& study, const std::string& assignment) {
     }
     table = next;
   }
-  study.overrides.push_back(assignment);
+  study.overrides.push_back(recorded);
 }
 
 namespace {
@@ -558,10 +597,122 @@ ParameterSet resolve_plugin(const ConfigNode& table, PluginKind kind, const std:
   return p ? std::move(*p) : ParameterSet(kind, "", path);
 }
 
+namespace {
+
+struct Provided {
+  DerivedValue value;
+  bool ambiguous = false;
+};
+
+void add_provided(std::map<std::string, Provided>& provided, DerivedValue v) {
+  auto [it, fresh] = provided.try_emplace(v.name, Provided{v});
+  if (!fresh) it->second.ambiguous = true;  // two plugins imply it: the user says which
+}
+
+// What the study and its own plugins imply: shared study parameters and each direct plugin's
+// derived values (the excitation's v_vib).
+std::map<std::string, Provided> provided_values(const ParameterSet& root, const Registry& registry) {
+  std::map<std::string, Provided> provided;
+  const PluginInfo* info = registry.find(root.kind(), root.type());
+  if (!info) return provided;
+  for (const ParameterSpec& spec : info->parameters.specs())
+    if (!spec.shares.empty() && root.values().count(spec.name))
+      add_provided(provided, {spec.shares, root.values().at(spec.name), spec.unit, "the study's " + spec.name});
+  const auto seed = root.values().count("seed") ? static_cast<std::uint64_t>(root.integer("seed")) : 1;
+  for (const auto& [name, child] : root.children()) {
+    const PluginInfo* child_info = registry.find(child.kind(), child.type());
+    if (!child_info || !child_info->derived) continue;
+    try {
+      for (DerivedValue v : child_info->derived(child, PluginContext{registry, seed})) {
+        v.origin += " [" + child.path() + "] (" + child.type() + ")";
+        add_provided(provided, std::move(v));
+      }
+    } catch (const Error&) {
+      // the plugin cannot be built: building the study reports why
+    }
+  }
+  return provided;
+}
+
+std::optional<Value> convert_unit(const Value& v, const std::string& from, const std::string& to) {
+  double factor = 1;
+  if (from != to) {
+    const auto f = unit_si_factor(from), t = unit_si_factor(to);
+    if (!f || !t) return std::nullopt;
+    factor = *f / *t;
+  }
+  if (const auto* d = std::get_if<double>(&v)) return Value{*d * factor};
+  if (const auto* xs = std::get_if<std::vector<double>>(&v)) {
+    std::vector<double> ys(*xs);
+    for (double& y : ys) y *= factor;
+    return Value{std::move(ys)};
+  }
+  return from == to ? std::optional<Value>(v) : std::nullopt;
+}
+
+bool agrees(const Value& a, const Value& b) {
+  auto close = [](double x, double y) { return std::abs(x - y) <= 1e-6 * std::max(std::abs(x), std::abs(y)); };
+  if (a.index() != b.index()) return false;
+  if (const auto* x = std::get_if<double>(&a)) return close(*x, std::get<double>(b));
+  if (const auto* xs = std::get_if<std::vector<double>>(&a)) {
+    const auto& ys = std::get<std::vector<double>>(b);
+    if (xs->size() != ys.size()) return false;
+    for (std::size_t i = 0; i < xs->size(); ++i)
+      if (!close((*xs)[i], ys[i])) return false;
+    return true;
+  }
+  return a == b;
+}
+
+void link_tree(ParameterSet& node, const std::map<std::string, Provided>& provided, const Registry& registry,
+               Diagnostics& out) {
+  if (const PluginInfo* info = registry.find(node.kind(), node.type())) {
+    for (const ParameterSpec& spec : info->parameters.specs()) {
+      if (spec.follows.empty() || !node.values().count(spec.name)) continue;
+      auto it = provided.find(spec.follows);
+      if (it == provided.end() || it->second.ambiguous) continue;
+      const DerivedValue& d = it->second.value;
+      const auto implied = convert_unit(d.value, d.unit, spec.unit);
+      if (!implied) continue;
+      const std::string shown = value_str(*implied) + (spec.unit == "1" ? "" : " " + spec.unit);
+      if (!node.given(spec.name)) {
+        node.set(spec.name, *implied);
+      } else if (spec.follows_strictly && !agrees(node.values().at(spec.name), *implied)) {
+        Diagnostic problem = value_problem(node, spec.name, "contradicts the study: " + d.origin + " is " + shown +
+                                                                " (more than 1e-6 relative apart)");
+        problem.notes.push_back("fix: remove '" + node.key_path(spec.name) + "'; it follows from " + d.origin +
+                                " (or change that plugin so that it implies the value you typed)");
+        out.add(std::move(problem));
+      }
+    }
+  }
+  for (auto& [name, child] : node.children()) link_tree(child, provided, registry, out);
+  for (auto& [name, list] : node.lists())
+    for (ParameterSet& child : list) link_tree(child, provided, registry, out);
+}
+
+}  // namespace
+
+void link_derived_values(ParameterSet& tree, const std::vector<DerivedValue>& values, const Registry& registry,
+                         Diagnostics& out) {
+  std::map<std::string, Provided> provided;
+  for (const auto& v : values) add_provided(provided, v);
+  link_tree(tree, provided, registry, out);
+}
+
+std::vector<DerivedValue> derived_values(const ParameterSet& study, const Registry& registry) {
+  std::vector<DerivedValue> values;
+  for (const auto& [name, p] : provided_values(study, registry))
+    if (!p.ambiguous) values.push_back(p.value);
+  return values;
+}
+
 ParameterSet resolve_study(const StudyFile& study, const Registry& registry) {
   Diagnostics out;
   auto params = resolve_table(&study.root, Location{study.path, 1, 1}, PluginKind::kStudy, "", "", registry, out);
   if (!out.empty() || !params) throw ConfigError(std::move(out));
+  link_tree(*params, provided_values(*params, registry), registry, out);
+  if (!out.empty()) throw ConfigError(std::move(out));
   return std::move(*params);
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 namespace vibroheap {
@@ -200,6 +201,47 @@ const Location& ParameterSet::where(const std::string& name) const {
   if (auto it = origins_.find(name); it != origins_.end() && !it->second.file.empty()) return it->second;
   if (auto it = children_.find(name); it != children_.end()) return it->second.location();
   return location_;
+}
+
+std::string exact_number_str(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char text[40];
+  for (int precision = 1; precision <= 17; ++precision) {  // the shortest decimal that reads back exactly
+    std::snprintf(text, sizeof text, "%.*g", precision, x);
+    if (std::strtod(text, nullptr) == x) break;
+  }
+  return text;
+}
+
+bool ParameterSet::given(const std::string& name) const {
+  auto it = origins_.find(name);
+  return it != origins_.end() && !it->second.file.empty();
+}
+
+namespace {
+struct SiUnit {
+  double factor;
+  const char* si;
+};
+const std::map<std::string, SiUnit>& si_units() {
+  static const std::map<std::string, SiUnit> kUnits = {
+      {"1", {1.0, "1"}},         {"m", {1.0, "m"}},          {"mm", {1e-3, "m"}},       {"um", {1e-6, "m"}},
+      {"s", {1.0, "s"}},         {"ms", {1e-3, "s"}},        {"Hz", {1.0, "Hz"}},       {"m/s", {1.0, "m/s"}},
+      {"mm/s", {1e-3, "m/s"}},   {"m/s^2", {1.0, "m/s^2"}},  {"mm/s^2", {1e-3, "m/s^2"}}, {"m^2/s", {1.0, "m^2/s"}},
+      {"mm^2/s", {1e-6, "m^2/s"}}, {"kg", {1.0, "kg"}},      {"kg/m^3", {1.0, "kg/m^3"}}};
+  return kUnits;
+}
+}  // namespace
+
+std::optional<double> unit_si_factor(const std::string& unit) {
+  if (auto it = si_units().find(unit); it != si_units().end()) return it->second.factor;
+  return std::nullopt;
+}
+
+std::string si_unit_of(const std::string& unit) {
+  if (auto it = si_units().find(unit); it != si_units().end()) return it->second.si;
+  return unit;
 }
 
 void ParameterSet::set(const std::string& name, Value v, Location where) {

@@ -231,6 +231,11 @@ void OutputFile::set_attribute(const std::string& object, const std::string& nam
   put_numeric_attribute(obj, name, H5T_NATIVE_DOUBLE, &value, 1);
 }
 
+void OutputFile::set_attribute(const std::string& object, const std::string& name, double value, const std::string& unit) {
+  set_attribute(object, name, value);
+  set_attribute(object, name + ".unit", unit);
+}
+
 void OutputFile::set_attribute(const std::string& object, const std::string& name, std::int64_t value) {
   Id obj(open_or_create_group(id(), object), H5Oclose);
   put_numeric_attribute(obj, name, H5T_NATIVE_INT64, &value, 1);
@@ -326,6 +331,62 @@ std::string InputFile::string_attribute(const std::string& object, const std::st
   std::string out(H5Tget_size(type), '\0');
   H5Aread(attr, type, out.data());
   while (!out.empty() && out.back() == '\0') out.pop_back();
+  return out;
+}
+
+std::vector<std::string> InputFile::members(const std::string& group) const {
+  const ReadDeadline deadline(path_.string());
+  Id g(H5Gopen2(file_->id, group.c_str(), H5P_DEFAULT), H5Gclose);
+  if (!g.ok()) io_fail("no group '" + group + "'", path_);
+  std::vector<std::string> names;
+  auto collect = [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
+    static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+    return 0;
+  };
+  H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect, &names);
+  return names;
+}
+
+bool InputFile::is_group(const std::string& path) const {
+  if (!exists(path)) return false;
+  const ReadDeadline deadline(path_.string());
+  H5O_info_t info;
+  return H5Oget_info_by_name(file_->id, path.c_str(), &info, H5P_DEFAULT) >= 0 && info.type == H5O_TYPE_GROUP;
+}
+
+std::vector<std::pair<std::string, double>> InputFile::numeric_attributes(const std::string& object) const {
+  const ReadDeadline deadline(path_.string());
+  Id obj(H5Oopen(file_->id, object.c_str(), H5P_DEFAULT), H5Oclose);
+  if (!obj.ok()) io_fail("no object '" + object + "'", path_);
+  std::vector<std::pair<std::string, double>> out;
+  auto collect = [](hid_t location, const char* name, const H5A_info_t*, void* data) -> herr_t {
+    Id attr(H5Aopen(location, name, H5P_DEFAULT), H5Aclose);
+    Id type(H5Aget_type(attr), H5Tclose);
+    Id space(H5Aget_space(attr), H5Sclose);
+    const H5T_class_t cls = H5Tget_class(type);
+    if ((cls == H5T_INTEGER || cls == H5T_FLOAT) && H5Sget_simple_extent_npoints(space) == 1) {
+      double v = 0;
+      if (H5Aread(attr, H5T_NATIVE_DOUBLE, &v) >= 0) static_cast<std::vector<std::pair<std::string, double>>*>(data)->emplace_back(name, v);
+    }
+    return 0;
+  };
+  H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect, &out);
+  return out;
+}
+
+std::vector<std::string> InputFile::read_strings(const std::string& path) const {
+  const ReadDeadline deadline(path_.string());
+  Id dset(H5Dopen2(file_->id, path.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!dset.ok()) io_fail("no dataset '" + path + "'", path_);
+  Id space(H5Dget_space(dset), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  Id file_type(H5Dget_type(dset), H5Tclose);
+  if (n < 0 || H5Tis_variable_str(file_type) <= 0) io_fail("'" + path + "' is not a dataset of strings", path_);
+  std::vector<char*> ptrs(static_cast<std::size_t>(n), nullptr);
+  if (n && H5Dread(dset, file_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0) io_fail("cannot read '" + path + "'", path_);
+  std::vector<std::string> out;
+  for (char* p : ptrs) out.emplace_back(p ? p : "");
+  H5Dvlen_reclaim(file_type, space, H5P_DEFAULT, ptrs.data());
   return out;
 }
 

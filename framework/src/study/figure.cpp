@@ -31,7 +31,7 @@ std::string figures_to_json(const std::vector<Figure>& figures) {
         s += (i ? ", " : "") + std::string("{\"x\": ") + json_quote(se.x) + ", \"y\": " + json_quote(se.y) +
              ", \"label\": " + json_quote(se.label) + ", \"row\": " + std::to_string(se.row) +
              ", \"x_scale\": " + num(se.x_scale) + ", \"y_scale\": " + num(se.y_scale) +
-             ", \"style\": " + json_quote(se.style) + ", \"color\": " + json_quote(se.color) + "}";
+             ", \"style\": " + json_quote(se.style) + ", \"color\": " + json_quote(se.color) + ", \"yerr\": " + json_quote(se.yerr) + "}";
       }
       s += "]}";
     }

@@ -8,6 +8,7 @@
 
 #include "vibroheap/analysis/analysis.hpp"
 #include "vibroheap/fitting/fitting_model.hpp"
+#include "vibroheap/config/study_file.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/core/version.hpp"
 #include "vibroheap/study/study.hpp"
@@ -55,6 +56,8 @@ std::pair<double, std::string> display(const std::string& unit) {
   return {1.0, unit == "1" ? "" : unit};
 }
 
+}  // namespace
+
 // Each fitting model on one table: /fits/<label>/<model>, a printed table, and a figure.
 void run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
               const Registry& registry, OutputFile& out, std::vector<Figure>& figures) {
@@ -82,6 +85,8 @@ void run_fits(const std::vector<ParameterSet>& models, const FitData& data, cons
   }
 }
 
+namespace {
+
 void write_provenance(OutputFile& out, const std::string& config_json, const std::string& study, std::int64_t seed) {
   out.set_attribute("/parameters", "config", config_json);
   out.set_attribute("/parameters", "study", study);
@@ -89,6 +94,31 @@ void write_provenance(OutputFile& out, const std::string& config_json, const std
   out.set_attribute("/parameters", "vibroheap_version", std::string(kVersion));
   out.set_attribute("/parameters", "git_sha", std::string(kGitSha));
   out.set_attribute("/parameters", "libraries", library_versions());
+}
+
+// What the study implied for its followers (its excitation's v_vib, ...), in SI, so that
+// `vibroheap fit` of this file links its models the same way: /parameters attributes derived.<name>.
+void write_derived_values(OutputFile& out, const std::vector<DerivedValue>& values) {
+  for (const DerivedValue& v : values) {
+    const auto* number = std::get_if<double>(&v.value);
+    const auto factor = unit_si_factor(v.unit);
+    if (!number || !factor) continue;
+    out.set_attribute("/parameters", "derived." + v.name, *number * *factor, si_unit_of(v.unit));
+    out.set_attribute("/parameters", "derived." + v.name + ".origin", v.origin);
+  }
+}
+
+std::vector<DerivedValue> read_derived_values(const std::filesystem::path& file) {
+  std::vector<DerivedValue> values;
+  const InputFile in(file);
+  if (!in.exists("/parameters")) return values;
+  for (const auto& [name, v] : in.numeric_attributes("/parameters")) {
+    if (name.rfind("derived.", 0) != 0) continue;
+    const std::string key = name.substr(8);
+    values.push_back({key, Value{v}, in.string_attribute("/parameters", name + ".unit"),
+                      in.string_attribute("/parameters", name + ".origin") + " of " + file.string()});
+  }
+  return values;
 }
 
 }  // namespace
@@ -143,6 +173,7 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     write_provenance(out, config.to_json(), config.type(), config.integer("seed"));
     out.set_attribute("/parameters", "study_file", file.path);
     out.set_attribute("/parameters", "overrides", overrides);
+    write_derived_values(out, derived_values(config, registry));
     if (config.has("analysis")) {
       const auto analysis = registry.create<Analysis>(config.plugin("analysis"), ctx.seed);
       for (const auto& [label, seq] : ctx.profiles) {
@@ -183,8 +214,17 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
   // What the models need: profiles (a run file's /profiles/<label> or a profile CSV) and/or a table
   // (a run file's /analysis/<label> or a CSV of named columns).
   bool profiles_needed = false, table_needed = false;
-  for (const auto& m : models) (registry.create<FittingModel>(m, 1)->needs_profiles() ? profiles_needed : table_needed) = true;
   const bool csv = file.extension() == ".csv";
+  // A run file knows what its study implied (v_vib of its excitation): the models follow it; a CSV
+  // has no excitation, so the user's values stand.
+  std::vector<ParameterSet> linked = models;
+  if (!csv) {
+    Diagnostics problems;
+    const auto values = read_derived_values(file);
+    for (ParameterSet& m : linked) link_derived_values(m, values, registry, problems);
+    if (!problems.empty()) throw ConfigError(std::move(problems));
+  }
+  for (const auto& m : linked) (registry.create<FittingModel>(m, 1)->needs_profiles() ? profiles_needed : table_needed) = true;
   std::optional<ProfileSequence> seq;
   std::optional<DataTable> table;
   if (profiles_needed) seq = csv ? read_profiles_csv(file) : read_profiles_hdf5(file, "/profiles/" + label);
@@ -197,11 +237,11 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
   {
     OutputFile out(result.data_file);
     std::string config = "[";
-    for (std::size_t i = 0; i < models.size(); ++i) config += (i ? ", " : "") + models[i].to_json();
+    for (std::size_t i = 0; i < linked.size(); ++i) config += (i ? ", " : "") + linked[i].to_json();
     write_provenance(out, config + "]", "fit", 1);
     out.set_attribute("/parameters", "source", file.string() + (file.extension() == ".csv" ? "" : ":/analysis/" + label));
     std::vector<Figure> figures;
-    run_fits(models, data, csv ? "data" : label, registry, out, figures);
+    run_fits(linked, data, csv ? "data" : label, registry, out, figures);
     out.set_attribute("/figures", "spec", figures_to_json(figures));
     out.commit();
   }
@@ -209,8 +249,8 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
   return result;
 }
 
-std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet) {
-  const auto data_file = dir / "run.h5";
+std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet, const std::string& file_name) {
+  const auto data_file = dir / file_name;
   if (!std::filesystem::exists(data_file))
     throw Error(ErrorCategory::kIo, "no run file '" + data_file.string() + "'; run a study with --out " + dir.string() + " first");
   const char* python = std::getenv("VIBROHEAP_PYTHON");

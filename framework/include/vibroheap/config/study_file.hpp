@@ -13,6 +13,7 @@
 
 #include "vibroheap/core/error.hpp"
 #include "vibroheap/core/parameters.hpp"
+#include "vibroheap/core/registry.hpp"
 
 namespace vibroheap {
 
@@ -52,9 +53,21 @@ StudyFile parse_study_text(const std::string& text, const std::string& name);
 // Applies `key.path=value`. The value is read as a TOML value; a bare word that is not one is
 // taken as a string, so `--set excitation.type=sinusoidal` works without shell quoting.
 void apply_override(StudyFile& study, const std::string& assignment);
+// The same with the value already parsed; recorded in `overrides` as key=<toml_text(value)>.
+void set_study_value(StudyFile& study, const std::string& key_path, ConfigNode value, const Location& origin);
+// A value as --set reads it (TOML; a bare word is a string), located at `origin`.
+ConfigNode parse_value_text(const std::string& text, const Location& origin);
+// TOML text of a value that reads back to the same value (reals: the shortest exact decimal).
+std::string toml_text(const ConfigNode& node);
 
 // Checks the whole tree against the registry; throws ConfigError listing every problem.
 ParameterSet resolve_study(const StudyFile& study, const Registry& registry);
+// Derived values: what the study implies for its followers (the excitation's v_vib, shared study
+// parameters), already linked by resolve_study; run files keep them for `vibroheap fit`.
+std::vector<DerivedValue> derived_values(const ParameterSet& study, const Registry& registry);
+// Links the followers in `tree` to `values` (defaults filled, strict contradictions reported).
+void link_derived_values(ParameterSet& tree, const std::vector<DerivedValue>& values, const Registry& registry,
+                         Diagnostics& out);
 // Resolves one plugin table of the given kind (tests and `fit` use it for non-study roots).
 ParameterSet resolve_plugin(const ConfigNode& table, PluginKind kind, const std::string& path,
                             const Registry& registry, Diagnostics& out);

@@ -46,6 +46,7 @@ struct Range {
 // ParameterSet::children instead.
 using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<double>>;
 std::string value_str(const Value& v);  // TOML-like rendering for messages and `describe`
+std::string exact_number_str(double x);  // the shortest decimal that reads back to the same double
 
 struct ParameterSpec {
   std::string name;
@@ -59,6 +60,12 @@ struct ParameterSpec {
   std::vector<std::string> choices;  // kChoice
   PluginKind plugin_kind = PluginKind::kStudy;  // kPlugin, kPluginList: the kind of nested plugin
   std::string default_plugin;                   // used when the table (or array of tables) is absent
+  // Derived values (docs/architecture.md, "Derived values"): a parameter that `follows` a quantity
+  // takes it from the study when the study provides it (a fit's v_vib from the study's excitation);
+  // a strict follower refuses a typed value that contradicts it. A study parameter that `shares`
+  // its value provides it under that name to every follower in the study.
+  std::string follows, shares;
+  bool follows_strictly = false;
 
   bool required() const {
     const bool is_plugin = type == ParamType::kPlugin || type == ParamType::kPluginList;
@@ -76,6 +83,12 @@ struct ParameterSpec {
   ParameterSpec& at_most(double x) { range.hi = x; range.hi_open = false; return *this; }
   // Every real parameter is finite unless its schema says that infinity means something.
   ParameterSpec& allow_infinite() { infinite_allowed = true; return *this; }
+  ParameterSpec& follow(std::string quantity, bool strict) {
+    follows = std::move(quantity);
+    follows_strictly = strict;
+    return *this;
+  }
+  ParameterSpec& share_as(std::string quantity) { shares = std::move(quantity); return *this; }
 };
 
 class Schema {
@@ -126,6 +139,8 @@ class ParameterSet {
   const ParameterSet& plugin(const std::string& name) const;
   const std::vector<ParameterSet>& plugins(const std::string& name) const;
   const Location& where(const std::string& name) const;  // the value's origin, or the table's
+  // True when the value was written in the study file or on the command line (not a default).
+  bool given(const std::string& name) const;
 
   void set(const std::string& name, Value v, Location where = {});
   void set_plugin(const std::string& name, ParameterSet child);
@@ -133,6 +148,10 @@ class ParameterSet {
 
   const std::map<std::string, Value>& values() const { return values_; }
   const std::map<std::string, ParameterSet>& children() const { return children_; }
+  const std::map<std::string, std::vector<ParameterSet>>& lists() const { return lists_; }
+  // Mutable access for the resolution's linking pass.
+  std::map<std::string, ParameterSet>& children() { return children_; }
+  std::map<std::string, std::vector<ParameterSet>>& lists() { return lists_; }
 
   // {"type": ..., key: value, ...} with nested plugins as objects: the resolved config stored in
   // every output file.
@@ -157,6 +176,11 @@ Diagnostic value_problem(const ParameterSet& params, const std::string& name, st
                          ErrorCategory category = ErrorCategory::kUsage);
 
 std::string json_quote(const std::string& s);
+
+// SI factor of a schema unit ("mm" → 1e-3, "mm/s" → 1e-3, "1" → 1); nullopt for a unit that has
+// no plain factor.
+std::optional<double> unit_si_factor(const std::string& unit);
+std::string si_unit_of(const std::string& unit);  // "mm/s" → "m/s"; an unknown unit is returned as is
 
 // A path given in a study file is relative to that file's directory (so a shipped study finds its
 // data wherever vibroheap runs); one given with --set is relative to the working directory.

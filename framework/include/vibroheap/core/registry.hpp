@@ -28,6 +28,15 @@ struct PluginContext {
   std::uint64_t seed = 1;
 };
 
+// A value one plugin implies for others of the same study (docs/architecture.md, "Derived
+// values"), e.g. an excitation's v_vib for the fits: `value` in `unit`, `origin` says how it follows.
+struct DerivedValue {
+  std::string name;
+  Value value;
+  std::string unit;
+  std::string origin;
+};
+
 template <class Interface>
 using Factory = std::function<std::unique_ptr<Interface>(const ParameterSet&, const PluginContext&)>;
 
@@ -42,6 +51,9 @@ struct PluginInfo {
   // checked against its own schema entry. Problems go into `out` via value_problem().
   std::function<void(const ParameterSet&, Diagnostics& out)> check = {};
   std::any factory = {};  // Factory<Interface> for the kind's interface
+  // The values this plugin implies for others (filled for every plugin of a kind whose interface
+  // has a static derived_values(const Interface&), e.g. every excitation's v_vib).
+  std::function<std::vector<DerivedValue>(const ParameterSet&, const PluginContext&)> derived = {};
 };
 
 class Registry {
@@ -50,6 +62,11 @@ class Registry {
   template <class Interface>
   void add(PluginInfo info, Factory<Interface> factory) {
     info.kind = Interface::kKind;
+    if constexpr (requires(const Interface& i) { Interface::derived_values(i); }) {
+      info.derived = [factory](const ParameterSet& p, const PluginContext& ctx) {
+        return Interface::derived_values(*factory(p, ctx));
+      };
+    }
     info.factory = std::move(factory);
     insert(std::move(info));
   }

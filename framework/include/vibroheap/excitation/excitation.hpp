@@ -5,7 +5,9 @@
 // vibration velocity v_vib(t) and the dimensionless acceleration Γ(t) (thesis (1.43)). All values
 // are SI: m, m/s, m/s². One virtual call per time step is the intended use.
 
-#include "vibroheap/core/parameters.hpp"
+#include <vector>
+
+#include "vibroheap/core/registry.hpp"
 
 namespace vibroheap {
 
@@ -32,6 +34,13 @@ class Excitation {
   virtual double start_time() const { return 0.0; }
   // Highest frequency present in z(t), for sampling checks. [Hz]
   virtual double max_frequency() const = 0;
+
+  // What every excitation implies for the rest of a study: v_vib(0), the vibration velocity at the
+  // start of steady shaking (t = 0, the end of any ramp) — A·2πf for a sinusoid, √2 × the rms plate
+  // velocity for random_acoustic, the initial amplitude for seismic_decay. The fits' v_vib follows it.
+  static std::vector<DerivedValue> derived_values(const Excitation& e) {
+    return {{"vibration_velocity", Value{e.vibration_velocity(0.0)}, "m/s", "v_vib(0) of the study's excitation"}};
+  }
 
   // Shaking parameter S_Γ = Γ A/d = v_vib²/(g d) (1.44) for grain diameter d [m].
   double shaking_parameter(double t, double grain_diameter) const {

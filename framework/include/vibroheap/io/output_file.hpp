@@ -10,6 +10,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace vibroheap {
@@ -38,6 +39,9 @@ class OutputFile {
   void set_attribute(const std::string& object, const std::string& name, const std::string& value);
   void set_attribute(const std::string& object, const std::string& name, double value);
   void set_attribute(const std::string& object, const std::string& name, std::int64_t value);
+  // A number with its unit: the unit goes into the string attribute `<name>.unit`, which the
+  // ensemble results table reads (docs/ensembles.md).
+  void set_attribute(const std::string& object, const std::string& name, double value, const std::string& unit);
 
   // A second name for an existing group or dataset (an HDF5 hard link), e.g. /profiles/h for the
   // first of several compared laws.
@@ -63,6 +67,12 @@ class InputFile {
   bool exists(const std::string& path) const;
   std::vector<double> read_reals(const std::string& path, std::vector<std::size_t>* shape = nullptr) const;
   std::string string_attribute(const std::string& object, const std::string& name) const;
+  // Names in a group (sorted), whether a path is a group, every scalar numeric attribute of an
+  // object (integers as doubles), and a dataset of strings.
+  std::vector<std::string> members(const std::string& group) const;
+  bool is_group(const std::string& path) const;
+  std::vector<std::pair<std::string, double>> numeric_attributes(const std::string& object) const;
+  std::vector<std::string> read_strings(const std::string& path) const;
 
  private:
   struct Handle;

@@ -15,8 +15,9 @@ struct Series {
   int row = -1;             // row of 2-D datasets (one time of /profiles/h/value; one position of /analysis)
   double x_scale = 1.0;     // plotted x = x_scale * data (unit conversion for the axis label)
   double y_scale = 1.0;
-  std::string style = "line";  // line | points | dashed
+  std::string style = "line";  // line | points | dashed | errorbar (y ± yerr) | band (shaded y ± yerr)
   std::string color = {};        // matplotlib colour; "" = cycle
+  std::string yerr = {};         // dataset path of the 1σ for errorbar and band
 };
 
 struct Panel {

@@ -16,6 +16,7 @@
 namespace vibroheap {
 
 class Registry;
+struct FitData;
 
 struct RunContext {
   const ParameterSet& config;  // the study's resolved root table
@@ -80,7 +81,12 @@ RunResult analyze_file(const std::filesystem::path& file, const std::string& gro
 RunResult fit_file(const std::filesystem::path& file, const std::string& label, const std::vector<ParameterSet>& models,
                    const Registry& registry, const RunOptions& options);
 
-// Draws the figures described in `<dir>/run.h5` into `<dir>/figures/`; returns the PNG paths.
-std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet);
+// Draws the figures described in `<dir>/<file_name>` into `<dir>/figures/`; returns the PNG paths.
+std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet, const std::string& file_name = "run.h5");
+
+// Each fitting model on one table: /fits/<label>/<model> (a repeated model gets _1, _2, ...),
+// its table printed and a figure of data and fit added to `figures`.
+void run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
+              const Registry& registry, OutputFile& out, std::vector<Figure>& figures);
 
 }  // namespace vibroheap

@@ -1,0 +1,38 @@
+#pragma once
+// Running an ensemble (docs/ensembles.md): every point of a sweep as its own `vibroheap run`
+// process in DIR/points/<name>/, --jobs at a time, finished points skipped and interrupted DEM
+// points resumed from their checkpoints when the same command runs again; --shard I/N runs the
+// points whose index is I modulo N, for batch systems. `collect` then writes DIR/ensemble.h5,
+// DIR/ensemble.csv, the ensemble fits and figures from whatever points exist.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "vibroheap/ensemble/sweep.hpp"
+
+namespace vibroheap {
+
+class Registry;
+
+struct SweepOptions {
+  std::filesystem::path out_dir;
+  std::string study_path;               // as given; points run it from the same working directory
+  std::vector<std::string> overrides;   // --set of the command: every point gets them first
+  std::vector<std::string> sweeps;      // --sweep of the command (recorded for `collect`)
+  int jobs = 1;
+  std::size_t shard = 0, shards = 1;
+  int threads = 0;                      // per point; 0: the cores divided by the jobs
+  bool quiet = false, plot = true, overwrite = false;
+};
+
+// Validates every point, runs those of the shard that are not finished and, for an unsharded
+// sweep, collects. Returns the exit code: 0 when every point of the shard finished.
+int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOptions& options, const Registry& registry);
+
+// DIR/ensemble.h5 (/results/<column>, /fits/<label>/<model>, figure data) and DIR/ensemble.csv from
+// the points in DIR/points that finished; the figures under DIR/figures. Returns the files written.
+std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path& dir, const Registry& registry, bool quiet,
+                                                    bool plot);
+
+}  // namespace vibroheap

@@ -1,0 +1,264 @@
+#include "vibroheap/ensemble/runner.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+#include "vibroheap/core/progress.hpp"
+#include "vibroheap/io/output_file.hpp"
+#include "vibroheap/study/study.hpp"
+
+namespace vibroheap {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+std::filesystem::path own_executable() {
+  std::error_code ec;
+  auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw Error(ErrorCategory::kRuntime, "cannot find the vibroheap executable (/proc/self/exe): " + ec.message());
+  return exe;
+}
+
+json manifest(const StudyFile& base, const SweepOptions& options, const std::vector<SweepPoint>& points) {
+  json m{{"format", "vibroheap sweep 1"},
+         {"study", options.study_path},
+         {"study_text", base.text},
+         {"overrides", options.overrides},
+         {"sweeps", options.sweeps},
+         {"points", json::array()}};
+  for (const SweepPoint& p : points) {
+    json values = json::object();
+    for (const auto& [key, value] : p.values) values[key] = toml_text(value);
+    m["points"].push_back({{"index", p.index}, {"name", p.name}, {"values", values}});
+  }
+  return m;
+}
+
+// A sweep directory belongs to one sweep: the same points, or --overwrite.
+void claim_directory(const SweepOptions& options, const json& wanted) {
+  const auto path = options.out_dir / "sweep.json";
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !options.overwrite) {
+    json had;
+    try {
+      std::ifstream in(path);
+      had = json::parse(in);
+    } catch (const json::exception&) {
+      throw Error(ErrorCategory::kIo, path.string() + " is damaged; pass --overwrite to start the sweep in " +
+                                          options.out_dir.string() + " afresh");
+    }
+    if (had.value("points", json::array()) != wanted["points"])
+      throw Error(ErrorCategory::kUsage, "'" + options.out_dir.string() + "' holds a different sweep (" + path.string() +
+                                             " lists other points)\n  choose another --out, or pass --overwrite to run this sweep there");
+  }
+  std::filesystem::create_directories(options.out_dir / "points", ec);
+  if (ec) throw Error(ErrorCategory::kIo, "cannot create '" + (options.out_dir / "points").string() + "': " + ec.message());
+  write_file_atomically(path, wanted.dump(2) + "\n");
+}
+
+enum class PointState { kDone, kResume, kRun };
+
+PointState point_state(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (std::filesystem::exists(dir / "run.h5", ec)) return PointState::kDone;
+  if (std::filesystem::exists(dir / "checkpoint.h5", ec)) {
+    try {
+      if (InputFile(dir / "checkpoint.h5").string_attribute("/study/texts", "phase") != "done") return PointState::kResume;
+    } catch (const Error&) {
+      // damaged: start the point again
+    }
+  }
+  return PointState::kRun;
+}
+
+struct Running {
+  pid_t pid;
+  std::size_t point;
+  Clock::time_point started;
+  std::vector<std::string> command;
+};
+
+pid_t spawn(const std::vector<std::string>& command, const std::filesystem::path& log) {
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw Error(ErrorCategory::kRuntime, std::string("cannot start a sweep point: fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    // A point dies with its sweep (kill -9 of the sweep included): SIGTERM makes a DEM point
+    // write its checkpoint, so rerunning the sweep resumes it.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(143);
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+      close(fd);
+    }
+    std::vector<char*> argv;
+    for (const auto& a : command) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    std::fprintf(stderr, "cannot run %s: %s\n", argv[0], std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string last_error_line(const std::filesystem::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (line.rfind("error", 0) == 0) last = line;
+  return last;
+}
+
+std::string duration(double s) {
+  char text[32];
+  if (s < 90) std::snprintf(text, sizeof text, "%.0f s", s);
+  else if (s < 5400) std::snprintf(text, sizeof text, "%.0f min", s / 60);
+  else std::snprintf(text, sizeof text, "%.1f h", s / 3600);
+  return text;
+}
+
+}  // namespace
+
+int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOptions& options, const Registry& registry) {
+  const std::vector<SweepPoint> points = sweep_points(spec);
+  validate_points(base, points, registry);  // every point, before any runs
+  if (options.shards == 0 || options.shard >= options.shards)
+    throw Error(ErrorCategory::kUsage, "--shard " + std::to_string(options.shard) + "/" + std::to_string(options.shards) +
+                                           ": expected I/N with 0 <= I < N");
+  claim_directory(options, manifest(base, options, points));
+
+  const int cores = std::max(1u, std::thread::hardware_concurrency());
+  const int jobs = std::max(1, options.jobs);
+  const int threads = options.threads > 0 ? options.threads : std::max(1, cores / jobs);
+  const std::string exe = own_executable().string();
+  std::vector<std::size_t> waiting;
+  std::size_t done = 0, failed = 0, skipped = 0;
+  for (const SweepPoint& p : points) {
+    if (p.index % options.shards != options.shard) continue;
+    if (point_state(options.out_dir / "points" / p.name) == PointState::kDone) ++skipped, ++done;
+    else waiting.push_back(p.index);
+  }
+  const std::size_t selected = waiting.size() + skipped;
+  if (!options.quiet)
+    std::fprintf(stderr, "sweep: %zu points%s, %zu finished earlier; %d at a time, %d thread%s each\n", selected,
+                 options.shards > 1 ? (" (shard " + std::to_string(options.shard) + "/" + std::to_string(options.shards) + " of " +
+                                       std::to_string(points.size()) + ")").c_str() : "",
+                 skipped, jobs, threads, threads == 1 ? "" : "s");
+
+  std::vector<Running> running;
+  std::vector<std::string> failures;
+  double finished_wall = 0;
+  std::size_t finished_here = 0;
+  const auto started = Clock::now();
+  auto last_line = Clock::now() - std::chrono::hours(1);
+  const bool tty = isatty(2);
+  auto report = [&](bool force) {
+    if (options.quiet) return;
+    const auto now = Clock::now();
+    if (!force && now - last_line < std::chrono::seconds(tty ? 1 : 30)) return;
+    last_line = now;
+    std::string eta;
+    if (finished_here > 0) {
+      const double mean = finished_wall / double(finished_here);
+      eta = ", ETA " + duration(mean * (double(waiting.size()) + 0.5 * double(running.size())) / double(jobs));
+    }
+    std::fprintf(stderr, "%ssweep: %zu/%zu done%s, %zu running, %zu waiting, %s%s%s", tty ? "\r" : "", done, selected,
+                 failed ? (" (" + std::to_string(failed) + " failed)").c_str() : "", running.size(), waiting.size(),
+                 duration(std::chrono::duration<double>(now - started).count()).c_str(), eta.c_str(), tty ? "   " : "\n");
+    std::fflush(stderr);
+  };
+
+  std::size_t next = 0;
+  bool stopping = false, changed = true;
+  while (next < waiting.size() || !running.empty()) {
+    if (interrupt_requested() && !stopping) {
+      stopping = true;  // each point checkpoints (DEM) or removes its partial file, then the sweep stops
+      for (const Running& r : running) kill(r.pid, interrupt_category() == ErrorCategory::kInterrupted ? SIGINT : SIGTERM);
+    }
+    while (!stopping && next < waiting.size() && int(running.size()) < jobs) {
+      const SweepPoint& p = points[waiting[next++]];
+      const auto dir = options.out_dir / "points" / p.name;
+      std::filesystem::create_directories(dir);
+      std::vector<std::string> command{exe};
+      if (point_state(dir) == PointState::kResume) {
+        command.insert(command.end(), {"resume", dir.string()});
+      } else {
+        command.insert(command.end(), {"run", options.study_path, "--point", "--out", dir.string()});
+        for (const auto& o : options.overrides) command.insert(command.end(), {"--set", o});
+        for (const auto& a : p.assignments()) command.insert(command.end(), {"--set", a});
+      }
+      command.insert(command.end(), {"--threads", std::to_string(threads), "--quiet"});
+      if (!options.plot) command.push_back("--no-plot");
+      running.push_back({spawn(command, dir / "log.txt"), p.index, Clock::now(), command});
+    }
+    waiting.erase(waiting.begin(), waiting.begin() + static_cast<std::ptrdiff_t>(next));
+    next = 0;
+    report(changed);
+    changed = false;
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      report(false);
+      continue;
+    }
+    auto it = std::find_if(running.begin(), running.end(), [&](const Running& r) { return r.pid == pid; });
+    if (it == running.end()) continue;
+    const SweepPoint& p = points[it->point];
+    const auto dir = options.out_dir / "points" / p.name;
+    const double wall = std::chrono::duration<double>(Clock::now() - it->started).count();
+    const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    const bool ok = rc == 0 && point_state(dir) == PointState::kDone;
+    const std::string state = ok ? "done" : (rc == 130 || rc == 143) ? "interrupted" : "failed";
+    json record{{"name", p.name}, {"status", state}, {"exit_code", rc}, {"wall_time", wall}, {"command", it->command}};
+    write_file_atomically(dir / "point.json", record.dump(2) + "\n");
+    if (ok) {
+      ++done;
+      ++finished_here;
+      finished_wall += wall;
+    } else if (state == "failed") {
+      ++failed;
+      const std::string why = last_error_line(dir / "log.txt");
+      failures.push_back(p.name + ": exit " + std::to_string(rc) + (why.empty() ? "" : " (" + why + ")") + "; log: " +
+                         (dir / "log.txt").string());
+    }
+    running.erase(it);
+    changed = true;
+  }
+  if (!options.quiet && tty) std::fputc('\n', stderr);
+  throw_if_interrupted("the sweep (finished points are kept; run the same command to continue)");
+  for (const auto& f : failures) std::fprintf(stderr, "error: sweep point %s\n", f.c_str());
+
+  if (options.shards == 1) {
+    for (const auto& f : collect_ensemble(options.out_dir, registry, options.quiet, options.plot)) std::printf("wrote %s\n", f.c_str());
+  } else if (!options.quiet) {
+    std::fprintf(stderr, "sweep: shard %zu/%zu finished; once every shard has: vibroheap collect %s\n", options.shard,
+                 options.shards, options.out_dir.c_str());
+  }
+  if (failed)
+    throw Error(ErrorCategory::kRuntime, std::to_string(failed) + " of " + std::to_string(selected) +
+                                             " sweep points failed (above); the results table marks them, and rerunning the "
+                                             "command runs only the points that did not finish");
+  return 0;
+}
+
+}  // namespace vibroheap

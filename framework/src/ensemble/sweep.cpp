@@ -1,0 +1,226 @@
+#include "vibroheap/ensemble/sweep.hpp"
+
+#include <algorithm>
+#include <map>
+
+#include "vibroheap/study/study.hpp"
+
+namespace vibroheap {
+
+namespace {
+
+[[noreturn]] void fail(const Location& where, std::string message, std::vector<std::string> notes = {}) {
+  Diagnostics d;
+  d.add(Diagnostic{where, std::move(message), std::move(notes), ErrorCategory::kUsage});
+  throw ConfigError(std::move(d));
+}
+
+// [sweep] excitation.amplitude = [...] is TOML for sweep → excitation → amplitude; every leaf
+// below the reserved keys is one axis named by its dotted path.
+void flatten_axes(const ConfigNode& table, const std::string& prefix, std::vector<SweepAxis>& axes) {
+  for (const auto& [key, node] : table.table) {
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    if (node.kind == ConfigNode::Kind::kTable) {
+      flatten_axes(node, path, axes);
+      continue;
+    }
+    if (node.kind != ConfigNode::Kind::kArray || node.array.empty())
+      fail(node.where, "sweep." + path + ": expected an array of the values to sweep, got " + node.kind_str() + " " + node.value_str(),
+           {"example: [sweep] excitation.amplitude = [0.03, 0.04, 0.05]"});
+    axes.push_back(SweepAxis{path, node.array, node.key_where});
+  }
+}
+
+// --sweep KEY=V1,V2,...: commas split values except inside brackets, braces or quotes.
+SweepAxis parse_command_line_axis(const std::string& text) {
+  const Location origin{"--sweep " + text, 0, 0};
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    fail(origin, "expected KEY=V1,V2,...", {"example: --sweep excitation.amplitude=0.03,0.04,0.05"});
+  SweepAxis axis{text.substr(0, eq), {}, origin};
+  std::string current;
+  int depth = 0;
+  char quote = 0;
+  auto flush = [&] {
+    if (current.empty()) fail(origin, "an empty value in '" + text + "'");
+    axis.values.push_back(parse_value_text(current, origin));
+    current.clear();
+  };
+  for (char c : text.substr(eq + 1)) {
+    if (quote) {
+      if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      ++depth;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    } else if (c == ',' && depth == 0) {
+      flush();
+      continue;
+    }
+    current += c;
+  }
+  flush();
+  return axis;
+}
+
+std::string sanitised(const std::string& text) {
+  std::string out;
+  for (char c : text) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' || c == '_') ? c : '_';
+  while (!out.empty() && out.back() == '_') out.pop_back();
+  return out.size() > 40 ? out.substr(0, 40) : out;
+}
+
+}  // namespace
+
+std::vector<std::string> SweepPoint::assignments() const {
+  std::vector<std::string> out;
+  for (const auto& [key, value] : values) out.push_back(key + "=" + toml_text(value));
+  return out;
+}
+
+EnsembleSpec take_ensemble(StudyFile& file, const std::vector<std::string>& command_line_sweeps) {
+  EnsembleSpec spec;
+  auto& root = file.root.table;
+  Diagnostics problems;
+  for (auto it = root.begin(); it != root.end();) {
+    const auto& [key, node] = *it;
+    if (key == "sweep") {
+      if (node.kind != ConfigNode::Kind::kTable) fail(node.where, "sweep: expected a table [sweep], got " + node.kind_str());
+      spec.where = node.where;
+      ConfigNode axes = node;
+      axes.table.clear();
+      for (const auto& [k, v] : node.table) {
+        if (k == "mode") {
+          if (v.kind != ConfigNode::Kind::kString || (v.string != "grid" && v.string != "zip"))
+            fail(v.where, "sweep.mode = " + v.value_str() + " is not one of \"grid\", \"zip\"",
+                 {"grid: every combination of the axes; zip: the axes in lock-step (equal lengths)"});
+          spec.mode = v.string == "zip" ? EnsembleSpec::Mode::kZip : EnsembleSpec::Mode::kGrid;
+        } else if (k == "seeds") {
+          if (v.kind != ConfigNode::Kind::kInt || v.integer < 1 || v.integer > 100000)
+            fail(v.where, "sweep.seeds = " + v.value_str() + ": expected an integer 1 … 100000 (every point is run with seed = 1 … seeds)");
+          spec.seeds = v.integer;
+        } else {
+          axes.table.emplace_back(k, v);
+        }
+      }
+      flatten_axes(axes, "", spec.axes);
+    } else if (key == "ensemble_fits" || key == "ensemble_figures") {
+      if (node.kind != ConfigNode::Kind::kArray)
+        fail(node.where, key + ": expected an array of tables [[" + key + "]], got " + node.kind_str());
+      for (const ConfigNode& element : node.array) {
+        if (element.kind != ConfigNode::Kind::kTable) fail(element.where, key + ": each element must be a table");
+        (key == "ensemble_fits" ? spec.fits : spec.figures).push_back(element);
+      }
+    } else {
+      ++it;
+      continue;
+    }
+    it = root.erase(it);
+  }
+  for (const auto& text : command_line_sweeps) {
+    SweepAxis axis = parse_command_line_axis(text);
+    if (!spec.sweeps()) spec.where = axis.where;
+    // --sweep replaces a [sweep] axis of the same key: the command line has the last word.
+    auto same = std::find_if(spec.axes.begin(), spec.axes.end(), [&](const SweepAxis& a) { return a.key == axis.key; });
+    if (same != spec.axes.end()) *same = std::move(axis);
+    else spec.axes.push_back(std::move(axis));
+  }
+  for (const SweepAxis& a : spec.axes)
+    if (a.key == "seed" && spec.seeds > 0)
+      fail(a.where, "both a 'seed' axis and sweep.seeds: give one of them");
+  return spec;
+}
+
+std::vector<SweepPoint> sweep_points(const EnsembleSpec& spec) {
+  using Values = std::vector<std::pair<std::string, ConfigNode>>;
+  std::vector<Values> combos{{}};
+  if (spec.mode == EnsembleSpec::Mode::kZip && !spec.axes.empty()) {
+    const std::size_t n = spec.axes.front().values.size();
+    for (const SweepAxis& a : spec.axes)
+      if (a.values.size() != n)
+        fail(a.where, "zip sweep: '" + a.key + "' has " + std::to_string(a.values.size()) + " values but '" + spec.axes.front().key +
+                          "' has " + std::to_string(n),
+             {"zip runs the axes in lock-step, so every axis needs the same number of values; or use mode = \"grid\""});
+    combos.assign(n, {});
+    for (std::size_t i = 0; i < n; ++i)
+      for (const SweepAxis& a : spec.axes) combos[i].emplace_back(a.key, a.values[i]);
+  } else {
+    for (const SweepAxis& a : spec.axes) {  // the first axis varies slowest
+      std::vector<Values> next;
+      for (const Values& c : combos)
+        for (const ConfigNode& v : a.values) {
+          next.push_back(c);
+          next.back().emplace_back(a.key, v);
+        }
+      combos = std::move(next);
+    }
+  }
+  std::vector<SweepPoint> points;
+  for (const Values& c : combos) {
+    for (std::int64_t seed = 1; seed <= std::max<std::int64_t>(spec.seeds, 1); ++seed) {
+      SweepPoint p;
+      p.index = points.size();
+      p.values = c;
+      if (spec.seeds > 0) {
+        ConfigNode s;
+        s.kind = ConfigNode::Kind::kInt;
+        s.integer = seed;
+        s.where = spec.where;
+        p.values.emplace_back("seed", s);
+      }
+      points.push_back(std::move(p));
+    }
+  }
+  const int width = points.size() > 1000 ? 5 : 3;
+  for (SweepPoint& p : points) {
+    std::string label;
+    for (const auto& [key, value] : p.values) label += (label.empty() ? "" : ",") + key + "=" + sanitised(toml_text(value));
+    std::string index = std::to_string(p.index);
+    p.name = std::string(std::max(0, width - int(index.size())), '0') + index + (label.empty() ? "" : "-" + label);
+  }
+  return points;
+}
+
+StudyFile point_study(const StudyFile& base, const SweepPoint& point) {
+  StudyFile f = base;
+  for (const auto& [key, value] : point.values) set_study_value(f, key, value, value.where);
+  return f;
+}
+
+std::vector<ParameterSet> validate_points(const StudyFile& base, const std::vector<SweepPoint>& points,
+                                          const Registry& registry) {
+  // One problem usually repeats in every point (a mistyped key): report it once, naming the points.
+  std::vector<std::pair<Diagnostic, std::vector<std::string>>> problems;
+  auto add = [&](const Diagnostic& d, const std::string& point) {
+    for (auto& [known, names] : problems)
+      if (known.message == d.message && known.where.str() == d.where.str()) {
+        names.push_back(point);
+        return;
+      }
+    problems.push_back({d, {point}});
+  };
+  std::vector<ParameterSet> configs;
+  for (const SweepPoint& p : points) {
+    try {
+      configs.push_back(validate_study(point_study(base, p), registry));
+    } catch (const ConfigError& e) {
+      for (const Diagnostic& d : e.diagnostics().items()) add(d, p.name);
+    }
+  }
+  if (problems.empty()) return configs;
+  Diagnostics all;
+  for (auto& [d, names] : problems) {
+    std::string which = names.size() == points.size() ? "every sweep point" : "sweep point" + std::string(names.size() > 1 ? "s " : " ");
+    if (names.size() != points.size())
+      for (std::size_t i = 0; i < names.size() && i < 4; ++i) which += (i ? ", " : "") + names[i];
+    if (names.size() > 4 && names.size() != points.size()) which += " and " + std::to_string(names.size() - 4) + " more";
+    Diagnostic located = d;
+    located.message = "in " + which + ": " + d.message;
+    all.add(std::move(located));
+  }
+  throw ConfigError(std::move(all));
+}
+
+}  // namespace vibroheap
