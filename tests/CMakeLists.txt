@@ -13,13 +13,13 @@ function(vibroheap_test name)
 endfunction()
 
 vibroheap_test(unit_tests
-  SOURCES unit/registry_contract_test.cpp unit/study_file_test.cpp unit/output_file_test.cpp
+  SOURCES unit/registry_contract_test.cpp unit/study_file_test.cpp unit/output_file_test.cpp unit/sweep_test.cpp
   LIBS vibroheap_plugins)
 vibroheap_test(excitation_tests
   SOURCES excitation/excitation_test.cpp
   LIBS vibroheap_plugins vibroheap_excitations)
 vibroheap_test(cli_tests
-  SOURCES cli/cli_test.cpp cli/dem_heap_test.cpp cli/reliability_test.cpp
+  SOURCES cli/cli_test.cpp cli/dem_heap_test.cpp cli/reliability_test.cpp cli/ensemble_test.cpp
   LIBS vibroheap_framework)
 add_dependencies(cli_tests vibroheap)
 vibroheap_test(continuum_tests

@@ -69,6 +69,7 @@ std::string sanitised(const std::string& text) {
   std::string out;
   for (char c : text) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' || c == '_') ? c : '_';
   while (!out.empty() && out.back() == '_') out.pop_back();
+  while (!out.empty() && out.front() == '_') out.erase(out.begin());
   return out.size() > 40 ? out.substr(0, 40) : out;
 }
 
@@ -176,7 +177,9 @@ std::vector<SweepPoint> sweep_points(const EnsembleSpec& spec) {
   const int width = points.size() > 1000 ? 5 : 3;
   for (SweepPoint& p : points) {
     std::string label;
-    for (const auto& [key, value] : p.values) label += (label.empty() ? "" : ",") + key + "=" + sanitised(toml_text(value));
+    for (const auto& [key, value] : p.values)
+      label += (label.empty() ? "" : ",") + key + "=" +
+               sanitised(value.kind == ConfigNode::Kind::kString ? value.string : toml_text(value));
     std::string index = std::to_string(p.index);
     p.name = std::string(std::max(0, width - int(index.size())), '0') + index + (label.empty() ? "" : "-" + label);
   }

@@ -1,0 +1,188 @@
+// Requirement (issue 14): sweeps run every point as its own process and link derived values, so a
+// sweep over the plate amplitude fits the true c at every point; a sweep point is bitwise the
+// single run with the same settings; a sweep killed with SIGKILL finishes on rerun without
+// rerunning finished points; shards partition the points; bad sweeps fail before any point runs.
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "cli_fixture.hpp"
+#include "vibroheap/io/output_file.hpp"
+
+namespace {
+
+using vibroheap::testing::Cli;
+using vibroheap::testing::Result;
+using vibroheap::testing::slurp;
+namespace fs = std::filesystem;
+
+// ensemble.csv as column name → cells.
+std::map<std::string, std::vector<std::string>> read_csv(const fs::path& path) {
+  std::istringstream in(slurp(path));
+  std::string line;
+  std::vector<std::string> header;
+  std::map<std::string, std::vector<std::string>> columns;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream s(l);
+    for (std::string c; std::getline(s, c, ',');) cells.push_back(c);
+    return cells;
+  };
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header.empty()) {
+      header = split(line);
+      continue;
+    }
+    const auto cells = split(line);
+    for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) columns[header[i]].push_back(cells[i]);
+  }
+  return columns;
+}
+
+const std::string kStudy = std::string("'") + VIBROHEAP_SOURCE_DIR + "/studies/continuum_relaxation/study.toml'";
+
+TEST_F(Cli, AnAmplitudeSweepFitsTheTrueEfficiencyAtEveryPoint) {
+  // The fits' v_vib follows each point's excitation: with a typed copy, A = 0.08 mm gave c = 0.136.
+  const Result r = run("run " + kStudy + " --out sweep --sweep excitation.amplitude=0.04,0.06,0.08 --jobs 2 --no-plot -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto table = read_csv(dir_ / "sweep" / "ensemble.csv");
+  ASSERT_EQ(table.at("status"), (std::vector<std::string>{"done", "done", "done"}));
+  EXPECT_EQ(table.at("excitation.amplitude"), (std::vector<std::string>{"0.04", "0.06", "0.08"}));
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double c = std::stod(table.at("fits/h_ndt/ndt/efficiency")[i]);
+    EXPECT_NEAR(c / 0.068, 1.0, 0.02) << "point " << i << ": c = " << c;
+    const double v = std::stod(table.at("derived/vibration_velocity")[i]);
+    EXPECT_NEAR(v, std::stod(table.at("excitation.amplitude")[i]) * 1e-3 * 2 * 3.14159265358979323846 * 200, 1e-15);
+  }
+  EXPECT_NE(slurp(dir_ / "sweep" / "ensemble.csv").find("excitation.amplitude=mm"), std::string::npos) << "units header";
+}
+
+TEST_F(Cli, TheFig37PointOfASweepIsBitwiseTheSingleRun) {
+  ASSERT_EQ(run("run " + kStudy + " --out sweep --sweep excitation.amplitude=0.04,0.05 --no-plot -q").code, 0);
+  ASSERT_EQ(run("run " + kStudy + " --out single --no-plot -q").code, 0);
+  const vibroheap::InputFile point(dir_ / "sweep/points/000-excitation.amplitude=0.04/run.h5"), single(dir_ / "single/run.h5");
+  for (const char* path : {"/profiles/h/value", "/profiles/h_ndt_shear_band/value", "/analysis/h_ndt/mean_velocity",
+                           "/fits/h_ndt/ndt/value", "/fits/h_ndt/ndt/stddev", "/fits/h_ndt/ndt/covariance"}) {
+    const auto a = point.read_reals(path), b = single.read_reals(path);
+    ASSERT_EQ(a.size(), b.size()) << path;
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double))) << path << " differs";
+  }
+}
+
+TEST_F(Cli, ATypedVibrationVelocityThatContradictsTheExcitationIsRefused) {
+  const Result r = run("validate " + kStudy + " --set fits.0.vibration_velocity=60");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("fits.0.vibration_velocity = 60.0: contradicts the study: v_vib(0) of the study's excitation "
+                       "[excitation] (sinusoidal) is 50.26548246 mm/s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("fix: remove 'fits.0.vibration_velocity'"), std::string::npos) << r.err;
+  // The same value as the excitation's, typed, is accepted; so is any value for a lab CSV.
+  EXPECT_EQ(run("validate " + kStudy + " --set fits.0.vibration_velocity=50.26548245743669").code, 0);
+  const std::string csv = std::string("'") + VIBROHEAP_SOURCE_DIR + "/studies/fit_lab_data/sample_profiles.csv'";
+  write("lab.toml", "type = \"fit_lab_data\"\nfile = " + csv + "\n[analysis]\ntype = \"profile_analysis\"\n"
+                    "[[fits]]\ntype = \"ndt\"\nvibration_velocity = 60.0\nmissing = \"drop\"\n");
+  EXPECT_EQ(run("validate lab.toml").code, 0);
+}
+
+TEST_F(Cli, FitOfARunFileFollowsTheRunsExcitation) {
+  ASSERT_EQ(run("run " + kStudy + " --out a8 --set excitation.amplitude=0.08 --no-plot -q").code, 0);
+  const Result r = run("fit ndt a8/run.h5 --label h_ndt --set fix_friction=false --set missing=drop --out refit --no-plot -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const vibroheap::InputFile in(dir_ / "a8/run.h5"), refit(dir_ / "refit/run.h5");
+  EXPECT_EQ(in.read_reals("/fits/h_ndt/ndt/value"), refit.read_reals("/fits/h_ndt/ndt/value"));
+  EXPECT_EQ(run("fit ndt a8/run.h5 --label h_ndt --set vibration_velocity=50 --out bad --no-plot -q").code, 2);
+}
+
+TEST_F(Cli, BadSweepsFailBeforeAnyPointRunsNamingThePoint) {
+  Result r = run("run " + kStudy + " --out s --sweep excitation.amplitud=0.03,0.04 -q");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("in every sweep point: unknown key 'excitation.amplitud' in excitation 'sinusoidal'; did you mean "
+                       "'amplitude'?"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "s"));
+  r = run("run " + kStudy + " --out s --sweep excitation.amplitude=0.03,-0.04 -q");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("in sweep point 001-excitation.amplitude=-0.04: excitation.amplitude = -0.04 violates amplitude > 0"),
+            std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "s"));
+  write("zip.toml", "type = \"continuum_relaxation\"\n[sweep]\nmode = \"zip\"\n\"laws.0.efficiency\" = [0.05, 0.06]\n"
+                    "\"excitation.amplitude\" = [0.03]\n");
+  r = run("run zip.toml --out s -q");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "error: zip.toml:5:2: zip sweep: 'excitation.amplitude' has 1 values but 'laws.0.efficiency' has 2\n"
+                   "  zip runs the axes in lock-step, so every axis needs the same number of values; or use mode = \"grid\"\n");
+  EXPECT_FALSE(fs::exists(dir_ / "s"));
+}
+
+TEST_F(Cli, ShardsPartitionTheSweepAndCollectJoinsThem) {
+  const std::string sweep = " --sweep laws.0.efficiency=0.05,0.06,0.068,0.07,0.08 --no-plot -q";
+  std::set<std::string> seen;
+  for (int shard = 0; shard < 3; ++shard) {
+    ASSERT_EQ(run("run " + kStudy + " --out s --shard " + std::to_string(shard) + "/3" + sweep).code, 0);
+    std::set<std::string> now;
+    for (const auto& e : fs::directory_iterator(dir_ / "s/points"))
+      if (fs::exists(e.path() / "run.h5")) now.insert(e.path().filename().string());
+    std::set<std::string> added;
+    for (const auto& n : now)
+      if (!seen.count(n)) added.insert(n);
+    EXPECT_EQ(added.size(), shard < 2 ? 2u : 1u) << "shard " << shard;
+    for (const auto& n : added) EXPECT_EQ(std::stoi(n.substr(0, 3)) % 3, shard) << n;
+    seen = now;
+  }
+  EXPECT_EQ(seen.size(), 5u);
+  EXPECT_FALSE(fs::exists(dir_ / "s/ensemble.csv")) << "a shard does not collect";
+  ASSERT_EQ(run("collect s --no-plot -q").code, 0);
+  EXPECT_EQ(read_csv(dir_ / "s/ensemble.csv").at("status"), std::vector<std::string>(5, "done"));
+  EXPECT_EQ(run("run " + kStudy + " --out s --shard 3/3" + sweep).code, 2);
+}
+
+TEST_F(Cli, ASweepKilledWhileTwoPointsRunFinishesOnRerunWithoutRerunningFinishedPoints) {
+  // Four short DEM points, two at a time; the sweep is killed with SIGKILL once two points have
+  // finished and the next two run. Its points get SIGTERM from the kernel and checkpoint.
+  write("dem.toml", "type = \"dem_heap\"\ndimension = \"2\"\nradius = 8.0\nsettle_time = 40.0\nvibration_time = 3.0\n"
+                    "snapshot_interval = 0.5\npositions = [2.0, 4.0, 6.0]\ncheckpoint_steps = 2000\n"
+                    "[excitation]\ntype = \"sinusoidal\"\nramp_time = 0.05\n[sweep]\nseeds = 4\n");
+  const std::string command = "cd '" + dir_.string() + "' && exec '" VIBROHEAP_BINARY "' run dem.toml --out s --jobs 2 --threads 1 --no-plot -q";
+  const pid_t sweep = fork();
+  if (sweep == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  auto finished = [&] {
+    std::set<std::string> names;
+    if (fs::exists(dir_ / "s/points"))
+      for (const auto& e : fs::directory_iterator(dir_ / "s/points"))
+        if (fs::exists(e.path() / "run.h5")) names.insert(e.path().filename().string());
+    return names;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (finished().size() < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the next two points are under way
+  const auto done_before = finished();
+  ASSERT_EQ(done_before.size(), 2u);
+  kill(sweep, SIGKILL);
+  int status = 0;
+  waitpid(sweep, &status, 0);
+  std::map<std::string, fs::file_time_type> times;
+  for (const auto& n : done_before) times[n] = fs::last_write_time(dir_ / "s/points" / n / "run.h5");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the orphaned points checkpoint and exit
+  const Result r = run("run dem.toml --out s --jobs 2 --threads 1 --no-plot");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("sweep: 4 points, 2 finished earlier"), std::string::npos) << r.err;
+  EXPECT_EQ(finished().size(), 4u);
+  for (const auto& [n, t] : times) EXPECT_EQ(fs::last_write_time(dir_ / "s/points" / n / "run.h5"), t) << n << " was run again";
+  int resumed = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "s/points"))
+    resumed += slurp(e.path() / "point.json").find("\"resume\"") != std::string::npos;
+  EXPECT_EQ(resumed, 2) << "the interrupted points continue from their checkpoints";
+  EXPECT_EQ(read_csv(dir_ / "s/ensemble.csv").at("seed"), (std::vector<std::string>{"1", "2", "3", "4"}));
+}
+
+}  // namespace

@@ -1,0 +1,81 @@
+// Requirement (issue 14): a [sweep] table or --sweep gives the expected point lists — grid is the
+// cartesian product with the first axis slowest, zip runs the axes in lock-step, seeds replicate
+// every point — and malformed sweeps are refused with located messages before anything runs.
+
+#include <gtest/gtest.h>
+
+#include "vibroheap/config/study_file.hpp"
+#include "vibroheap/ensemble/sweep.hpp"
+
+namespace vibroheap {
+namespace {
+
+std::vector<std::string> names(const std::string& text, const std::vector<std::string>& cli = {}) {
+  StudyFile f = parse_study_text(text, "s.toml");
+  const EnsembleSpec spec = take_ensemble(f, cli);
+  std::vector<std::string> out;
+  for (const SweepPoint& p : sweep_points(spec)) out.push_back(p.name);
+  return out;
+}
+
+std::string error_of(const std::string& text, const std::vector<std::string>& cli = {}) {
+  try {
+    names(text, cli);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Sweep, GridIsTheCartesianProductWithTheFirstAxisSlowest) {
+  EXPECT_EQ(names("type = \"x\"\n[sweep]\nexcitation.amplitude = [0.03, 0.04]\n\"fits.0.friction\" = [0.3, 0.4, 0.5]\n"),
+            (std::vector<std::string>{"000-excitation.amplitude=0.03,fits.0.friction=0.3",
+                                      "001-excitation.amplitude=0.03,fits.0.friction=0.4",
+                                      "002-excitation.amplitude=0.03,fits.0.friction=0.5",
+                                      "003-excitation.amplitude=0.04,fits.0.friction=0.3",
+                                      "004-excitation.amplitude=0.04,fits.0.friction=0.4",
+                                      "005-excitation.amplitude=0.04,fits.0.friction=0.5"}));
+}
+
+TEST(Sweep, ZipRunsTheAxesInLockStepAndSeedsReplicateEachPoint) {
+  EXPECT_EQ(names("type = \"x\"\n[sweep]\nmode = \"zip\"\nseeds = 2\na = [1, 2]\nb.type = [\"p\", \"q\"]\n"),
+            (std::vector<std::string>{"000-a=1,b.type=p,seed=1", "001-a=1,b.type=p,seed=2", "002-a=2,b.type=q,seed=1",
+                                      "003-a=2,b.type=q,seed=2"}));
+}
+
+TEST(Sweep, CommandLineAxesSplitOnTopLevelCommasAndReplaceTheFilesAxis) {
+  StudyFile f = parse_study_text("type = \"x\"\n[sweep]\na = [1, 2, 3]\n", "s.toml");
+  const EnsembleSpec spec = take_ensemble(f, {"a=5,6", "positions=[1.0, 2.0],[3.5]", "excitation.type=sinusoidal,random_acoustic"});
+  const auto points = sweep_points(spec);
+  ASSERT_EQ(points.size(), 8u);
+  EXPECT_EQ(points[0].assignments(), (std::vector<std::string>{"a=5", "positions=[1.0, 2.0]", "excitation.type=\"sinusoidal\""}));
+  EXPECT_EQ(points[7].assignments(), (std::vector<std::string>{"a=6", "positions=[3.5]", "excitation.type=\"random_acoustic\""}));
+  EXPECT_EQ(f.root.get("sweep"), nullptr) << "the point's study no longer holds [sweep]";
+}
+
+TEST(Sweep, AValueReadsBackToTheSameBits) {
+  StudyFile f = parse_study_text("type = \"x\"\n[sweep]\na = [0.1, 50.265482457436690, 1e-300]\n", "s.toml");
+  const auto points = sweep_points(take_ensemble(f, {}));
+  for (const SweepPoint& p : points) {
+    StudyFile g = parse_study_text("type = \"x\"\n", "g.toml");
+    apply_override(g, p.assignments()[0]);
+    EXPECT_EQ(g.root.get("a")->real, p.values[0].second.real) << p.assignments()[0];
+  }
+}
+
+TEST(Sweep, MalformedSweepsAreRefusedWithTheirPlace) {
+  EXPECT_EQ(error_of("type = \"x\"\n[sweep]\nmode = \"zip\"\na = [1, 2]\nb = [1, 2, 3]\n"),
+            "error: s.toml:5:1: zip sweep: 'b' has 3 values but 'a' has 2\n"
+            "  zip runs the axes in lock-step, so every axis needs the same number of values; or use mode = \"grid\"\n");
+  EXPECT_EQ(error_of("type = \"x\"\n[sweep]\na = 0.04\n"),
+            "error: s.toml:3:5: sweep.a: expected an array of the values to sweep, got real 0.04\n"
+            "  example: [sweep] excitation.amplitude = [0.03, 0.04, 0.05]\n");
+  EXPECT_EQ(error_of("type = \"x\"\n[sweep]\nmode = \"product\"\na = [1]\n"),
+            "error: s.toml:3:8: sweep.mode = \"product\" is not one of \"grid\", \"zip\"\n"
+            "  grid: every combination of the axes; zip: the axes in lock-step (equal lengths)\n");
+  EXPECT_NE(error_of("type = \"x\"\n", {"a"}).find("--sweep a: expected KEY=V1,V2,..."), std::string::npos);
+  EXPECT_NE(error_of("type = \"x\"\n[sweep]\nseeds = 0\n").find("sweep.seeds = 0: expected an integer 1"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vibroheap
