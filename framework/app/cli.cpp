@@ -204,6 +204,9 @@ int run_cli(int argc, char** argv) {
   resume->add_option("DIR", resume_dir, "the run directory holding checkpoint.h5")->required();
   resume->add_option("--threads", threads, "OpenMP threads (default: all cores; results do not depend on it)")->check(thread_range);
   resume->add_flag("--no-plot", no_plot, "write the HDF5 file only");
+  double until = 0;
+  resume->add_option("--until", until, "lengthen a finished (or unfinished) run: vibrate on to vibration_time = T seconds")
+      ->check(CLI::PositiveNumber);
   resume->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
   std::string analyze_file_path, analyze_group = "/profiles/h";
@@ -318,6 +321,15 @@ int run_cli(int argc, char** argv) {
       std::istringstream lines(in.string_attribute("/study/texts", "overrides"));
       for (std::string line; std::getline(lines, line);)
         if (!line.empty()) apply_override(file, line);
+      if (until > 0) {
+        const ParameterSet config = resolve_study(file, registry);
+        if (!config.values().count("vibration_time"))
+          throw Error(ErrorCategory::kUsage, "--until: a " + config.type() + " study has no vibration_time to lengthen");
+        if (until <= config.real("vibration_time"))
+          throw Error(ErrorCategory::kUsage, "--until " + exact_number_str(until) + ": the run already covers vibration_time = " +
+                                                 exact_number_str(config.real("vibration_time")) + " s; give a longer time");
+        apply_override(file, "vibration_time=" + exact_number_str(until));  // recorded: later checkpoints keep it
+      }
       RunOptions options;
       options.quiet = quiet;
       options.plot = !no_plot;

@@ -68,11 +68,20 @@ std::unique_ptr<InitialProfile> read_csv(const std::string& path, double unit_sc
 
 std::unique_ptr<InitialProfile> read_run(const std::string& path, const ParameterSet& p) {
   const InputFile in(path);
-  if (!in.exists("/profiles/h/value")) fail(path, 0, 0, "has no /profiles/h: not a profile-producing run");
+  const std::string g = p.text("group");
+  if (!in.exists(g + "/value") || !in.exists(g + "/r") || !in.exists(g + "/time")) {
+    std::vector<std::string> there;
+    if (in.exists("/profiles"))
+      for (const auto& name : in.members("/profiles")) there.push_back("/profiles/" + name);
+    fail(path, 0, 0, "has no profile sequence " + g + " ({time, r, value})",
+         {there.empty() ? "this run wrote no profiles" : "profiles in this file: " + join(there)});
+  }
   std::vector<std::size_t> shape;
-  const std::vector<double> value = in.read_reals("/profiles/h/value", &shape);
-  const std::vector<double> times = in.read_reals("/profiles/h/time");
-  const std::vector<double> r = in.read_reals("/profiles/h/r");
+  const std::vector<double> value = in.read_reals(g + "/value", &shape);
+  const std::vector<double> times = in.read_reals(g + "/time");
+  const std::vector<double> r = in.read_reals(g + "/r");
+  if (shape.size() != 2 || shape[0] != times.size() || shape[1] != r.size() || r.size() < 2)
+    fail(path, 0, 0, g + "/value is not a [time, r] table matching " + g + "/time and " + g + "/r");
   std::size_t row = times.size() - 1;
   if (p.has("time")) {
     const double t = p.real("time");
@@ -92,11 +101,13 @@ VIBROHEAP_PLUGIN(initial_profile, profile_file) {
   s.text("file", "a CSV file of rows r,h, or a vibroheap run file (.h5) whose /profiles/h is read (relative to the study file)");
   s.real("unit", "mm", "length unit of a CSV file's columns, in mm (1: millimetres, 1000: metres)").defaults(1.0).greater_than(0);
   s.real("time", "s", "for a run file: the saved profile closest to this time (unset: the last)").unset_by_default();
+  s.text("group", "for a run file: the profile sequence to read, e.g. /profiles/h_ndt_shear_band of a continuum run or "
+                  "/profiles/h of a DEM run").defaults(std::string("/profiles/h"));
   registry.add<InitialProfile>(
       PluginInfo{.name = "profile_file",
                  .summary = "a profile read from a CSV (r,h) or a run file's /profiles/h, linearly interpolated",
                  .doc = "CSV: one row 'r,h' per point, r increasing, an optional header line, '#' comments; lengths in\n"
-                        "`unit` mm. Run file (.h5): /profiles/h at the saved time closest to `time`. Outside the table the\n"
+                        "`unit` mm. Run file (.h5): the profile sequence `group` (default /profiles/h) at the saved time closest to `time`. Outside the table the\n"
                         "end values continue.",
                  .source_file = __FILE__,
                  .parameters = std::move(s)},

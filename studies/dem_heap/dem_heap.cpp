@@ -26,6 +26,7 @@
 #include "vibroheap/dem/checkpoint.hpp"
 #include "vibroheap/dem/drive.hpp"
 #include "vibroheap/dem/heap.hpp"
+#include "vibroheap/dem/lammps_dump.hpp"
 #include "vibroheap/dem/xdmf.hpp"
 #include "vibroheap/excitation/excitation.hpp"
 #include "vibroheap/io/output_file.hpp"
@@ -55,6 +56,8 @@ struct HeapSettings {
   double checkpoint_minutes = 10;
   int threads = 0;
   double outflow_depth = 3;                // grains whose centre falls this far below the base leave [d]
+  std::string initial_state;               // a settled heap to start from instead of filling (run.h5 or a LAMMPS dump)
+  std::int64_t initial_state_base_type = 2;  // LAMMPS atom type of base grains, left out (the study builds its base)
 };
 
 // The per-period observables, /observables/<name>, and their units.
@@ -147,6 +150,12 @@ class HeapRun {
 
   void run() {
     std::unique_ptr<DemSimulation<D>> sim = ctx_.resume ? restore() : fresh();
+    if (phase_ == "done" && sim->step_count() < total_steps()) {
+      // `resume --until T`: a finished run vibrates on to the longer vibration_time.
+      std::fprintf(stderr, "dem_heap: lengthening the finished run from step %lld to %lld (vibration_time = %g s)\n",
+                   static_cast<long long>(sim->step_count()), static_cast<long long>(total_steps()), s_.vibration_time);
+      phase_ = "vibrate";
+    }
     if (phase_ == "settle") {
       settle(*sim);
       start_vibration(*sim);
@@ -162,9 +171,13 @@ class HeapRun {
     fs::remove(checkpoint_path_, ec);
     fs::remove_all(dir_ / "segments", ec);
     Grains<D> g;
-    HeapShape shape = s_.shape;
-    shape.seed = derive_seed(ctx_.seed, "dem_heap.fill");
-    fill_ = build_heap(shape, g);
+    if (s_.initial_state.empty()) {
+      HeapShape shape = s_.shape;
+      shape.seed = derive_seed(ctx_.seed, "dem_heap.fill");
+      fill_ = build_heap(shape, g);
+    } else {
+      load_initial_state(g);
+    }
     g.sort_spatially(2.3);
     settle_dt_ = shortest_collision(g, law_).collision_time / s_.settle_resolution;
     // dt ≤ t_col/vibration_resolution with a whole number of steps per period, or the user's dt
@@ -172,14 +185,70 @@ class HeapRun {
     const double wanted = s_.vibration_dt > 0 ? s_.vibration_dt : shortest_collision(g, law_).collision_time / s_.vibration_resolution;
     vibration_dt_ = period_ / (s_.vibration_dt > 0 ? std::max(1.0, std::round(period_ / wanted)) : std::ceil(period_ / wanted));
     check_time_step(g, law_, vibration_dt_, s_.vibration_resolution, "vibration_dt", s_.allow_large_timestep);
-    std::printf("dem_heap: %dD, R = %g d, %zu grains filled (packing fraction %.3f at lattice spacing %.3f d, %zu sites left empty)\n",
-                D, s_.shape.radius, fill_.grains, fill_.packing_fraction, fill_.lattice_spacing, fill_.skipped_sites);
+    if (s_.initial_state.empty())
+      std::printf("dem_heap: %dD, R = %g d, %zu grains filled (packing fraction %.3f at lattice spacing %.3f d, %zu sites left empty)\n",
+                  D, s_.shape.radius, fill_.grains, fill_.packing_fraction, fill_.lattice_spacing, fill_.skipped_sites);
+    else
+      std::printf("dem_heap: %dD, R = %g d, %zu grains from %s; settling them again on the study's base\n", D, s_.shape.radius,
+                  fill_.grains, s_.initial_state.c_str());
     DemSettings ds;
     ds.dt = settle_dt_;
     ds.threads = threads_;
     ds.outflow_level = -s_.outflow_depth;
     phase_ = "settle";
     return std::make_unique<DemSimulation<D>>(std::move(g), law_, ds);
+  }
+
+  // A settled heap from an earlier run (the first snapshot of its /particles: the heap as vibration
+  // began) or a LAMMPS dump (lengths in d, as ../shared/bench/lammps writes them), put on this
+  // study's base. Contact histories are not stored there, so the settling phase runs again; it
+  // ends as soon as the kinetic energy is below settle_energy (after at least 10 √(d/g)).
+  void load_initial_state(Grains<D>& g) {
+    std::int64_t id = add_base_grains(s_.shape.radius, g);
+    const std::string& path = s_.initial_state;
+    auto refuse = [&](const std::string& why) {
+      throw Error(ErrorCategory::kUsage, "initial_state '" + path + "': " + why);
+    };
+    auto place = [&](const Vec<D>& x, double r) {
+      if (!(r > 0 && r <= 0.5 * (1 + 1e-9)))
+        refuse("a grain of radius " + std::to_string(r) + " d; grains must have 0 < r <= 1/2 d (the study's grain_diameter is the largest)");
+      double rho = std::fabs(x[0]);
+      if constexpr (D == 3) rho = std::hypot(x[0], x[1]);
+      if (!(rho <= s_.shape.radius + 1) || !(x[D - 1] > 0))
+        refuse("a grain at r = " + std::to_string(rho) + " d, height " + std::to_string(x[D - 1]) +
+               " d lies off this study's base (R = " + std::to_string(s_.shape.radius) + " d): is the radius or grain_diameter different?");
+      g.add_free(x, r, Vec<D>{}, id++);
+    };
+    if (path.size() > 3 && path.substr(path.size() - 3) == ".h5") {
+      const InputFile in(path);
+      if (!in.exists("/particles/grains/position/value"))
+        refuse("has no /particles/grains snapshots (a run of the dem_heap study writes them)");
+      std::vector<std::size_t> shape;
+      const auto x = in.read_reals("/particles/grains/position/value", &shape);
+      const auto radius = in.read_reals("/particles/grains/radius/value");
+      const auto count = in.read_reals("/particles/grains/count/value");
+      if (shape.size() != 3 || shape[2] != std::size_t(D))
+        refuse("its grains are not " + std::to_string(D) + "D (position shape does not end in " + std::to_string(D) + ")");
+      if (count.empty() || !(count[0] >= 1 && count[0] <= double(shape[1])) || radius.size() < shape[1])
+        refuse("its first snapshot has no grains");
+      const double L = s_.units.length;
+      for (std::size_t k = 0; k < static_cast<std::size_t>(count[0]); ++k) {
+        Vec<D> p;
+        for (int a = 0; a < D; ++a) p[a] = x[k * D + a] / L;
+        place(p, radius[k] / L);
+      }
+    } else {
+      const DumpSnapshot dump = read_lammps_dump(path);
+      if (dump.dimension != D) refuse("a " + std::to_string(dump.dimension) + "D dump for a " + std::to_string(D) + "D study");
+      for (std::size_t k = 0; k < dump.id.size(); ++k) {
+        if (dump.type[k] == s_.initial_state_base_type) continue;
+        Vec<D> p;
+        for (int a = 0; a < D; ++a) p[a] = dump.position[k][a];
+        place(p, dump.radius[k]);
+      }
+    }
+    fill_ = FillReport{g.free_count(), 0.0, 0.0, 0};
+    if (fill_.grains == 0) refuse("holds no free grains");
   }
 
   void settle(DemSimulation<D>& sim) {
@@ -592,8 +661,13 @@ class HeapRun {
     out.write("/heap/settled_profile_r", std::span<const double>(seq.r), "m");
     out.set_attribute("/heap", "tan_repose", settled_.slope, "1");
     out.set_attribute("/heap", "settled_base_force_ratio", settled_.base_ratio, "1");
-    out.set_attribute("/heap", "fill_packing_fraction", fill_.packing_fraction, "1");
-    out.set_attribute("/heap", "fill_grains", static_cast<std::int64_t>(fill_.grains));
+    if (s_.initial_state.empty()) {
+      out.set_attribute("/heap", "fill_packing_fraction", fill_.packing_fraction, "1");
+      out.set_attribute("/heap", "fill_grains", static_cast<std::int64_t>(fill_.grains));
+    } else {
+      out.set_attribute("/heap", "initial_state", s_.initial_state);
+      out.set_attribute("/heap", "initial_grains", static_cast<std::int64_t>(fill_.grains));
+    }
     out.set_attribute("/heap", "settled_grains", static_cast<std::int64_t>(settled_.grains));
     out.set_attribute("/heap", "settle_time", settled_.time * s_.units.time(), "s");
     out.set_attribute("/heap", "settle_kinetic_energy_per_grain", settled_.ke, "m g d");
@@ -800,6 +874,11 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
       .defaults(std::int64_t{0}).at_least(0);
   s.real("checkpoint_minutes", "min", "checkpoint at least this often in wall time (0: never by time)").defaults(10.0).at_least(0);
   s.integer("threads", "1", "OpenMP threads (0: all; results are bitwise the same for any number)").defaults(std::int64_t{0}).at_least(0);
+  s.text("initial_state", "start from this settled heap instead of filling: a dem_heap run.h5 (its first snapshot) or a "
+                          "LAMMPS dump custom file in d (relative to the study file); unset: fill and settle")
+      .unset_by_default();
+  s.integer("initial_state_base_type", "1", "LAMMPS atom type of the dump's base grains, left out (the study builds its own base)")
+      .defaults(std::int64_t{2});
   registry.add<Study>(
       PluginInfo{.name = "dem_heap",
                  .summary = "DEM heap on a vibrated base of grains (thesis §4.2–§5.3): settle, vibrate, measure; checkpointed",
@@ -809,7 +888,9 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
                         "number of steps per period). Grains falling 3 d below the base leave. Writes /profiles/h (4.12),\n"
                         "/observables (base force, vibration power (5.2) and its ratio to M g v_vib, U_g (5.4), its rate,\n"
                         "kinetic energy, grains, outflow, velocity and packing-fraction profiles), /particles (H5MD) and\n"
-                        "run.xdmf. Checkpoints in DIR/checkpoint.h5; `vibroheap resume DIR` continues bitwise.",
+                        "run.xdmf. Checkpoints in DIR/checkpoint.h5; `vibroheap resume DIR` continues bitwise, and\n"
+                        "`vibroheap resume DIR --until T` lengthens a finished run to vibration_time = T. With initial_state\n"
+                        "the heap of an earlier run (or a LAMMPS dump) is settled again on the base instead of filled.",
                  .source_file = __FILE__,
                  .parameters = std::move(s)},
       Factory<Study>([](const ParameterSet& p, const PluginContext& ctx) {
@@ -837,6 +918,13 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
         h.checkpoint_minutes = p.real("checkpoint_minutes");
         h.threads = static_cast<int>(p.integer("threads"));
         Diagnostics problems;
+        if (p.has("initial_state")) {
+          h.initial_state = study_relative_path(p, "initial_state");
+          h.initial_state_base_type = p.integer("initial_state_base_type");
+          std::error_code ec;
+          if (!fs::is_regular_file(h.initial_state, ec))
+            problems.add(value_problem(p, "initial_state", "no such file: " + h.initial_state));
+        }
         for (double r : p.reals("positions"))
           if (r <= 0 || r >= p.real("radius"))
             problems.add(value_problem(p, "positions", "each position must lie inside the base, 0 < r < radius = " +

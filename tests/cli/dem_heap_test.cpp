@@ -5,10 +5,12 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cstring>
 #include <random>
 #include <thread>
 
 #include "cli_fixture.hpp"
+#include "vibroheap/io/output_file.hpp"
 
 namespace {
 
@@ -21,7 +23,7 @@ namespace fs = std::filesystem;
 const std::string kReduced = "'" VIBROHEAP_SOURCE_DIR
                              "/studies/dem_heap_2d/study.toml' --set radius=8 --set settle_time=40 "
                              "--set vibration_time=0.1 --set excitation.ramp_time=0.05 --set snapshot_interval=0.02 "
-                             "--set positions=[2.0,4.0,6.0] --set analysis.positions=[2.0,4.0,6.0] "
+                             "--set positions=[2.0,4.0,6.0] "
                              "--set analysis.slope_window=3.0 --set checkpoint_steps=2500 --set threads=1 --no-plot --quiet";
 
 int python(const std::string& script, const std::string& args) {
@@ -169,6 +171,45 @@ TEST_F(DemHeap, ThreadsOptionReachesTheEngine) {
                               "')['/heap'].attrs['threads']) == " + std::to_string(threads) + " else 1)";
     EXPECT_EQ(std::system(("'" VIBROHEAP_TEST_PYTHON "' -c \"" + check + "\"").c_str()), 0) << threads;
   }
+}
+
+TEST_F(DemHeap, ResumeUntilLengthensAFinishedRunToTheBitsOfTheLongerRun) {
+  // Issue 14: `resume DIR --until T` continues a finished run; the result is the run made with
+  // vibration_time = T from the start.
+  ASSERT_EQ(run("run " + kReduced + " --out short").code, 0);
+  const Result r = run("resume short --until 0.15 --no-plot --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("lengthening the finished run"), std::string::npos) << r.err;
+  ASSERT_EQ(run("run " + kReduced + " --set vibration_time=0.15 --out long").code, 0);
+  const vibroheap::InputFile a(dir_ / "short/run.h5"), b(dir_ / "long/run.h5");
+  for (const char* path : {"/profiles/h/time", "/profiles/h/value", "/observables/base_force/value", "/particles/grains/position/value"}) {
+    const auto x = a.read_reals(path), y = b.read_reals(path);
+    ASSERT_EQ(x.size(), y.size()) << path;
+    EXPECT_EQ(0, std::memcmp(x.data(), y.data(), x.size() * sizeof(double))) << path;
+  }
+  const Result shorter = run("resume short --until 0.1 --no-plot --quiet");
+  EXPECT_EQ(shorter.code, 2);
+  EXPECT_NE(shorter.err.find("the run already covers vibration_time = 0.15 s"), std::string::npos) << shorter.err;
+}
+
+TEST_F(DemHeap, InitialStateShakesTheSettledHeapOfAnEarlierRun) {
+  // Issue 14: a study can start from the heap another run settled, skipping the fill; its grains
+  // are that run's first snapshot, put on the study's own base and settled again briefly.
+  ASSERT_EQ(run("run " + kReduced + " --out source").code, 0);
+  const Result r = run("run " + kReduced + " --set initial_state=source/run.h5 --set excitation.amplitude=0.06 --out shaken");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("grains from source/run.h5; settling them again"), std::string::npos) << r.out;
+  const vibroheap::InputFile source(dir_ / "source/run.h5"), shaken(dir_ / "shaken/run.h5");
+  EXPECT_EQ(shaken.string_attribute("/heap", "initial_state"), "source/run.h5");
+  EXPECT_EQ(shaken.read_reals("/particles/grains/count/value").front(), source.read_reals("/particles/grains/count/value").front());
+  double settle_time = 0;
+  for (const auto& [name, v] : shaken.numeric_attributes("/heap"))
+    if (name == "settle_time") settle_time = v;
+  EXPECT_GT(settle_time, 0.0);
+  EXPECT_LT(settle_time, 0.2) << "a settled heap needs no full settling";
+  const Result missing = run("run " + kReduced + " --set initial_state=nowhere.h5 --out nothing");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("initial_state = \"nowhere.h5\": no such file: nowhere.h5"), std::string::npos) << missing.err;
 }
 
 }  // namespace

@@ -53,11 +53,8 @@ class PlacedGrains {
 
 }  // namespace
 
-namespace {
-
 template <int D>
-FillReport fill_at_spacing(const HeapShape& shape, double a, Grains<D>& g) {
-  const double R = shape.radius, H = shape.fill_slope * R, m = shape.min_diameter;
+std::int64_t add_base_grains(double R, Grains<D>& g) {
   std::int64_t next_id = 0;
   if constexpr (D == 2) {
     for (double x = -R + 0.5; x < R; x += 1.0) g.add_prescribed(Vec<2>{{x, 0.0}}, 0.5, next_id++);
@@ -67,6 +64,17 @@ FillReport fill_at_spacing(const HeapShape& shape, double a, Grains<D>& g) {
       for (int j = -n; j <= n; ++j)
         if (i * i + j * j <= R * R) g.add_prescribed(Vec<3>{{double(i), double(j), 0.0}}, 0.5, next_id++);
   }
+  return next_id;
+}
+template std::int64_t add_base_grains<2>(double, Grains<2>&);
+template std::int64_t add_base_grains<3>(double, Grains<3>&);
+
+namespace {
+
+template <int D>
+FillReport fill_at_spacing(const HeapShape& shape, double a, Grains<D>& g) {
+  const double R = shape.radius, H = shape.fill_slope * R, m = shape.min_diameter;
+  std::int64_t next_id = add_base_grains(R, g);
   FillReport report;
   report.lattice_spacing = a;
   std::mt19937_64 rng(shape.seed);

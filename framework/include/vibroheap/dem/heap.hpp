@@ -31,6 +31,11 @@ struct FillReport {
 template <int D>
 FillReport build_heap(const HeapShape& shape, Grains<D>& grains);
 
+// The base alone (the first step of build_heap): prescribed grains of d = 1 over −R..R (2D) or on
+// the integer grid inside R (3D); returns the next free id.
+template <int D>
+std::int64_t add_base_grains(double radius, Grains<D>& grains);
+
 // Surface profile (4.12): in bins of 1 d of r (2D: r = |x|, the two flanks averaged; 3D: annuli),
 // the top of the highest grain above the base's top (`base_top`), then a 5 d moving average
 // (bins mirrored at r = 0, zero beyond the rim). Returns one value per bin, r_n = n + 1/2.
