@@ -185,4 +185,40 @@ TEST_F(Cli, ASweepKilledWhileTwoPointsRunFinishesOnRerunWithoutRerunningFinished
   EXPECT_EQ(read_csv(dir_ / "s/ensemble.csv").at("seed"), (std::vector<std::string>{"1", "2", "3", "4"}));
 }
 
+TEST_F(Cli, EnsembleFitsPoolPointsOrCombineTheirResultsAndRefuseWhatDoesNotPool) {
+  // Two identical points: the pooled NDT fit of both analysis tables is the fit of one; aggregate
+  // of their c has σ = 0 … so three points with two efficiencies, then pool only where v_vib agrees.
+  write("pool.toml", "type = \"continuum_relaxation\"\nframe_interval = 0.02\noutput_times = [0.0, 5.0]\n"
+                     "[[laws]]\ntype = \"ndt\"\n[analysis]\ntype = \"profile_analysis\"\nsurface_velocity = false\n"
+                     "[[fits]]\ntype = \"ndt\"\nfix_friction = false\nmissing = \"drop\"\n"
+                     "[sweep]\n\"laws.0.efficiency\" = [0.068, 0.068, 0.05]\n"
+                     "[[ensemble_fits]]\nname = \"pooled\"\ntype = \"ndt\"\npool = \"h_ndt\"\nfix_friction = false\nmissing = \"drop\"\n"
+                     "[[ensemble_fits]]\nname = \"spread\"\ntype = \"aggregate\"\ncolumns = {efficiency = \"fits/h_ndt/ndt/efficiency\"}\n"
+                     "[[ensemble_figures]]\nname = \"c\"\nx = \"laws.0.efficiency\"\ny = \"fits/h_ndt/ndt/efficiency\"\n"
+                     "reference = {value = 0.068, sigma = 0.014, label = \"thesis (3.9)\"}\nfit = \"spread\"\n");
+  const Result r = run("run pool.toml --out p --no-plot -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const vibroheap::InputFile e(dir_ / "p/ensemble.h5");
+  const auto each = e.read_reals("/results/fits/h_ndt/ndt/efficiency");
+  ASSERT_EQ(each.size(), 3u);
+  EXPECT_EQ(each[0], each[1]);
+  const auto spread = e.read_reals("/fits/spread/aggregate/value");
+  EXPECT_NEAR(spread[0], (each[0] + each[1] + each[2]) / 3, 1e-15);
+  const auto pooled = e.read_reals("/fits/pooled/ndt/value");
+  EXPECT_GT(pooled[0], each[2]);
+  EXPECT_LT(pooled[0], each[0]) << "the pooled fit lies between the points' own fits";
+  EXPECT_EQ(e.read_reals("/ensemble_figures/c/x"), (std::vector<double>{0.05, 0.068}));
+  EXPECT_EQ(e.read_reals("/ensemble_figures/c/count"), (std::vector<double>{1, 2}));
+  EXPECT_TRUE(e.exists("/ensemble_figures/c/reference_0/sigma"));
+  // Pooling points that differ in v_vib is refused; so is a column the table does not have.
+  const Result bad = run("run pool.toml --out q --sweep excitation.amplitude=0.04,0.05 --no-plot -q");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("the pooled points differ in vibration_velocity"), std::string::npos) << bad.err;
+  write("col.toml", "type = \"continuum_relaxation\"\n[[laws]]\ntype = \"ndt\"\n[sweep]\n\"laws.0.efficiency\" = [0.05, 0.068]\n"
+                    "[[ensemble_fits]]\ntype = \"aggregate\"\ncolumns = {efficiency = \"fits/h_ndt/ndt/eficiency\"}\n");
+  const Result col = run("run col.toml --out c --no-plot -q");
+  EXPECT_EQ(col.code, 2);
+  EXPECT_NE(col.err.find("the results table has no numeric column 'fits/h_ndt/ndt/eficiency'"), std::string::npos) << col.err;
+}
+
 }  // namespace

@@ -346,6 +346,9 @@ void set_study_value(StudyFile& study, const std::string& key_path, ConfigNode v
       break;
     }
     if (!next) {
+      if (keys[i + 1].find_first_not_of("0123456789") == std::string::npos)
+        fail("'" + keys[i] + "' is not in the study file, so '" + key_path + "' addresses an element that does not exist",
+             {"write the array of tables in the file first, e.g. [[" + keys[i] + "]] with its type"});
       ConfigNode t;
       t.where = t.key_where = origin;
       table->table.emplace_back(keys[i], std::move(t));

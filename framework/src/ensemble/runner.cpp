@@ -246,6 +246,9 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
   }
   if (!options.quiet && tty) std::fputc('\n', stderr);
   throw_if_interrupted("the sweep (finished points are kept; run the same command to continue)");
+  if (!options.quiet && finished_here > 0)
+    std::fprintf(stderr, "sweep: %zu points ran in %.2f s, %d at a time; their own wall times add up to %.2f s\n", finished_here,
+                 std::chrono::duration<double>(Clock::now() - started).count(), jobs, finished_wall);
   for (const auto& f : failures) std::fprintf(stderr, "error: sweep point %s\n", f.c_str());
 
   if (options.shards == 1) {
