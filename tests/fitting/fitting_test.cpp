@@ -65,6 +65,9 @@ std::vector<Case> cases() {
        [=](double z) { return v0 * 1e-3 * std::exp(-z / (hs * 1e-3)); }, 0.0, 5e-3, 2e-4},
       {"shear_band_ratio", "type = \"shear_band_ratio\"\n", "slope", "shear_band_ratio", {ab},
        [=](double S) { return ab * S; }, 0.02, 0.4, 0.03},
+      {"linear", "type = \"linear\"\n", "x", "y", {0.01, 1.5}, [](double x) { return 0.01 + 1.5 * x; }, 0.0, 1.0, 0.01},
+      {"saturating_exponential (fig 4.2)", "type = \"saturating_exponential\"\nplateau = 0.3\ndepth = 0.1\nrate = 3.0\n", "x", "y",
+       {0.36, 0.15, 4.6}, [](double m) { return 0.36 - 0.15 * std::exp(-4.6 * m); }, 0.05, 1.0, 0.004},
   };
 }
 
@@ -121,7 +124,9 @@ TEST(Fitting, AgreesWithScipyCurveFit) {
       {1, "lambda S, c, mu: c * V / mu**2 * S / (1 - (S / mu)**2)", "[0.068, 0.5]"},
       {4, "lambda S, kd, sc: kd * 1e-6 * S / (1 - (S / sc)**2)", "[1000.0, 0.4]"},
       {5, "lambda z, v0, hs: v0 * 1e-3 * np.exp(-z / (hs * 1e-3))", "[10.0, 1.0]"},
-      {3, "lambda S, a: a * S * (1 - np.exp(-1 / (a * S))) * 0.12 * V / 0.45**2 * S / (1 - (S / 0.45)**2)", "[3.0]"}};
+      {3, "lambda S, a: a * S * (1 - np.exp(-1 / (a * S))) * 0.12 * V / 0.45**2 * S / (1 - (S / 0.45)**2)", "[3.0]"},
+      {7, "lambda x, a, b: a + b * x", "[0.0, 1.0]"},
+      {8, "lambda m, A, B, C: A - B * np.exp(-C * m)", "[0.3, 0.1, 3.0]"}};
   const auto all = cases();
   for (const Peer& peer : peers) {
     const Case& c = all[peer.case_index];
