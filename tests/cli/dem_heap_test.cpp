@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstring>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include "cli_fixture.hpp"
@@ -210,6 +211,33 @@ TEST_F(DemHeap, InitialStateShakesTheSettledHeapOfAnEarlierRun) {
   const Result missing = run("run " + kReduced + " --set initial_state=nowhere.h5 --out nothing");
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("initial_state = \"nowhere.h5\": no such file: nowhere.h5"), std::string::npos) << missing.err;
+}
+
+TEST_F(DemHeap, InitialStateReadsALammpsDumpAndLeavesItsBaseOut) {
+  // The heap of a vibroheap run written as LAMMPS writes ../shared/bench/lammps's heaps (dump
+  // custom, lengths in d, base grains of type 2): the same grains start the study.
+  ASSERT_EQ(run("run " + kReduced + " --out source").code, 0);
+  const vibroheap::InputFile source(dir_ / "source/run.h5");
+  std::vector<std::size_t> shape;
+  const auto x = source.read_reals("/particles/grains/position/value", &shape);
+  const auto radius = source.read_reals("/particles/grains/radius/value");
+  const auto n = static_cast<std::size_t>(source.read_reals("/particles/grains/count/value").front());
+  std::ostringstream dump;
+  dump.precision(17);
+  dump << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n" << n + 2 << "\nITEM: BOX BOUNDS pp pp pp\n-30 30\n-10 40\n-0.5 0.5\n"
+       << "ITEM: ATOMS id type x y radius vx vy\n";
+  dump << "9001 2 -0.5 0 0.5 0 0\n9002 2 0.5 0 0.5 0 0\n";  // base grains: left out
+  const double d = 0.5e-3;
+  for (std::size_t k = 0; k < n; ++k)
+    dump << k + 1 << " 1 " << x[2 * k] / d << " " << x[2 * k + 1] / d << " " << radius[k] / d << " 0 0\n";
+  write("heap.dump", dump.str());
+  const Result r = run("run " + kReduced + " --set initial_state=heap.dump --out from_dump");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find(std::to_string(n) + " grains from heap.dump"), std::string::npos) << r.out;
+  write("bad.dump", "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: ATOMS id type x y radius\n1 1 500.0 3.0 0.5\n");
+  const Result bad = run("run " + kReduced + " --set initial_state=bad.dump --out bad");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("lies off this study's base"), std::string::npos) << bad.err;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -219,6 +220,26 @@ TEST_F(Cli, EnsembleFitsPoolPointsOrCombineTheirResultsAndRefuseWhatDoesNotPool)
   const Result col = run("run col.toml --out c --no-plot -q");
   EXPECT_EQ(col.code, 2);
   EXPECT_NE(col.err.find("the results table has no numeric column 'fits/h_ndt/ndt/eficiency'"), std::string::npos) << col.err;
+}
+
+TEST_F(Cli, AContinuumStudyStartsFromAnyProfileOfARunFile) {
+  ASSERT_EQ(run("run " + kStudy + " --out source --no-plot -q").code, 0);
+  write("restart.toml", "type = \"continuum_relaxation\"\noutput_times = [0.0, 0.5]\n[[laws]]\ntype = \"ndt\"\n"
+                        "[initial]\ntype = \"profile_file\"\nfile = \"source/run.h5\"\ngroup = \"/profiles/h_ndt_shear_band\"\ntime = 2.0\n");
+  ASSERT_EQ(run("run restart.toml --out restarted --no-plot -q").code, 0);
+  const vibroheap::InputFile source(dir_ / "source/run.h5"), restarted(dir_ / "restarted/run.h5");
+  const auto times = source.read_reals("/profiles/h_ndt_shear_band/time");
+  const auto row = static_cast<std::size_t>(std::find(times.begin(), times.end(), 2.0) - times.begin());
+  ASSERT_LT(row, times.size());
+  const auto all = source.read_reals("/profiles/h_ndt_shear_band/value"), start = restarted.read_reals("/profiles/h/value");
+  const std::size_t cells = source.read_reals("/profiles/h/r").size();
+  for (std::size_t i = 0; i < cells; ++i) EXPECT_EQ(start[i], all[row * cells + i]) << "cell " << i;
+  write("wrong.toml", "type = \"continuum_relaxation\"\n[initial]\ntype = \"profile_file\"\nfile = \"source/run.h5\"\n"
+                      "group = \"/profiles/h_roering\"\n");
+  const Result r = run("run wrong.toml --out w --no-plot -q");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("has no profile sequence /profiles/h_roering ({time, r, value})"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("profiles in this file: /profiles/h, /profiles/h_ndt, /profiles/h_ndt_shear_band"), std::string::npos) << r.err;
 }
 
 }  // namespace

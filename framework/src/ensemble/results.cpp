@@ -557,7 +557,7 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
       if (curve->kind != ConfigNode::Kind::kTable) refuse(curve->where, path + ".curve: expected {x = \"/dataset\", y = \"/dataset\", row = N}");
       TableKeys c(*curve, path + ".curve");
       const std::string cx = c.text("x", ""), cy = c.text("y", "");
-      const double row = c.real("row", -1);
+      const double row = c.real("row", -1), column = c.real("column", -1);
       const double cxs = c.real("x_scale", 1.0), cys = c.real("y_scale", 1.0);
       const std::string style = c.text("style", "line");
       c.finish();
@@ -569,8 +569,18 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
           refuse(curve->where, path + ".curve: point " + points[r].name + " has no '" + (in.exists(cx) ? cy : cx) + "'");
         std::vector<std::size_t> shape_x, shape_y;
         std::vector<double> vx = in.read_reals(cx, &shape_x), vy = in.read_reals(cy, &shape_y);
+        // A 2-D dataset gives one row (a profile at one time) or one column (h(0, t): column 0 of
+        // /profiles/h/value).
         auto pick = [&](std::vector<double>& v, const std::vector<std::size_t>& shape) {
           if (shape.size() != 2) return;
+          if (column >= 0) {
+            const auto m = static_cast<std::size_t>(column);
+            if (m >= shape[1]) refuse(curve->where, path + ".curve.column = " + shown_value(column) + " is past the " + std::to_string(shape[1]) + " columns");
+            std::vector<double> picked;
+            for (std::size_t i = 0; i < shape[0]; ++i) picked.push_back(v[i * shape[1] + m]);
+            v = std::move(picked);
+            return;
+          }
           const auto n = static_cast<std::size_t>(row < 0 ? 0 : row);
           if (n >= shape[0]) refuse(curve->where, path + ".curve.row = " + shown_value(row) + " is past the " + std::to_string(shape[0]) + " rows");
           v = std::vector<double>(v.begin() + std::ptrdiff_t(n * shape[1]), v.begin() + std::ptrdiff_t((n + 1) * shape[1]));
