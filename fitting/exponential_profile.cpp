@@ -18,7 +18,7 @@ class ExponentialProfileFit final : public FittingModel {
   FitResult fit(const FitData& input) const override {
     const DataTable& data = input.require_table("exponential_profile");
     using namespace fitting;
-    const double h = options_.real("height") * 1e-3, d = options_.real("grain_diameter") * 1e-3;
+    const double h = options_.si("height"), d = options_.si("grain_diameter");
     if (h <= 5 * d) {
       Diagnostics diag;
       diag.add(value_problem(options_, "height",

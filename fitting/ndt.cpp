@@ -21,7 +21,7 @@ class NdtFit final : public FittingModel {
     const DataTable& data = input.require_table("ndt");
     using namespace fitting;
     Problem pr = make_problem("ndt", data, options_.text("x"), options_.text("y"), options_);
-    const double v = options_.real("vibration_velocity") * 1e-3, mu = options_.real("friction");
+    const double v = options_.si("vibration_velocity"), mu = options_.real("friction");
     const bool fix_mu = options_.flag("fix_friction");
     pr.parameters = {{"efficiency", "1", options_.real("efficiency"), false, 0.0},
                      {"friction", "1", mu, fix_mu, 0.0}};

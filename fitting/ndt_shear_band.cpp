@@ -21,7 +21,7 @@ class NdtShearBandFit final : public FittingModel {
     const DataTable& data = input.require_table("ndt_shear_band");
     using namespace fitting;
     Problem pr = make_problem("ndt_shear_band", data, options_.text("x"), options_.text("y"), options_);
-    const double v = options_.real("vibration_velocity") * 1e-3, mu = options_.real("friction");
+    const double v = options_.si("vibration_velocity"), mu = options_.real("friction");
     pr.parameters = {{"shear_band", "1", options_.real("shear_band"), false, 1e-6}};
     check_problem(pr, options_);
     require_below_fixed(pr, mu, options_, "friction", "μ");

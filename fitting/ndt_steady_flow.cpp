@@ -27,8 +27,8 @@ class NdtSteadyFlowFit final : public FittingModel {
     const double smax = *std::max_element(pr.y.begin(), pr.y.end());
     if (!pr.parameters[1].fixed) pr.parameters[1].lower = smax * (1 + 1e-6);
     return solve<2, SteadySlope, Derivatives::kCentralDifferences>(
-        pr, SteadySlope{options_.real("vibration_velocity") * 1e-3, options_.real("length") * 1e-3,
-                        options_.real("outlet_height") * 1e-3});
+        pr, SteadySlope{options_.si("vibration_velocity"), options_.si("length"),
+                        options_.si("outlet_height")});
   }
 
  private:

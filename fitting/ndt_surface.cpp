@@ -21,7 +21,7 @@ class NdtSurfaceFit final : public FittingModel {
     const DataTable& data = input.require_table("ndt_surface");
     using namespace fitting;
     Problem pr = make_problem("ndt_surface", data, options_.text("x"), options_.text("y"), options_);
-    const double v = options_.real("vibration_velocity") * 1e-3, mu = options_.real("friction");
+    const double v = options_.si("vibration_velocity"), mu = options_.real("friction");
     pr.parameters = {{"surface_efficiency", "1", options_.real("surface_efficiency"), false, 0.0}};
     check_problem(pr, options_);
     require_below_fixed(pr, mu, options_, "friction", "μ");

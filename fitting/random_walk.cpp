@@ -37,7 +37,7 @@ class RandomWalkFit final : public FittingModel {
                                     .random_omega = options_.text("omega") == "random",
                                     .seed = static_cast<std::uint64_t>(options_.integer("seed")),
                                     .steps_per_cycle = static_cast<int>(options_.integer("steps_per_cycle"))},
-                    options_.real("vibration_velocity") * 1e-3, static_cast<int>(options_.integer("transient_cycles")),
+                    options_.si("vibration_velocity"), static_cast<int>(options_.integer("transient_cycles")),
                     static_cast<int>(options_.integer("cycles"))};
     FitResult r = solve<2, WalkCurve, Derivatives::kCentralDifferences>(pr, curve);
     // How far the walk's mean is from the NDT law (6.17) at the fitted parameters, smallest and

@@ -88,17 +88,17 @@ class RelaxationSequenceFit final : public FittingModel {
            " m): they carry no information on c, μ or a; fit a sequence in which the heap relaxes");
     const bool shear_band = options_.text("law") == "ndt_shear_band";
     const double spacing = (data.r.back() - data.r.front()) / double(data.r.size() - 1);
-    const double dr = options_.has("cell_size") ? options_.real("cell_size") * 1e-3 : spacing;
+    const double dr = options_.has("cell_size") ? options_.si("cell_size") : spacing;
     ContinuumSetup setup;
     setup.geometry = data.geometry;
     setup.cells = std::max(4, static_cast<int>(std::lround((data.r.back() + 0.5 * spacing) / dr)));
     setup.radius = setup.cells * dr;
     setup.edge = options_.text("edge") == "wall" ? EdgeCondition::kWall : EdgeCondition::kOutflow;
-    setup.edge_height = options_.real("edge_height") * 1e-3;
+    setup.edge_height = options_.si("edge_height");
     setup.rtol = options_.real("rtol");
     setup.atol = 1e-14;
     setup.gamma_c = 0.0;
-    const SequenceModel model{data, setup, shear_band, options_.real("vibration_velocity") * 1e-3};
+    const SequenceModel model{data, setup, shear_band, options_.si("vibration_velocity")};
 
     double block[3] = {options_.real("efficiency"), options_.real("friction"), options_.real("shear_band")};
     const bool free[3] = {options_.flag("fit_efficiency"), options_.flag("fit_friction"), shear_band && options_.flag("fit_shear_band")};

@@ -14,6 +14,7 @@ add_library(vibroheap_framework
   src/core/parameters.cpp
   src/core/progress.cpp
   src/core/registry.cpp
+  src/core/units.cpp
   src/config/study_file.cpp
   src/io/output_file.cpp
   src/analysis/data_table.cpp

@@ -22,6 +22,7 @@ vibroheap_test(cli_tests
   SOURCES cli/cli_test.cpp cli/dem_heap_test.cpp cli/reliability_test.cpp cli/ensemble_test.cpp
   LIBS vibroheap_framework)
 add_dependencies(cli_tests vibroheap)
+add_dependencies(unit_tests vibroheap)
 vibroheap_test(continuum_tests
   SOURCES continuum/analytic_test.cpp continuum/steady_and_singular_test.cpp continuum/jacobian_test.cpp
   LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)

@@ -15,7 +15,7 @@ VIBROHEAP_PLUGIN(transport_law, linear_diffusion) {
                         "degradation models (Fassett & Thomson 2014).",
                  .source_file = __FILE__,
                  .parameters = std::move(s)},
-      [](const ParameterSet& p) { return LinearDiffusion{p.real("diffusivity") * 1e-6}; });
+      [](const ParameterSet& p) { return LinearDiffusion{p.si("diffusivity")}; });
 }
 
 }  // namespace vibroheap

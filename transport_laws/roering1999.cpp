@@ -18,7 +18,7 @@ VIBROHEAP_PLUGIN(transport_law, roering1999) {
                         "enter; the fluidisation threshold Γ_c of the study still switches transport off.",
                  .source_file = __FILE__,
                  .parameters = std::move(s)},
-      [](const ParameterSet& p) { return Roering1999{p.real("diffusivity") * 1e-6, p.real("critical_slope")}; });
+      [](const ParameterSet& p) { return Roering1999{p.si("diffusivity"), p.real("critical_slope")}; });
 }
 
 }  // namespace vibroheap

@@ -16,7 +16,7 @@ VIBROHEAP_PLUGIN(transport_law, sanchez2007) {
                         "Barenblatt solutions. U = A(2πf)α(Γ/μ)/(2μ) is given directly.",
                  .source_file = __FILE__,
                  .parameters = std::move(s)},
-      [](const ParameterSet& p) { return Sanchez2007{p.real("speed") * 1e-3}; });
+      [](const ParameterSet& p) { return Sanchez2007{p.si("speed")}; });
 }
 
 }  // namespace vibroheap

@@ -95,11 +95,6 @@ class ProfileAnalysis final : public Analysis {
   ProfileAnalysisOptions options_;
 };
 
-std::vector<double> scaled(const std::vector<double>& xs, double factor) {
-  std::vector<double> out;
-  for (double x : xs) out.push_back(x * factor);
-  return out;
-}
 
 }  // namespace
 
@@ -136,26 +131,26 @@ VIBROHEAP_PLUGIN(analysis, profile_analysis) {
                  .parameters = std::move(s),
                  .check =
                      [](const ParameterSet& p, Diagnostics& out) {
-                       if (p.has("lag_offsets") && p.reals("lag_offsets").size() != p.reals("positions").size())
+                       if (p.has("lag_offsets") && p.reals("lag_offsets").size() != p.si_list("positions").size())
                          out.add(value_problem(p, "lag_offsets", "needs one Δt₀ per analysis position (" +
-                                                                     std::to_string(p.reals("positions").size()) + ")"));
+                                                                     std::to_string(p.si_list("positions").size()) + ")"));
                        if (p.has("bin_edges") && p.reals("bin_edges").size() < 2)
                          out.add(value_problem(p, "bin_edges", "needs at least two edges"));
                      }},
       Factory<Analysis>([](const ParameterSet& p, const PluginContext&) {
         ProfileAnalysisOptions o;
-        o.positions = scaled(p.reals("positions"), 1e-3);
-        o.slope_window = p.real("slope_window") * 1e-3;
+        o.positions = p.si_list("positions");
+        o.slope_window = p.si("slope_window");
         if (p.has("bin_edges")) o.bin_edges = p.reals("bin_edges");
         o.start_time = p.real("start_time");
         o.first_bin = p.real("first_bin");
         o.bin_growth = p.real("bin_growth");
         o.surface_velocity = p.flag("surface_velocity");
-        o.pattern.window = p.real("correlation_window") * 1e-3;
+        o.pattern.window = p.si("correlation_window");
         o.pattern.lag_step = p.real("lag_step");
         o.pattern.lag_count = static_cast<int>(p.integer("lag_count"));
         o.pattern.threshold = p.real("correlation_threshold");
-        o.pattern.max_shift = p.real("max_shift") * 1e-3;
+        o.pattern.max_shift = p.si("max_shift");
         o.pattern.min_contrast = p.real("pattern_contrast");
         if (p.has("lag_offsets")) o.lag_offsets = p.reals("lag_offsets");
         return std::make_unique<ProfileAnalysis>(std::move(o));

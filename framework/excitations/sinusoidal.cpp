@@ -40,7 +40,7 @@ VIBROHEAP_PLUGIN(excitation, sinusoidal) {
                  .source_file = __FILE__,
                  .parameters = std::move(s)},
       Factory<Excitation>([](const ParameterSet& p, const PluginContext&) {
-        return std::make_unique<Sinusoidal>(p.real("amplitude") * 1e-3, p.real("frequency"), p.real("ramp_time"),
+        return std::make_unique<Sinusoidal>(p.si("amplitude"), p.real("frequency"), p.real("ramp_time"),
                                             p.real("gravity"));
       }));
 }

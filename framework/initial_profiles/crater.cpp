@@ -38,13 +38,13 @@ VIBROHEAP_PLUGIN(initial_profile, crater) {
                  .parameters = std::move(s),
                  .check =
                      [](const ParameterSet& p, Diagnostics& out) {
-                       if (p.real("depth") >= p.real("level"))
+                       if (p.si("depth") >= p.si("level"))
                          out.add(value_problem(p, "depth", "must be less than level = " + value_str(p.values().at("level")) +
                                                                " mm: the bowl would cut through the layer"));
                      }},
       Factory<InitialProfile>([](const ParameterSet& p, const PluginContext&) {
-        return std::make_unique<Crater>(p.real("level") * 1e-3, p.real("diameter") * 1e-3, p.real("depth") * 1e-3,
-                                        p.real("rim_height") * 1e-3, p.real("rim_width") * 1e-3);
+        return std::make_unique<Crater>(p.si("level"), p.si("diameter"), p.si("depth"),
+                                        p.si("rim_height"), p.si("rim_width"));
       }));
 }
 

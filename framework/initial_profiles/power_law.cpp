@@ -32,7 +32,7 @@ VIBROHEAP_PLUGIN(initial_profile, power_law) {
                  .source_file = __FILE__,
                  .parameters = std::move(s)},
       Factory<InitialProfile>([](const ParameterSet& p, const PluginContext&) {
-        return std::make_unique<PowerLaw>(p.real("peak_height") * 1e-3, p.real("exponent"));
+        return std::make_unique<PowerLaw>(p.si("peak_height"), p.real("exponent"));
       }));
 }
 

@@ -114,7 +114,7 @@ VIBROHEAP_PLUGIN(initial_profile, profile_file) {
       Factory<InitialProfile>([](const ParameterSet& p, const PluginContext&) -> std::unique_ptr<InitialProfile> {
         const std::string file = study_relative_path(p, "file");
         if (file.size() > 3 && file.substr(file.size() - 3) == ".h5") return read_run(file, p);
-        return read_csv(file, p.real("unit") * 1e-3);
+        return read_csv(file, p.si("unit"));
       }));
 }
 

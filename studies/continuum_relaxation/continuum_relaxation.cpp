@@ -130,8 +130,8 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
   s.choice("edge", {"outflow", "wall"}, "edge r = R: thin outflow layer h(R) = h_R (§3.4), or a wall (q = 0)")
       .defaults(std::string("outflow"));
   s.real("edge_height", "mm", "h_R: thickness of the layer flowing out over the edge (a few grain diameters)").defaults(1.0).at_least(0);
-  s.real("influx", "mm^2/s or mm^3/s", "feed at the centre: planar q_in per unit width [mm²/s], axisymmetric Q_in [mm³/s]")
-      .defaults(0.0).at_least(0);
+  s.real("influx", "mm^3/s", "Q_in: volume fed per second at the centre of an axisymmetric heap").defaults(0.0).at_least(0);
+  s.real("influx_per_width", "mm^2/s", "q_in: feed per unit width at the centre of a planar heap").defaults(0.0).at_least(0);
   s.reals("output_times", "s", "times at which profiles are saved and drawn (increasing, from 0)")
       .defaults(std::vector<double>{0, 0.26, 0.5, 1, 2, 3, 5});
   s.real("frame_interval", "s", "also save a profile every this often, like a laser profiler (0: only output_times)")
@@ -157,7 +157,12 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
                        bool ordered = !times.empty() && times.front() >= 0;
                        for (std::size_t i = 1; i < times.size(); ++i) ordered = ordered && times[i] > times[i - 1];
                        if (!ordered) out.add(value_problem(p, "output_times", "must be non-empty, start at t >= 0 and increase"));
-                       const double cells = p.real("radius") / p.real("cell_size");
+                       const bool planar = p.text("geometry") == "planar";
+                       if (planar ? p.si("influx") > 0 : p.si("influx_per_width") > 0)
+                         out.add(value_problem(p, planar ? "influx" : "influx_per_width",
+                                               planar ? "is the feed of an axisymmetric heap [mm³/s]; a planar heap is fed per unit width: influx_per_width [mm²/s]"
+                                                      : "is the feed of a planar heap [mm²/s]; an axisymmetric heap takes influx [mm³/s]"));
+                       const double cells = p.si("radius") / p.si("cell_size");
                        if (std::abs(cells - std::round(cells)) > 1e-9 * cells || cells < 4)
                          out.add(value_problem(p, "cell_size", "must divide radius = " + value_str(p.values().at("radius")) +
                                                                    " mm into at least 4 whole cells"));
@@ -172,14 +177,14 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
       Factory<Study>([](const ParameterSet& p, const PluginContext& ctx) {
         ContinuumSetup setup;
         setup.geometry = p.text("geometry") == "planar" ? Geometry::kPlanar : Geometry::kAxisymmetric;
-        setup.radius = p.real("radius") * 1e-3;
-        setup.cells = static_cast<int>(std::lround(p.real("radius") / p.real("cell_size")));
+        setup.radius = p.si("radius");
+        setup.cells = static_cast<int>(std::lround(p.si("radius") / p.si("cell_size")));
         setup.edge = p.text("edge") == "wall" ? EdgeCondition::kWall : EdgeCondition::kOutflow;
-        setup.edge_height = p.real("edge_height") * 1e-3;
-        setup.influx = p.real("influx") * (setup.geometry == Geometry::kPlanar ? 1e-6 : 1e-9);
+        setup.edge_height = p.si("edge_height");
+        setup.influx = setup.geometry == Geometry::kPlanar ? p.si("influx_per_width") : p.si("influx");
         setup.scheme = p.text("scheme") == "explicit" ? TimeScheme::kExplicit : TimeScheme::kImplicit;
         setup.rtol = p.real("rtol");
-        setup.atol = p.real("atol") * 1e-3;
+        setup.atol = p.si("atol");
         setup.explicit_dt = p.real("time_step");
         setup.gamma_c = p.real("fluidisation_threshold");
         std::vector<LawRun> laws;

@@ -53,7 +53,7 @@ struct HeapSettings {
   double window = 2.5;                     // half width of a depth-profile column [d]
   std::size_t depth_bins = 40;
   std::int64_t checkpoint_steps = 0;
-  double checkpoint_minutes = 10;
+  double checkpoint_seconds = 600;       // wall time between checkpoints (0: never by time)
   int threads = 0;
   double outflow_depth = 3;                // grains whose centre falls this far below the base leave [d]
   std::string initial_state;               // a settled heap to start from instead of filling (run.h5 or a LAMMPS dump)
@@ -478,8 +478,8 @@ class HeapRun {
   void maybe_checkpoint(const DemSimulation<D>& sim) {
     const std::int64_t k = sim.step_count();
     bool due = s_.checkpoint_steps > 0 && k % s_.checkpoint_steps == 0;
-    if (!due && k % 512 == 0 && s_.checkpoint_minutes > 0)
-      due = std::chrono::steady_clock::now() - last_checkpoint_ > std::chrono::duration<double>(60 * s_.checkpoint_minutes);
+    if (!due && k % 512 == 0 && s_.checkpoint_seconds > 0)
+      due = std::chrono::steady_clock::now() - last_checkpoint_ > std::chrono::duration<double>(s_.checkpoint_seconds);
     const bool interrupted = interrupt_requested();
     if (!due && !interrupted) return;
     write_checkpoint(sim);
@@ -896,10 +896,10 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
       Factory<Study>([](const ParameterSet& p, const PluginContext& ctx) {
         HeapSettings h;
         h.dimension = p.text("dimension") == "3" ? 3 : 2;
-        h.units.length = p.real("grain_diameter") * 1e-3;
-        h.units.mass = p.real("grain_mass") * 1e-6;
-        const double d_mm = p.real("grain_diameter");
-        h.shape.radius = p.real("radius") / d_mm;
+        h.units.length = p.si("grain_diameter");
+        h.units.mass = p.si("grain_mass");
+        const double d = h.units.length;
+        h.shape.radius = p.si("radius") / d;
         h.shape.fill_slope = p.real("fill_slope");
         h.shape.packing_fraction = p.real("packing_fraction");
         h.shape.min_diameter = p.real("min_diameter");
@@ -912,10 +912,10 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
         h.vibration_time = p.real("vibration_time");
         h.profile_interval = p.real("profile_interval");
         h.snapshot_interval = p.real("snapshot_interval");
-        for (double r : p.reals("positions")) h.positions.push_back(r / d_mm);
+        for (double r : p.si_list("positions")) h.positions.push_back(r / d);
         h.depth_bins = static_cast<std::size_t>(p.integer("depth_bins"));
         h.checkpoint_steps = p.integer("checkpoint_steps");
-        h.checkpoint_minutes = p.real("checkpoint_minutes");
+        h.checkpoint_seconds = p.si("checkpoint_minutes");
         h.threads = static_cast<int>(p.integer("threads"));
         Diagnostics problems;
         if (p.has("initial_state")) {
@@ -925,10 +925,10 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
           if (!fs::is_regular_file(h.initial_state, ec))
             problems.add(value_problem(p, "initial_state", "no such file: " + h.initial_state));
         }
-        for (double r : p.reals("positions"))
-          if (r <= 0 || r >= p.real("radius"))
+        for (double r : p.si_list("positions"))
+          if (r <= 0 || r >= p.si("radius"))
             problems.add(value_problem(p, "positions", "each position must lie inside the base, 0 < r < radius = " +
-                                                           value_str(Value{p.real("radius")}) + " mm; got " + value_str(Value{r})));
+                                                           p.shown("radius") + "; got " + value_str(Value{r * 1e3}) + " mm"));
         if (h.shape.radius < 6) problems.add(value_problem(p, "radius", "must be at least 6 grain diameters (3 mm for d = 0.5 mm)"));
         if (auto memory = memory_problem(estimated_memory(h), "about " + std::to_string(std::llround(std::min(estimated_grains(h), 9e18))) +
                                                                   " grains and their snapshots");

@@ -39,13 +39,14 @@ class ItokawaCrater final : public Study {
     s.rtol = 1e-6;
     s.atol = 1e-9 * diameter;
     ContinuumSolver solver(s, ndt, shaking);
-    // Bowl + rim (the `crater` initial profile, in mm), rim height and width from the depth.
+    // Bowl + rim (the `crater` initial profile), rim height and width from the depth; the values
+    // carry their unit, so the plugin reads them in SI whatever its schema's unit.
     ParameterSet crater(PluginKind::kInitialProfile, "crater", "initial");
-    crater.set("level", Value{level * 1e3});
-    crater.set("diameter", Value{diameter * 1e3});
-    crater.set("depth", Value{depth * 1e3});
-    crater.set("rim_height", Value{0.25 * depth * 1e3});
-    crater.set("rim_width", Value{0.1 * diameter * 1e3});
+    crater.set("level", Value{level}, {}, "m");
+    crater.set("diameter", Value{diameter}, {}, "m");
+    crater.set("depth", Value{depth}, {}, "m");
+    crater.set("rim_height", Value{0.25 * depth}, {}, "m");
+    crater.set("rim_width", Value{0.1 * diameter}, {}, "m");
     const auto shape = registry_.create<InitialProfile>(crater, seed_);
     std::vector<double> h(solver.centres().size());
     for (std::size_t i = 0; i < h.size(); ++i) h[i] = shape->height(solver.centres()[i], {s.radius, 0});

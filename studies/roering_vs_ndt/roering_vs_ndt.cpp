@@ -25,10 +25,10 @@ class RoeringVsNdt final : public Study {
   std::vector<double> steady(double q, double dr, std::vector<double>* x = nullptr) const {
     ContinuumSetup s;
     s.geometry = Geometry::kPlanar;
-    s.radius = p_.real("length") * 1e-3;
+    s.radius = p_.si("length");
     s.cells = static_cast<int>(std::lround(s.radius / dr));
     s.edge = EdgeCondition::kOutflow;
-    s.edge_height = p_.real("outlet_height") * 1e-3;
+    s.edge_height = p_.si("outlet_height");
     s.influx = q;
     s.rtol = 1e-9;
     s.atol = 1e-13;
@@ -53,8 +53,8 @@ class RoeringVsNdt final : public Study {
   }
 
   void run(RunContext& ctx) override {
-    const double v = excitation_->vibration_velocity(0.0), R = p_.real("length") * 1e-3;
-    const double hb = p_.real("outlet_height") * 1e-3, q0 = p_.real("flux") * 1e-6, dr = p_.real("cell_size") * 1e-3;
+    const double v = excitation_->vibration_velocity(0.0), R = p_.si("length");
+    const double hb = p_.si("outlet_height"), q0 = p_.si("flux"), dr = p_.si("cell_size");
     const ParameterSet& law = p_.plugins("laws").front();
     const bool ndt = law.type() == "ndt";
     // (a) The steady profile at q0: analytic (our outlet condition h(R) = h_b, and the thesis's
@@ -98,8 +98,7 @@ class RoeringVsNdt final : public Study {
     if (p_.has("data")) {
       data = read_table_csv(p_.text("data"));
     } else {
-      for (double q_mm : p_.reals("fluxes")) {
-        const double q = q_mm * 1e-6;
+      for (double q : p_.si_list("fluxes")) {
         const std::vector<double> hq = steady(q, dr);
         // h(0) from the centre cell: the centre face carries the feed, so h rises by q dr/(2D) there;
         // the half-cell extrapolation with the first two cells removes that O(dr) bias.
@@ -224,7 +223,7 @@ VIBROHEAP_PLUGIN(study, roering_vs_ndt) {
                  .parameters = std::move(s),
                  .check =
                      [](const ParameterSet& p, Diagnostics& out) {
-                       const double cells = p.real("length") / p.real("cell_size");
+                       const double cells = p.si("length") / p.si("cell_size");
                        if (std::abs(cells - std::round(cells)) > 1e-9 * cells || cells < 8)
                          out.add(value_problem(p, "cell_size", "must divide length into at least 8 whole cells"));
                      }},

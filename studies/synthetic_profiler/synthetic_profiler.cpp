@@ -29,9 +29,9 @@ class SyntheticProfiler final : public Study {
     const TransportOperator<Ndt> ndt(Ndt{c, mu}, 1e-3);
     ContinuumSetup s;
     s.geometry = p_.text("geometry") == "planar" ? Geometry::kPlanar : Geometry::kAxisymmetric;
-    s.radius = p_.real("radius") * 1e-3;
-    s.cells = static_cast<int>(std::lround(p_.real("radius") / p_.real("sample_spacing")));
-    s.edge_height = p_.real("edge_height") * 1e-3;
+    s.radius = p_.si("radius");
+    s.cells = static_cast<int>(std::lround(p_.si("radius") / p_.si("sample_spacing")));
+    s.edge_height = p_.si("edge_height");
     s.rtol = 1e-7;
     ContinuumSolver solver(s, ndt, *excitation_);
     const std::vector<double>& r = solver.centres();
@@ -43,7 +43,7 @@ class SyntheticProfiler final : public Study {
     std::mt19937_64 rng(ctx.seed);
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
     std::normal_distribution<double> gauss(0.0, 1.0);
-    const double d = p_.real("grain_diameter") * 1e-3, roughness = p_.real("roughness") * 1e-3;
+    const double d = p_.si("grain_diameter"), roughness = p_.si("roughness");
     const int modes = 24;
     std::vector<double> k(modes), phase(modes);
     for (int m = 0; m < modes; ++m) {
@@ -58,7 +58,7 @@ class SyntheticProfiler final : public Study {
     };
     std::vector<double> xi = r, next(r.size());
     const double v_vib = excitation_->vibration_velocity(0.0), dt = p_.real("frame_interval");
-    const double noise = p_.real("noise") * 1e-3;
+    const double noise = p_.si("noise");
     ProfileSequence seq{.geometry = s.geometry, .r = r, .times = {}, .h = {}};
     const auto frames = static_cast<int>(std::lround(p_.real("duration") / dt));
     ctx.progress.start("synthetic_profiler", double(frames));

@@ -3,6 +3,7 @@
 // has a doc and a unit; duplicate names are rejected naming both source files.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -149,6 +150,69 @@ TEST(RegistryContract, ATestCanBuildARegistryWithOnlyThePluginsItNeeds) {
   EXPECT_EQ(registry.names(PluginKind::kExcitation),
             (std::vector<std::string>{"random_acoustic", "seismic_decay", "sinusoidal"}));
   EXPECT_TRUE(registry.names(PluginKind::kStudy).empty());
+}
+
+TEST(RegistryContract, AUnitOutsideTheVocabularyIsRefusedWhenThePluginRegisters) {
+  // Issue 17: "mm2/s" converts nothing; a plugin declaring it fails as soon as it registers.
+  Registry registry;
+  Schema s;
+  s.real("diffusivity", "mm2/s", "K_d").defaults(1.0);
+  try {
+    registry.add<Dummy>(PluginInfo{.name = "creep", .summary = "s", .doc = "d", .source_file = "transport_laws/creep.cpp",
+                                   .parameters = std::move(s)},
+                        Factory<Dummy>([](const ParameterSet&, const PluginContext&) { return std::make_unique<Dummy>(); }));
+    FAIL() << "an unknown unit was accepted";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.substr(0, what.find('\n')),
+              "excitation 'creep' (transport_laws/creep.cpp): parameter 'diffusivity' has unit 'mm2/s', which is not in the unit "
+              "vocabulary; did you mean 'mm^2/s'?");
+  }
+}
+
+TEST(RegistryContract, ValuesConvertToSiThroughTheirUnitAndRealRefusesAScaledUnit) {
+  const Registry registry = make_registry();
+  const StudyFile f = parse_study_text("type = \"sinusoidal\"\namplitude = 0.05\nfrequency = 100\n", "e.toml");
+  Diagnostics d;
+  const ParameterSet p = resolve_plugin(f.root, PluginKind::kExcitation, "excitation", registry, d);
+  ASSERT_TRUE(d.empty());
+  EXPECT_DOUBLE_EQ(p.si("amplitude"), 0.05e-3);
+  EXPECT_DOUBLE_EQ(p.si("frequency"), 100.0);
+  EXPECT_DOUBLE_EQ(p.real("frequency"), 100.0);  // Hz: factor 1
+  EXPECT_EQ(p.shown("amplitude"), "0.05 mm");
+  try {
+    p.real("amplitude");
+    FAIL() << "real() returned a value in mm";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "internal: 'excitation.amplitude' of excitation 'sinusoidal' is in mm: read it in SI with si(), not real()");
+  }
+}
+
+TEST(RegistryContract, DescribeShowsEveryParametersUnit) {
+  const Registry registry = make_registry();
+  const auto out = std::filesystem::temp_directory_path() / ("vibroheap_describe_" + std::to_string(::getpid()) + ".txt");
+  for (PluginKind k : kAllPluginKinds)
+    for (const PluginInfo* info : registry.list(k)) {
+      const std::string cmd = "'" VIBROHEAP_BINARY "' describe " + kind_name(k) + "/" + info->name + " > '" + out.string() + "'";
+      ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+      std::ifstream in(out);
+      std::stringstream text;
+      text << in.rdbuf();
+      for (const ParameterSpec& p : info->parameters.specs()) {
+        if (p.type == ParamType::kPlugin || p.type == ParamType::kPluginList) continue;
+        std::istringstream lines(text.str());
+        bool found = false;
+        for (std::string line; std::getline(lines, line);) {
+          std::istringstream words(line);
+          std::string name;
+          words >> name;
+          if (name == p.name) found = line.find(" " + p.unit + " ") != std::string::npos;
+          if (found) break;
+        }
+        EXPECT_TRUE(found) << kind_name(k) << "/" << info->name << ": describe does not show " << p.name << " [" << p.unit << "]";
+      }
+    }
+  std::filesystem::remove(out);
 }
 
 }  // namespace

@@ -21,7 +21,7 @@ TEST(StudyFile, DefaultsFillAbsentKeysAndNestedPluginDefaultsApply) {
   EXPECT_EQ(p.type(), "excitation_trace");
   EXPECT_EQ(p.integer("seed"), 1);
   EXPECT_EQ(p.plugin("excitation").type(), "sinusoidal");
-  EXPECT_DOUBLE_EQ(p.plugin("excitation").real("amplitude"), 0.04);
+  EXPECT_DOUBLE_EQ(p.plugin("excitation").si("amplitude"), 0.04e-3);
   EXPECT_EQ(p.plugin("excitation").path(), "excitation");
 }
 

@@ -1,4 +1,5 @@
 #include "vibroheap/analysis/data_table.hpp"
+#include "vibroheap/core/units.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -60,9 +61,6 @@ DataTable read_table_csv(const std::filesystem::path& path) {
   const std::string file = path.string();
   std::ifstream in(path);
   if (!in) fail(file, 0, 0, "cannot open data file", {}, ErrorCategory::kIo);
-  static const std::map<std::string, std::pair<double, std::string>> kUnits{
-      {"1", {1.0, "1"}},       {"m", {1.0, "m"}},          {"mm", {1e-3, "m"}},         {"um", {1e-6, "m"}},
-      {"m/s", {1.0, "m/s"}},   {"mm/s", {1e-3, "m/s"}},    {"m^2/s", {1.0, "m^2/s"}},   {"mm^2/s", {1e-6, "m^2/s"}}};
   DataTable t;
   std::map<std::string, double> scale;
   std::vector<std::string> names;
@@ -78,16 +76,17 @@ DataTable read_table_csv(const std::filesystem::path& path) {
         item = trim(item);
         const auto eq = item.find('=');
         const std::string name = trim(item.substr(0, eq)), unit = eq == std::string::npos ? "" : trim(item.substr(eq + 1));
-        auto it = kUnits.find(unit);
-        if (it == kUnits.end()) {
+        const Unit* u = find_unit(unit);  // any unit of the vocabulary with an SI factor
+        if (!u || !u->si) {
           std::vector<std::string> valid;
-          for (const auto& [u, s] : kUnits) valid.push_back(u);
+          for (const Unit& known : unit_table())
+            if (known.si) valid.push_back(known.name);
           std::string msg = "unknown unit '" + unit + "' for " + name + "; valid: " + join(valid);
           if (auto hint = did_you_mean(unit, valid); !hint.empty()) msg += "; " + hint;
           fail(file, line, int(text.find(item)) + 1, msg);
         }
-        scale[name] = it->second.first;
-        t.units[name] = it->second.second;
+        scale[name] = *u->si;
+        t.units[name] = u->si_name;
       }
       continue;
     }

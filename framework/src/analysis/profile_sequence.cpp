@@ -1,4 +1,5 @@
 #include "vibroheap/analysis/profile_sequence.hpp"
+#include "vibroheap/core/units.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -231,8 +232,6 @@ class CsvReader {
     return x;
   }
   void parse_units(const std::string& spec, int line, const std::string& text, double& ts, double& rs, double& hs) const {
-    static const std::map<std::string, double> kTime{{"s", 1.0}, {"ms", 1e-3}};
-    static const std::map<std::string, double> kLength{{"m", 1.0}, {"mm", 1e-3}, {"um", 1e-6}};
     bool t = false, r = false, hh = false;
     std::stringstream ss(spec);
     for (std::string item; std::getline(ss, item, ',');) {
@@ -243,16 +242,18 @@ class CsvReader {
       const bool is_time = name == "time";
       if (!is_time && name != "r" && name != "h")
         fail(line, int(text.find(item)) + 1, "unknown column '" + name + "' in '# units:'; expected time, r, h");
-      const auto& table = is_time ? kTime : kLength;
-      auto it = table.find(unit);
-      if (it == table.end()) {
+      // The vocabulary's units of time (for `time`) or of length (for r and h).
+      const std::string dimension = is_time ? "s" : "m";
+      const Unit* u = find_unit(unit);
+      if (!u || !u->si || u->si_name != dimension) {
         std::vector<std::string> valid;
-        for (const auto& [u, scale] : table) valid.push_back(u);
+        for (const Unit& known : unit_table())
+          if (known.si && known.si_name == dimension) valid.push_back(known.name);
         std::string msg = "unknown unit '" + unit + "' for " + name + "; valid: " + join(valid);
         if (auto hint = did_you_mean(unit, valid); !hint.empty()) msg += "; " + hint;
         fail(line, int(text.find(item)) + int(eq) + 2, msg);
       }
-      (is_time ? ts : name == "r" ? rs : hs) = it->second;
+      (is_time ? ts : name == "r" ? rs : hs) = *u->si;
       (is_time ? t : name == "r" ? r : hh) = true;
     }
     if (!t || !r || !hh) fail(line, 1, "'# units:' must name time, r and h, e.g. '# units: time=s, r=mm, h=mm'");

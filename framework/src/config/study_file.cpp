@@ -567,7 +567,7 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
     }
     if (!node) {
       if (spec.default_value) {
-        params.set(spec.name, *spec.default_value);
+        params.set(spec.name, *spec.default_value, {}, spec.unit);
       } else if (spec.required()) {
         out.add(Diagnostic{table_where,
                            "missing required key '" + key_path(spec.name) + "' (" + type_name(spec.type) +
@@ -577,7 +577,8 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
       }
       continue;
     }
-    if (auto v = convert_value(*node, spec, key_path(spec.name), *info, out)) params.set(spec.name, std::move(*v), node->where);
+    if (auto v = convert_value(*node, spec, key_path(spec.name), *info, out))
+      params.set(spec.name, std::move(*v), node->where, spec.unit);
   }
   if (out.items().size() != errors_before) return std::nullopt;
   if (info->check) {
@@ -679,7 +680,7 @@ void link_tree(ParameterSet& node, const std::map<std::string, Provided>& provid
       if (!implied) continue;
       const std::string shown = value_str(*implied) + (spec.unit == "1" ? "" : " " + spec.unit);
       if (!node.given(spec.name)) {
-        node.set(spec.name, *implied);
+        node.set(spec.name, *implied, {}, spec.unit);
       } else if (spec.follows_strictly && !agrees(node.values().at(spec.name), *implied)) {
         Diagnostic problem = value_problem(node, spec.name, "contradicts the study: " + d.origin + " is " + shown +
                                                                 " (more than 1e-6 relative apart)");

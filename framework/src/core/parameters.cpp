@@ -1,4 +1,5 @@
 #include "vibroheap/core/parameters.hpp"
+#include "vibroheap/core/units.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -173,15 +174,68 @@ const Value& ParameterSet::value(const std::string& name) const {
   return it->second;
 }
 
+namespace {
+// The SI factor of a value's unit, or nullopt for one without (DEM units, set by hand).
+std::optional<double> factor_of(const std::map<std::string, std::string>& units, const std::string& name) {
+  auto it = units.find(name);
+  if (it == units.end()) return std::nullopt;
+  const Unit* u = find_unit(it->second);
+  return u ? u->si : std::nullopt;
+}
+}  // namespace
+
+const std::string& ParameterSet::unit(const std::string& name) const {
+  static const std::string kNone;
+  auto it = units_.find(name);
+  return it == units_.end() ? kNone : it->second;
+}
+
 double ParameterSet::real(const std::string& name) const {
+  const Value& v = value(name);
+  if (const auto f = factor_of(units_, name); f && *f != 1.0)
+    throw Error(ErrorCategory::kRuntime, "internal: '" + key_path(name) + "' of " + kind_name(kind_) + " '" + type_ + "' is in " +
+                                             unit(name) + ": read it in SI with si(), not real()");
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
+  return std::get<double>(v);
+}
+
+double ParameterSet::si(const std::string& name) const {
+  const Value& v = value(name);
+  const auto f = factor_of(units_, name);
+  if (!f)
+    throw Error(ErrorCategory::kRuntime, "internal: '" + key_path(name) + "' of " + kind_name(kind_) + " '" + type_ + "' has unit '" +
+                                             unit(name) + "', which has no SI factor: read it with real()");
+  const double x = std::holds_alternative<std::int64_t>(v) ? static_cast<double>(std::get<std::int64_t>(v)) : std::get<double>(v);
+  return x * *f;
+}
+
+std::vector<double> ParameterSet::si_list(const std::string& name) const {
+  const auto f = factor_of(units_, name);
+  if (!f)
+    throw Error(ErrorCategory::kRuntime, "internal: '" + key_path(name) + "' of " + kind_name(kind_) + " '" + type_ + "' has unit '" +
+                                             unit(name) + "', which has no SI factor: read it with reals()");
+  std::vector<double> out = std::get<std::vector<double>>(value(name));
+  for (double& x : out) x *= *f;
+  return out;
+}
+
+double ParameterSet::as_written(const std::string& name) const {
   const Value& v = value(name);
   if (const auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
   return std::get<double>(v);
+}
+
+std::string ParameterSet::shown(const std::string& name) const {
+  const std::string& u = unit(name);
+  return value_str(value(name)) + (u.empty() || u == "1" ? "" : " " + u);
 }
 std::int64_t ParameterSet::integer(const std::string& name) const { return std::get<std::int64_t>(value(name)); }
 bool ParameterSet::flag(const std::string& name) const { return std::get<bool>(value(name)); }
 const std::string& ParameterSet::text(const std::string& name) const { return std::get<std::string>(value(name)); }
 const std::vector<double>& ParameterSet::reals(const std::string& name) const {
+  if (const auto f = factor_of(units_, name); f && *f != 1.0)
+    throw Error(ErrorCategory::kRuntime, "internal: '" + key_path(name) + "' of " + kind_name(kind_) + " '" + type_ + "' is in " +
+                                             unit(name) + ": read it in SI with si_list(), not reals()");
   return std::get<std::vector<double>>(value(name));
 }
 const ParameterSet& ParameterSet::plugin(const std::string& name) const {
@@ -219,34 +273,20 @@ bool ParameterSet::given(const std::string& name) const {
   return it != origins_.end() && !it->second.file.empty();
 }
 
-namespace {
-struct SiUnit {
-  double factor;
-  const char* si;
-};
-const std::map<std::string, SiUnit>& si_units() {
-  static const std::map<std::string, SiUnit> kUnits = {
-      {"1", {1.0, "1"}},         {"m", {1.0, "m"}},          {"mm", {1e-3, "m"}},       {"um", {1e-6, "m"}},
-      {"s", {1.0, "s"}},         {"ms", {1e-3, "s"}},        {"Hz", {1.0, "Hz"}},       {"m/s", {1.0, "m/s"}},
-      {"mm/s", {1e-3, "m/s"}},   {"m/s^2", {1.0, "m/s^2"}},  {"mm/s^2", {1e-3, "m/s^2"}}, {"m^2/s", {1.0, "m^2/s"}},
-      {"mm^2/s", {1e-6, "m^2/s"}}, {"kg", {1.0, "kg"}},      {"kg/m^3", {1.0, "kg/m^3"}}};
-  return kUnits;
-}
-}  // namespace
-
 std::optional<double> unit_si_factor(const std::string& unit) {
-  if (auto it = si_units().find(unit); it != si_units().end()) return it->second.factor;
-  return std::nullopt;
+  const Unit* u = find_unit(unit);
+  return u ? u->si : std::nullopt;
 }
 
 std::string si_unit_of(const std::string& unit) {
-  if (auto it = si_units().find(unit); it != si_units().end()) return it->second.si;
-  return unit;
+  const Unit* u = find_unit(unit);
+  return u ? u->si_name : unit;
 }
 
-void ParameterSet::set(const std::string& name, Value v, Location where) {
+void ParameterSet::set(const std::string& name, Value v, Location where, std::string unit) {
   values_[name] = std::move(v);
   origins_[name] = std::move(where);
+  if (!unit.empty()) units_[name] = std::move(unit);
 }
 void ParameterSet::set_plugin(const std::string& name, ParameterSet child) {
   children_[name] = std::move(child);

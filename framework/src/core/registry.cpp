@@ -1,4 +1,5 @@
 #include "vibroheap/core/registry.hpp"
+#include "vibroheap/core/units.hpp"
 
 namespace vibroheap {
 
@@ -8,6 +9,22 @@ void Registry::insert(PluginInfo info) {
     throw Error(ErrorCategory::kUsage, "duplicate " + kind_name(info.kind) + " '" + info.name +
                                            "': registered by " + it->second.source_file + " and by " +
                                            info.source_file + "; rename one of them");
+  }
+  // A unit outside the vocabulary would be a label that converts nothing: refuse it here, where
+  // the plugin is registered, so a new plugin fails its first test run, not a user's run.
+  for (const ParameterSpec& spec : info.parameters.specs()) {
+    if (spec.type == ParamType::kPlugin || spec.type == ParamType::kPluginList || find_unit(spec.unit)) continue;
+    std::string msg = kind_name(info.kind) + " '" + info.name + "' (" + info.source_file + "): parameter '" + spec.name +
+                      "' has unit '" + spec.unit + "', which is not in the unit vocabulary";
+    auto plain = [](std::string u) {  // "mm2/s" is "mm^2/s" written without the caret
+      std::erase(u, '^');
+      return u;
+    };
+    std::string hint = did_you_mean(spec.unit, unit_names());
+    for (const std::string& known : unit_names())
+      if (plain(known) == plain(spec.unit)) hint = "did you mean '" + known + "'?";
+    if (!hint.empty()) msg += "; " + hint;
+    throw Error(ErrorCategory::kUsage, msg + "\n  units: " + join(unit_names()) + " (framework/src/core/units.cpp)");
   }
   std::string name = info.name;
   by_name.emplace(std::move(name), std::move(info));

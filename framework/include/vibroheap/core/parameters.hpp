@@ -131,7 +131,17 @@ class ParameterSet {
   bool has(const std::string& name) const {
     return values_.count(name) || children_.count(name) || lists_.count(name);
   }
+  // Numbers in their schema unit: real() and reals() refuse (internal error) a parameter whose
+  // unit has an SI factor other than 1 ("mm", "mm/s"), which is read with si() and si_list();
+  // shown() gives any value as written, for messages.
   double real(const std::string& name) const;
+  double si(const std::string& name) const;
+  std::vector<double> si_list(const std::string& name) const;
+  std::string shown(const std::string& name) const;  // "0.04 mm"
+  // The number as written, in its schema unit: for a fitted parameter, which a model solves for in
+  // the unit its result reports (K_d in mm²/s), never for physics.
+  double as_written(const std::string& name) const;
+  const std::string& unit(const std::string& name) const;  // the schema's unit ("" if set by hand)
   std::int64_t integer(const std::string& name) const;
   bool flag(const std::string& name) const;
   const std::string& text(const std::string& name) const;  // kString and kChoice
@@ -142,7 +152,7 @@ class ParameterSet {
   // True when the value was written in the study file or on the command line (not a default).
   bool given(const std::string& name) const;
 
-  void set(const std::string& name, Value v, Location where = {});
+  void set(const std::string& name, Value v, Location where = {}, std::string unit = "");
   void set_plugin(const std::string& name, ParameterSet child);
   void set_plugins(const std::string& name, std::vector<ParameterSet> children);
 
@@ -166,6 +176,7 @@ class ParameterSet {
   Location location_;
   std::map<std::string, Value> values_;
   std::map<std::string, Location> origins_;
+  std::map<std::string, std::string> units_;
   std::map<std::string, ParameterSet> children_;
   std::map<std::string, std::vector<ParameterSet>> lists_;
 };
