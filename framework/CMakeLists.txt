@@ -45,8 +45,8 @@ target_compile_definitions(vibroheap_framework PRIVATE
   VIBROHEAP_TOML11_VERSION="${toml11_VERSION}" VIBROHEAP_CERES_VERSION="${Ceres_VERSION}")
 # HDF5 and toml11 stay private: only src/io and src/config include them.
 target_include_directories(vibroheap_framework PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(vibroheap_framework PRIVATE ${HDF5_C_LIBRARIES} toml11::toml11 Eigen3::Eigen nlohmann_json::nlohmann_json)
-target_link_libraries(vibroheap_framework PUBLIC OpenMP::OpenMP_CXX)
+target_link_libraries(vibroheap_framework PRIVATE ${HDF5_C_LIBRARIES} toml11::toml11 Eigen3::Eigen)
+target_link_libraries(vibroheap_framework PUBLIC OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 
 add_library(vibroheap_excitations
   excitations/random_acoustic.cpp

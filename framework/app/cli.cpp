@@ -4,6 +4,9 @@
 // run thousands of command lines in forked copies of one loaded process.
 
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <type_traits>
+#include <variant>
 #include <algorithm>
 #include <cstdio>
 #include <new>
@@ -14,7 +17,9 @@
 #include "vibroheap/app/cli.hpp"
 #include "vibroheap/app/plugins.hpp"
 #include "vibroheap/config/study_file.hpp"
+#include "vibroheap/core/json.hpp"
 #include "vibroheap/core/progress.hpp"
+#include "vibroheap/core/units.hpp"
 #include "vibroheap/core/version.hpp"
 #include "vibroheap/ensemble/runner.hpp"
 #include "vibroheap/io/output_file.hpp"
@@ -32,19 +37,19 @@ std::string pad(std::string s, std::size_t width) {
   return s;
 }
 
+PluginKind kind_or_throw(const std::string& kind_text) {
+  if (auto k = parse_kind(kind_text)) return *k;
+  std::vector<std::string> names;
+  for (PluginKind k : kAllPluginKinds) names.push_back(kind_name(k));
+  std::string msg = "unknown plugin kind '" + kind_text + "'";
+  if (auto hint = did_you_mean(kind_text, names); !hint.empty()) msg += "; " + hint;
+  throw Error(ErrorCategory::kUsage, msg + "\n  kinds: " + join(names));
+}
+
 int list_plugins(const Registry& registry, const std::string& kind_text) {
   std::vector<PluginKind> kinds;
-  if (kind_text.empty()) {
-    kinds.assign(std::begin(kAllPluginKinds), std::end(kAllPluginKinds));
-  } else if (auto k = parse_kind(kind_text)) {
-    kinds.push_back(*k);
-  } else {
-    std::vector<std::string> names;
-    for (PluginKind k : kAllPluginKinds) names.push_back(kind_name(k));
-    std::string msg = "unknown plugin kind '" + kind_text + "'";
-    if (auto hint = did_you_mean(kind_text, names); !hint.empty()) msg += "; " + hint;
-    throw Error(ErrorCategory::kUsage, msg + "\n  kinds: " + join(names));
-  }
+  if (kind_text.empty()) kinds.assign(std::begin(kAllPluginKinds), std::end(kAllPluginKinds));
+  else kinds.push_back(kind_or_throw(kind_text));
   for (PluginKind k : kinds) {
     std::printf("%s\n", kind_name(k).c_str());
     const auto plugins = registry.list(k);
@@ -55,37 +60,74 @@ int list_plugins(const Registry& registry, const std::string& kind_text) {
   return 0;
 }
 
-int describe_plugin(const Registry& registry, const std::string& what) {
+const PluginInfo& plugin_or_throw(const Registry& registry, const std::string& what) {
   const auto slash = what.find('/');
   if (slash == std::string::npos)
     throw Error(ErrorCategory::kUsage, "expected KIND/NAME, got '" + what + "'\n  example: vibroheap describe excitation/sinusoidal");
-  const std::string kind_text = what.substr(0, slash), name = what.substr(slash + 1);
-  const auto kind = parse_kind(kind_text);
-  if (!kind) {
-    std::vector<std::string> names;
-    for (PluginKind k : kAllPluginKinds) names.push_back(kind_name(k));
-    std::string msg = "unknown plugin kind '" + kind_text + "'";
-    if (auto hint = did_you_mean(kind_text, names); !hint.empty()) msg += "; " + hint;
-    throw Error(ErrorCategory::kUsage, msg + "\n  kinds: " + join(names));
-  }
-  const PluginInfo* info = registry.find(*kind, name);
+  const PluginKind kind = kind_or_throw(what.substr(0, slash));
+  const std::string name = what.substr(slash + 1);
+  const PluginInfo* info = registry.find(kind, name);
   if (!info) {
-    std::string msg = "unknown " + kind_name(*kind) + " '" + name + "'";
-    if (auto hint = did_you_mean(name, registry.names(*kind)); !hint.empty()) msg += "; " + hint;
-    throw Error(ErrorCategory::kUsage, msg + "\n  available: " + join(registry.names(*kind)));
+    std::string msg = "unknown " + kind_name(kind) + " '" + name + "'";
+    if (auto hint = did_you_mean(name, registry.names(kind)); !hint.empty()) msg += "; " + hint;
+    throw Error(ErrorCategory::kUsage, msg + "\n  available: " + join(registry.names(kind)));
   }
-  std::printf("%s/%s — %s\n\n%s\n\nsource: %s\n\nparameters:\n", kind_name(*kind).c_str(), info->name.c_str(),
+  return *info;
+}
+
+std::string type_shown(const ParameterSpec& p) {
+  return p.type == ParamType::kPlugin       ? kind_name(p.plugin_kind)
+         : p.type == ParamType::kPluginList ? "[[" + kind_name(p.plugin_kind) + "]]"
+                                            : type_name(p.type);
+}
+
+int describe_plugin(const Registry& registry, const std::string& what) {
+  const PluginInfo* info = &plugin_or_throw(registry, what);
+  std::printf("%s/%s — %s\n\n%s\n\nsource: %s\n\nparameters:\n", kind_name(info->kind).c_str(), info->name.c_str(),
               info->summary.c_str(), info->doc.c_str(), info->source_file.c_str());
   std::printf("  %s %s %s %s %s %s\n", pad("name", 24).c_str(), pad("type", 9).c_str(), pad("unit", 13).c_str(),
               pad("default", 14).c_str(), pad("constraint", 28).c_str(), "description");
   for (const ParameterSpec& p : info->parameters.specs()) {
-    const std::string type = p.type == ParamType::kPlugin       ? kind_name(p.plugin_kind)
-                             : p.type == ParamType::kPluginList ? "[[" + kind_name(p.plugin_kind) + "]]"
-                                                                : type_name(p.type);
-    std::printf("  %s %s %s %s %s %s\n", pad(p.name, 24).c_str(), pad(type, 9).c_str(), pad(p.unit, 13).c_str(),
+    std::printf("  %s %s %s %s %s %s\n", pad(p.name, 24).c_str(), pad(type_shown(p), 9).c_str(), pad(p.unit, 13).c_str(),
                 pad(p.default_str(), 14).c_str(), pad(p.constraint_str().empty() ? "-" : p.constraint_str(), 28).c_str(),
                 p.doc.c_str());
   }
+  return 0;
+}
+
+// Every plugin as data: what `describe --json` prints and docs/plugins.md is generated from.
+Json plugin_json(const PluginInfo& info) {
+  Json parameters = Json::array();
+  for (const ParameterSpec& p : info.parameters.specs()) {
+    Json j{{"name", p.name}, {"type", type_shown(p)}, {"unit", p.unit}, {"doc", p.doc},
+                     {"constraint", p.constraint_str()}, {"required", p.required()}};
+    if (const Unit* u = find_unit(p.unit); u && p.type != ParamType::kPlugin && p.type != ParamType::kPluginList) {
+      j["si_unit"] = u->si_name;
+      j["si_factor"] = u->si ? Json(*u->si) : Json(nullptr);
+      j["unit_meaning"] = u->meaning;
+    }
+    if (p.default_value) j["default"] = value_json(*p.default_value);
+    else if (!p.default_plugin.empty()) j["default"] = p.default_plugin;
+    else j["default"] = nullptr;
+    if (p.type == ParamType::kChoice) j["choices"] = p.choices;
+    if (p.type == ParamType::kPlugin || p.type == ParamType::kPluginList) j["plugin_kind"] = kind_name(p.plugin_kind);
+    if (!p.follows.empty()) j["follows"] = {{"quantity", p.follows}, {"strict", p.follows_strictly}};
+    if (!p.shares.empty()) j["shares"] = p.shares;
+    parameters.push_back(std::move(j));
+  }
+  return {{"kind", kind_name(info.kind)}, {"name", info.name}, {"summary", info.summary}, {"doc", info.doc},
+          {"source_file", info.source_file}, {"parameters", parameters}};
+}
+
+int describe_json(const Registry& registry, const std::string& what) {
+  if (!what.empty()) {
+    std::printf("%s\n", plugin_json(plugin_or_throw(registry, what)).dump(2).c_str());
+    return 0;
+  }
+  Json all = Json::array();
+  for (PluginKind k : kAllPluginKinds)
+    for (const PluginInfo* info : registry.list(k)) all.push_back(plugin_json(*info));
+  std::printf("%s\n", Json{{"vibroheap", kVersion}, {"plugins", all}}.dump(2).c_str());
   return 0;
 }
 
@@ -161,7 +203,9 @@ int run_cli(int argc, char** argv) {
 
   std::string describe_what;
   auto* describe = app.add_subcommand("describe", "print a plugin's doc and parameter table");
-  describe->add_option("KIND/NAME", describe_what, "e.g. excitation/seismic_decay")->required();
+  describe->add_option("KIND/NAME", describe_what, "e.g. excitation/seismic_decay (with --json: optional, all plugins)");
+  bool as_json = false;
+  describe->add_flag("--json", as_json, "machine-readable: every parameter with type, unit, SI factor, default, constraint, doc");
 
   std::string study_path;
   std::vector<std::string> overrides;
@@ -248,7 +292,11 @@ int run_cli(int argc, char** argv) {
   try {
     const Registry registry = make_registry();
     if (*list) return list_plugins(registry, list_kind);
-    if (*describe) return describe_plugin(registry, describe_what);
+    if (*describe) {
+      if (as_json) return describe_json(registry, describe_what);
+      if (describe_what.empty()) throw Error(ErrorCategory::kUsage, "describe: give KIND/NAME, or --json for every plugin\n  example: vibroheap describe excitation/sinusoidal");
+      return describe_plugin(registry, describe_what);
+    }
     if (*validate) {
       StudyFile file = load_with_overrides(study_path, overrides);
       const EnsembleSpec ensemble = take_ensemble(file, sweeps);

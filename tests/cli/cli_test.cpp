@@ -431,4 +431,20 @@ TEST_F(Cli, ValidateAcceptsEveryShippedStudy) {
   }
 }
 
+TEST_F(Cli, PluginDocsAreGeneratedFromTheRegistry) {
+  // Issue 17: docs/plugins.md is what `describe --json` says, so it cannot drift from the code.
+  const Result json = run("describe --json");
+  ASSERT_EQ(json.code, 0) << json.err;
+  EXPECT_NE(json.out.find("\"si_factor\": 0.001"), std::string::npos);
+  write("plugins.json", json.out);
+  const std::string cmd = "cd '" + dir_.string() + "' && '" VIBROHEAP_TEST_PYTHON "' '" VIBROHEAP_SOURCE_DIR
+                          "/scripts/plugin_docs.py' < plugins.json > plugins.md";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(slurp(dir_ / "plugins.md") == slurp(fs::path(VIBROHEAP_SOURCE_DIR) / "docs/plugins.md"))
+      << "docs/plugins.md is stale; regenerate it:\n  build/vibroheap describe --json | /usr/bin/python3 scripts/plugin_docs.py > docs/plugins.md";
+  const Result one = run("describe --json fitting_model/ndt");
+  EXPECT_EQ(one.code, 0);
+  EXPECT_NE(one.out.find("\"follows\": {\n        \"quantity\": \"vibration_velocity\""), std::string::npos) << one.out;
+}
+
 }  // namespace

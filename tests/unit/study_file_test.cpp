@@ -113,8 +113,8 @@ TEST(StudyFile, CrossParameterRulesReportThroughThePlugin) {
 TEST(StudyFile, ResolvedConfigIsJson) {
   const StudyFile f = parse_study_text("type = \"excitation_trace\"\nend_time = 0.5\n", "s.toml");
   EXPECT_EQ(resolve_study(f, registry()).to_json(),
-            "{\"type\": \"excitation_trace\", \"end_time\": 0.5, \"seed\": 1, \"excitation\": {\"type\": \"sinusoidal\", "
-            "\"amplitude\": 0.04, \"frequency\": 200.0, \"gravity\": 9.8, \"ramp_time\": 0.5}}");
+            "{\"type\":\"excitation_trace\",\"end_time\":0.5,\"seed\":1,\"excitation\":{\"type\":\"sinusoidal\","
+            "\"amplitude\":0.04,\"frequency\":200.0,\"gravity\":9.8,\"ramp_time\":0.5}}");
 }
 
 TEST(StudyFile, SuggestionsUseEditDistance) {

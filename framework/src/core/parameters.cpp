@@ -1,4 +1,5 @@
 #include "vibroheap/core/parameters.hpp"
+#include "vibroheap/core/json.hpp"
 #include "vibroheap/core/units.hpp"
 
 #include <cmath>
@@ -316,29 +317,32 @@ std::string json_quote(const std::string& s) {
   return out + "\"";
 }
 
-std::string ParameterSet::to_json() const {
-  // Non-finite numbers are not JSON; they cannot come from TOML either except as inf/nan literals,
-  // which the validator rejects for ranged values. Write them as strings to stay parseable.
-  auto json_value = [](const Value& v) -> std::string {
-    if (const auto* d = std::get_if<double>(&v); d && !std::isfinite(*d)) return json_quote(number_str(*d));
-    if (const auto* xs = std::get_if<std::vector<double>>(&v)) {
-      std::string s = "[";
-      for (std::size_t i = 0; i < xs->size(); ++i)
-        s += (i ? ", " : "") + (std::isfinite((*xs)[i]) ? number_str((*xs)[i]) : json_quote(number_str((*xs)[i])));
-      return s + "]";
-    }
-    return value_str(v);
-  };
-  std::string s = "{\"type\": " + json_quote(type_);
-  for (const auto& [name, v] : values_) s += ", " + json_quote(name) + ": " + json_value(v);
-  for (const auto& [name, child] : children_) s += ", " + json_quote(name) + ": " + child.to_json();
-  for (const auto& [name, list] : lists_) {
-    s += ", " + json_quote(name) + ": [";
-    for (std::size_t i = 0; i < list.size(); ++i) s += (i ? ", " : "") + list[i].to_json();
-    s += "]";
+Json value_json(const Value& v) {
+  auto number = [](double x) { return std::isfinite(x) ? Json(x) : Json(number_str(x)); };
+  if (const auto* d = std::get_if<double>(&v)) return number(*d);
+  if (const auto* xs = std::get_if<std::vector<double>>(&v)) {
+    Json a = Json::array();
+    for (double x : *xs) a.push_back(number(x));
+    return a;
   }
-  return s + "}";
+  if (const auto* b = std::get_if<bool>(&v)) return *b;
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return *i;
+  return std::get<std::string>(v);
 }
+
+Json parameters_json(const ParameterSet& p) {
+  Json j{{"type", p.type()}};
+  for (const auto& [name, v] : p.values()) j[name] = value_json(v);
+  for (const auto& [name, child] : p.children()) j[name] = parameters_json(child);
+  for (const auto& [name, list] : p.lists()) {
+    Json a = Json::array();
+    for (const ParameterSet& element : list) a.push_back(parameters_json(element));
+    j[name] = std::move(a);
+  }
+  return j;
+}
+
+std::string ParameterSet::to_json() const { return parameters_json(*this).dump(); }
 
 Diagnostic value_problem(const ParameterSet& params, const std::string& name, std::string message,
                          ErrorCategory category) {

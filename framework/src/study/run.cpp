@@ -9,6 +9,7 @@
 #include "vibroheap/analysis/analysis.hpp"
 #include "vibroheap/fitting/fitting_model.hpp"
 #include "vibroheap/config/study_file.hpp"
+#include "vibroheap/core/json.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/core/version.hpp"
 #include "vibroheap/study/study.hpp"
@@ -39,9 +40,12 @@ std::unique_ptr<Study> build(const ParameterSet& config, const Registry& registr
 }
 
 std::string library_versions() {
-  return std::string("{\"hdf5\": \"") + hdf5_version() + "\", \"eigen\": \"" + std::to_string(EIGEN_WORLD_VERSION) +
-         "." + std::to_string(EIGEN_MAJOR_VERSION) + "." + std::to_string(EIGEN_MINOR_VERSION) +
-         "\", \"toml11\": \"" VIBROHEAP_TOML11_VERSION "\", \"ceres\": \"" VIBROHEAP_CERES_VERSION "\"}";
+  return Json{{"hdf5", hdf5_version()},
+              {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                            std::to_string(EIGEN_MINOR_VERSION)},
+              {"toml11", VIBROHEAP_TOML11_VERSION},
+              {"ceres", VIBROHEAP_CERES_VERSION}}
+      .dump();
 }
 
 }  // namespace
@@ -167,12 +171,9 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     ctx.threads = options.threads;
     study->run(ctx);
     throw_if_interrupted();
-    std::string overrides = "[";
-    for (std::size_t i = 0; i < file.overrides.size(); ++i) overrides += (i ? ", " : "") + json_quote(file.overrides[i]);
-    overrides += "]";
     write_provenance(out, config.to_json(), config.type(), config.integer("seed"));
     out.set_attribute("/parameters", "study_file", file.path);
-    out.set_attribute("/parameters", "overrides", overrides);
+    out.set_attribute("/parameters", "overrides", Json(file.overrides).dump());
     write_derived_values(out, derived_values(config, registry));
     if (config.has("analysis")) {
       const auto analysis = registry.create<Analysis>(config.plugin("analysis"), ctx.seed);
@@ -236,9 +237,9 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
   result.data_file = options.out_dir / "run.h5";
   {
     OutputFile out(result.data_file);
-    std::string config = "[";
-    for (std::size_t i = 0; i < linked.size(); ++i) config += (i ? ", " : "") + linked[i].to_json();
-    write_provenance(out, config + "]", "fit", 1);
+    Json config = Json::array();
+    for (const ParameterSet& m : linked) config.push_back(parameters_json(m));
+    write_provenance(out, config.dump(), "fit", 1);
     out.set_attribute("/parameters", "source", file.string() + (file.extension() == ".csv" ? "" : ":/analysis/" + label));
     std::vector<Figure> figures;
     run_fits(linked, data, csv ? "data" : label, registry, out, figures);
