@@ -37,7 +37,6 @@ endif()
 add_compile_options(-fmacro-prefix-map=${CMAKE_SOURCE_DIR}/=)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(Boost 1.74 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Ceres 2.1 REQUIRED)
 find_package(toml11 3.7 REQUIRED)

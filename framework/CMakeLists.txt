@@ -34,6 +34,7 @@ add_library(vibroheap_framework
   src/ensemble/runner.cpp
   src/ensemble/sweep.cpp
   src/fitting/fit_result.cpp
+  src/study/export_csv.cpp
   src/study/figure.cpp
   src/study/run.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp

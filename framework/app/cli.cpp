@@ -243,6 +243,13 @@ int run_cli(int argc, char** argv) {
   collect->add_flag("--no-plot", no_plot, "write the HDF5 and CSV files only");
   collect->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
+  std::string export_format, export_file, export_group, export_out;
+  auto* export_verb = app.add_subcommand("export", "write one group of a run file as CSV (docs/python.md)");
+  export_verb->add_option("FORMAT", export_format, "csv")->required()->check(CLI::IsMember({"csv"}));
+  export_verb->add_option("FILE", export_file, "a run file (run.h5, ensemble.h5)")->required();
+  export_verb->add_option("GROUP", export_group, "e.g. /profiles/h, /analysis/h, /fits/h/ndt, /observables/base_force")->required();
+  export_verb->add_option("--out", export_out, "the CSV file (default: the group's name with / as _, .csv)");
+
   std::string resume_dir;
   auto* resume = app.add_subcommand("resume", "continue an interrupted checkpointed run (dem_heap) to its end and finish it");
   resume->add_option("DIR", resume_dir, "the run directory holding checkpoint.h5")->required();
@@ -308,6 +315,15 @@ int run_cli(int argc, char** argv) {
       }
       const ParameterSet config = validate_study(file, registry);
       std::printf("%s: valid %s study\n", study_path.c_str(), config.type().c_str());
+      return 0;
+    }
+    if (*export_verb) {
+      std::string name = export_group;
+      std::replace(name.begin(), name.end(), '/', '_');
+      const std::filesystem::path out = export_out.empty() ? std::filesystem::path(name.substr(name.find_first_not_of('_')) + ".csv")
+                                                           : std::filesystem::path(export_out);
+      const std::size_t rows = export_csv(export_file, export_group, out);
+      std::printf("wrote %s (%zu rows)\n", out.c_str(), rows);
       return 0;
     }
     if (*collect) {

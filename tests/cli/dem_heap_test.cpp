@@ -240,4 +240,27 @@ TEST_F(DemHeap, InitialStateReadsALammpsDumpAndLeavesItsBaseOut) {
   EXPECT_NE(bad.err.find("lies off this study's base"), std::string::npos) << bad.err;
 }
 
+TEST_F(DemHeap, ThePythonReadingExampleRunsAndExportWritesCsv) {
+  // Issue 17: docs/python.md's example reads every group of a DEM run file; export csv writes
+  // tables that `fit` reads back.
+  ASSERT_EQ(run("run " + kReduced + " --out r").code, 0);
+  const std::string cmd = "'" VIBROHEAP_TEST_PYTHON "' '" VIBROHEAP_SOURCE_DIR "/docs/examples/read_run.py' '" +
+                          (dir_ / "r/run.h5").string() + "' > '" + (dir_ / "py.txt").string() + "' 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << vibroheap::testing::slurp(dir_ / "py.txt");
+  const std::string printed = vibroheap::testing::slurp(dir_ / "py.txt");
+  for (const char* line : {"study: dem_heap seed 1", "fit h/ndt:", "  efficiency", "particles: ", "heap: tan(theta_c) = "})
+    EXPECT_NE(printed.find(line), std::string::npos) << line << " missing in:\n" << printed;
+  Result r = run("export csv r/run.h5 /analysis/h --out a.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(vibroheap::testing::slurp(dir_ / "a.csv").find("# units: flux=m^2/s, height=m, mean_velocity=m/s"), std::string::npos);
+  r = run("fit ndt a.csv --set missing=drop --set friction=0.8 --out refit --no-plot -q");
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = run("export csv r/run.h5 /fits/h/ndt --out f.csv");
+  ASSERT_EQ(r.code, 0);
+  EXPECT_NE(vibroheap::testing::slurp(dir_ / "f.csv").find("\nefficiency,"), std::string::npos);
+  r = run("export csv r/run.h5 /fits/h/nd");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("has no group '/fits/h/nd'"), std::string::npos) << r.err;
+}
+
 }  // namespace

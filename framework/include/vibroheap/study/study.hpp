@@ -84,6 +84,10 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
 // Draws the figures described in `<dir>/<file_name>` into `<dir>/figures/`; returns the PNG paths.
 std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet, const std::string& file_name = "run.h5");
 
+// `vibroheap export csv`: one group of a run file (a fit, a profile sequence, a time series, an
+// analysis, or any group of 1-D datasets) as CSV with a `# units:` line; returns the rows written.
+std::size_t export_csv(const std::filesystem::path& file, const std::string& group, const std::filesystem::path& out);
+
 // Each fitting model on one table: /fits/<label>/<model> (a repeated model gets _1, _2, ...),
 // its table printed and a figure of data and fit added to `figures`.
 void run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
