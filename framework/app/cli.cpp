@@ -131,6 +131,32 @@ int describe_json(const Registry& registry, const std::string& what) {
   return 0;
 }
 
+int print_summary(const std::string& what) {
+  std::filesystem::path file = what;
+  if (std::filesystem::is_directory(file)) file = std::filesystem::exists(file / "run.h5") ? file / "run.h5" : file / "ensemble.h5";
+  if (!std::filesystem::exists(file))
+    throw Error(ErrorCategory::kIo, "no run file at '" + what + "' (expected DIR/run.h5, DIR/ensemble.h5 or an .h5 file)");
+  const auto entries = read_summary(file);
+  if (entries.empty()) {
+    std::printf("%s holds no /summary (written by runs of this version and later)\n", file.c_str());
+    return 0;
+  }
+  auto shown = [](double x) {
+    if (std::isnan(x)) return std::string("-");
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", x);
+    return std::string(text);
+  };
+  std::size_t width = 4;
+  for (const SummaryEntry& e : entries) width = std::max(width, e.name.size());
+  std::printf("%s\n  %s %s %s %s %s %s\n", file.c_str(), pad("name", width).c_str(), pad("value", 13).c_str(), pad("1σ", 11).c_str(),
+              pad("unit", 8).c_str(), pad("thesis", 10).c_str(), "what");
+  for (const SummaryEntry& e : entries)
+    std::printf("  %s %s %s %s %s %s\n", pad(e.name, width).c_str(), pad(shown(e.value), 13).c_str(), pad(shown(e.sigma), 11).c_str(),
+                pad(e.unit, 8).c_str(), pad(shown(e.thesis), 10).c_str(), e.description.c_str());
+  return 0;
+}
+
 StudyFile load_with_overrides(const std::string& path, const std::vector<std::string>& overrides) {
   StudyFile file = load_study_file(path);
   Diagnostics all;
@@ -237,6 +263,10 @@ int run_cli(int argc, char** argv) {
   bool as_point = false;
   run->add_flag("--point", as_point, "run the file as one plain study, ignoring its [sweep] (how a sweep runs its points)");
 
+  std::string summary_what;
+  auto* summary_verb = app.add_subcommand("summary", "print a run's headline numbers (/summary) as a table");
+  summary_verb->add_option("DIR", summary_what, "a run directory (run.h5), a sweep directory (ensemble.h5) or an .h5 file")->required();
+
   std::string collect_dir;
   auto* collect = app.add_subcommand("collect", "build a sweep's results table, ensemble fits and figures from its finished points");
   collect->add_option("DIR", collect_dir, "the sweep directory (holding sweep.json and points/)")->required();
@@ -326,6 +356,7 @@ int run_cli(int argc, char** argv) {
       std::printf("wrote %s (%zu rows)\n", out.c_str(), rows);
       return 0;
     }
+    if (*summary_verb) return print_summary(summary_what);
     if (*collect) {
       for (const auto& f : collect_ensemble(collect_dir, registry, quiet, !no_plot)) std::printf("wrote %s\n", f.c_str());
       return 0;

@@ -87,6 +87,11 @@ class ContinuumRelaxation final : public Study {
       ctx.out.write_series("/observables/volume_" + law.label, frames, volume, unit);
       ctx.out.write_series("/observables/boundary_volume_" + law.label, frames, boundary, unit);
       if (k == 0) ctx.out.link(group, "/profiles/h");
+      ctx.summarize(label + "/implicit_steps", double(st.steps), std::nan(""), "1", std::nan(""), "time steps the solver took to t_end");
+      ctx.summarize(label + "/final_centre_height", h[0] * 1e3, std::nan(""), "mm", std::nan(""),
+                    "h(0) at the last output time (fig 3.7 starts at 10 mm)");
+      ctx.summarize(label + "/volume_budget_error", worst_budget / volume0, std::nan(""), "1", std::nan(""),
+                    "largest |V(t) − V(0) − outflow| / V(0): mass conservation");
       std::printf("%s: %ld steps (%ld rejected), %.3g s wall; h(0) %.4g → %.4g mm; volume %.6g → %.6g %s, "
                   "budget error %.1e; slopes reached %.3g of the critical slope%s\n",
                   law.label.c_str(), st.steps, st.rejected, wall, h_start * 1e3, h[0] * 1e3, volume0, volume.back(),

@@ -686,7 +686,11 @@ class HeapRun {
       }
     const double mean_ratio = ratio_n ? ratio_sum / double(ratio_n) : std::nan("");
     out.set_attribute("/observables/power_ratio", "mean_after_ramp", mean_ratio);
-    out.set_attribute("/heap", "power_ratio_after_ramp", mean_ratio, "1");  // W'_vib/(M g v_vib) (5.2), for the results table
+    out.set_attribute("/heap", "power_ratio_after_ramp", mean_ratio, "1");
+    ctx_.summarize("heap/tan_repose", settled_.slope, std::nan(""), "1", D == 2 ? 0.36 : 0.39,
+                   "tan θ_c of the settled heap over r in [0.25R, 0.75R] (thesis §4.2: 0.36 in 2D, 0.39 in 3D)");
+    ctx_.summarize("heap/power_ratio_after_ramp", mean_ratio, std::nan(""), "1", std::nan(""), "W'_vib/(M g v_vib) after the ramp (5.2)");
+    ctx_.summarize("heap/settled_grains", double(settled_.grains), std::nan(""), "1", std::nan(""), "free grains of the settled heap");  // W'_vib/(M g v_vib) (5.2), for the results table
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
     out.set_attribute("/heap", "wall_time_this_session", wall, "s");
     // What the measurements, segments and checkpoints cost while vibrating (this session).
@@ -694,6 +698,8 @@ class HeapRun {
     out.set_attribute("/heap", "output_time_fraction", output_fraction, "1");
     const auto left = static_cast<double>(sim.clock().removed - removed_before_);
     out.set_attribute("/heap", "outflow_fraction", settled_.grains ? left / double(settled_.grains) : std::nan(""), "1");
+    ctx_.summarize("heap/outflow_fraction", settled_.grains ? left / double(settled_.grains) : std::nan(""), std::nan(""), "1",
+                   std::nan(""), "fraction of the settled grains that left over the edge while vibrating");
     // XDMF next to the run file, for ParaView.
     SnapshotLayout layout{D, max_grains_, st, {}, ctx_.out.final_path().filename().string()};
     for (double c : all["snapshot/count"].data) layout.counts.push_back(static_cast<std::size_t>(c));

@@ -50,6 +50,11 @@ class ExcitationTrace final : public Study {
       ++steady;
     }
     const double rms_a = steady ? std::sqrt(sum_a2 / double(steady)) : 0.0;
+    ctx.summarize("vibration_velocity_at_0", excitation_->vibration_velocity(0.0) * 1e3, std::nan(""), "mm/s", std::nan(""),
+                  "v_vib(0) (the thesis's standard A = 0.04 mm, f = 200 Hz: 50.3 mm/s)");
+    ctx.summarize("gamma_at_0", excitation_->gamma(0.0), std::nan(""), "1", std::nan(""), "Γ(0) = peak acceleration / g (1.43)");
+    ctx.summarize("measured_rms_acceleration", rms_a, std::nan(""), "m/s^2", std::nan(""), "RMS z̈ sampled over t >= 0");
+    ctx.summarize("peak_gamma", peak_gamma, std::nan(""), "1", std::nan(""), "largest sampled |z̈|/g");
     ctx.out.set_attribute("/observables", "vibration_velocity_at_0", excitation_->vibration_velocity(0.0));
     ctx.out.set_attribute("/observables", "gamma_at_0", excitation_->gamma(0.0));
     ctx.out.set_attribute("/observables", "measured_rms_acceleration", rms_a);

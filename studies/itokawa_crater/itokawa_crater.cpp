@@ -83,6 +83,13 @@ class ItokawaCrater final : public Study {
     std::printf("(6.24) D_cra ~ c V_seis |∇H| T_seis / μ² = %.2g m with V_seis = %.0e m/s (thesis: ~1e-3 m), %.2g m with "
                 "V_seis = v_vib(0)\n",
                 estimate(typical), typical, estimate(v0));
+    ctx.summarize("vibration_velocity_at_0", v0, std::nan(""), "m/s", 5.7e-2, "v_vib(0) of the impact's shaking (6.20–6.22)");
+    ctx.summarize("seismic_duration", t_seis, std::nan(""), "s", 10.0, "T_seis = Q/(2πf) (thesis: ~10 s)");
+    ctx.summarize("gamma_at_0", shaking->gamma(0.0), std::nan(""), "1", std::nan(""), "Γ(0) of the shaking");
+    ctx.summarize("shaking_until", duration, std::nan(""), "s", std::nan(""), "time until Γ falls below Γ_c");
+    ctx.summarize("erased_diameter_6_24_typical_velocity", estimate(typical), std::nan(""), "m", 1e-3,
+                  "(6.24) D_cra with V_seis = typical_velocity (thesis: ~1e-3 m)");
+    ctx.summarize("erased_diameter_6_24_peak_velocity", estimate(v0), std::nan(""), "m", std::nan(""), "(6.24) D_cra with V_seis = v_vib(0)");
     ctx.out.set_attribute("/analysis/seismic", "vibration_velocity_at_0", v0);
     ctx.out.set_attribute("/analysis/seismic", "gamma_at_0", shaking->gamma(0.0));
     ctx.out.set_attribute("/analysis/seismic", "seismic_duration", t_seis);
@@ -98,6 +105,8 @@ class ItokawaCrater final : public Study {
     std::vector<double> v;
     for (double t : ref.times) v.push_back(shaking->vibration_velocity(t));
     ctx.out.write_series("/observables/vibration_velocity", ref.times, v, "m/s");
+    ctx.summarize("reference_crater_remaining_depth", ref.remaining, std::nan(""), "1", std::nan(""),
+                  "depth fraction the reference crater keeps after the shaking");
     std::printf("a %.3g m crater (depth/diameter %.2g) keeps %.1f %% of its depth after the shaking\n", diameter,
                 p_.real("depth_ratio"), 100 * ref.remaining);
 
@@ -116,6 +125,8 @@ class ItokawaCrater final : public Study {
       }
       largest.push_back(std::sqrt(lo * hi));
       estimates.push_back(estimate(typical * s->vibration_velocity(0.0) / v0));
+      ctx.summarize("largest_erased_diameter/impactor=" + exact_number_str(d_imp) + "m", largest.back(), std::nan(""), "m", std::nan(""),
+                    "largest crater one impact erases (depth below erased_fraction), continuum NDT run");
       std::printf("impactor %6.3g m: largest crater erased %.3g m (continuum), (6.24) estimate %.2g m\n", d_imp, largest.back(),
                   estimates.back());
       throw_if_interrupted();

@@ -2,6 +2,7 @@
 // for one slope at several Γ and for one Γ at several slopes, against the NDT mean (6.17) and the
 // terminal velocities (6.18)–(6.19); the time to reach 0.9 v̂₊ per slope, integrated and closed-form.
 
+#include <cmath>
 #include <cstdio>
 
 #include "vibroheap/continuum/random_walk.hpp"
@@ -52,6 +53,9 @@ class RandomWalkStudy final : public Study {
       fig.panels[panel].series.push_back({.x = g + "/time", .y = g + "/value", .label = label, .color = c});
       fig.panels[panel].series.push_back({.x = g + "/ndt_mean/time", .y = g + "/ndt_mean/value", .label = "",
                                           .style = "dashed", .color = c});
+      char what[96];
+      std::snprintf(what, sizeof what, "⟨v̂⟩/NDT mean (6.17) at Γ = %g, |∇h| = %g%s", s.gamma, s.slope, s.random_omega ? ", random Ω" : "");
+      ctx.summarize(name + "/mean_over_ndt", mean / s.ndt_mean(), std::nan(""), "1", std::nan(""), what);
       std::printf("Γ = %4g, |∇h| = %.2f: ⟨v̂⟩ = %.4f, NDT (6.17) %.4f (ratio %.3f), v̂± = %+.4f / %+.4f\n", s.gamma, s.slope,
                   mean, s.ndt_mean(), mean / s.ndt_mean(), s.terminal_plus(), s.terminal_minus());
     };
@@ -71,6 +75,13 @@ class RandomWalkStudy final : public Study {
       rise.random_omega = false;
       closed.push_back(rise.rise_time_closed_form());
       integrated.push_back(random_walk_rise_time(rise));
+      // The thesis quotes the rise times at Γ = 6 for |∇h| = 0.1–0.4 (§6.3): 0.72, 1.4, 4.0, 35.
+      const double quoted[] = {0.72, 1.4, 4.0, 35.0};
+      const int index = int(std::lround(s.slope * 10)) - 1;
+      const bool thesis = s.gamma == 6 && std::abs(s.slope * 10 - std::round(s.slope * 10)) < 1e-9 && index >= 0 && index < 4;
+      char what[96];
+      std::snprintf(what, sizeof what, "time from rest to 0.9 v̂₊ at Γ = %g, |∇h| = %g (integrated)", s.gamma, s.slope);
+      ctx.summarize("b" + std::to_string(k) + "/rise_time", integrated.back(), std::nan(""), "1", thesis ? quoted[index] : std::nan(""), what);
       std::printf("  time from rest to 0.9 v̂₊ at |∇h| = %.2f: %.4f integrated, %.4f closed form\n", s.slope, integrated.back(),
                   closed.back());
     }

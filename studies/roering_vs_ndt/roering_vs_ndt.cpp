@@ -156,6 +156,10 @@ class RoeringVsNdt final : public Study {
     ctx.out.write("/fits/global_slope/curve_flux", std::span<const double>(curve_q), "m^2/s");
     ctx.out.write("/fits/global_slope/curve_roering1999", std::span<const double>(curve_roering), "1");
     ctx.out.write("/fits/global_slope/curve_ndt", std::span<const double>(curve_ndt), "1");
+    summarize_fit(ctx.summary, "fits/global_slope/roering1999", roering);
+    summarize_fit(ctx.summary, "fits/global_slope/ndt_steady_flow", ndt_fit);
+    ctx.summarize("rms_relative_slope_misfit_roering1999", rms_roering, std::nan(""), "1", std::nan(""), "RMS |S_fit/S − 1| of Roering's law");
+    ctx.summarize("rms_relative_slope_misfit_ndt", rms_ndt, std::nan(""), "1", std::nan(""), "RMS |S_fit/S − 1| of the NDT law");
     ctx.out.set_attribute("/fits/global_slope", "rms_relative_slope_misfit_roering1999", rms_roering);
     ctx.out.set_attribute("/fits/global_slope", "rms_relative_slope_misfit_ndt", rms_ndt);
     std::printf("\nthe same S(q) data fitted by both laws:\n%s%s", roering.table().c_str(), ndt_fit.table().c_str());

@@ -375,6 +375,7 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
     else out.write("/results/" + name, std::span<const double>(c.numbers), c.unit.empty() ? "?" : c.unit);
   }
   std::vector<Figure> figures;
+  std::vector<SummaryEntry> summary;  // the ensemble fits' parameters: `vibroheap summary DIR`
   Progress progress(quiet);
 
   // [[ensemble_fits]]: a model fitted to result columns across points, or to the pooled analysis
@@ -467,7 +468,7 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
     if (data.columns.empty() || data.columns.begin()->second.empty())
       refuse(node.where, path + ": no finished point has data for this fit (" + std::to_string(done_count) + " points finished)");
     const FitData fit_data{&data, nullptr, &progress};
-    run_fits({model}, fit_data, name, registry, out, figures);
+    run_fits({model}, fit_data, name, registry, out, figures, &summary);
     fit_groups[name] = "/fits/" + name + "/" + model.type();
   }
 
@@ -601,6 +602,7 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
     figures.push_back(Figure{.name = name, .title = panel.title.empty() ? name : panel.title, .panels = {panel}});
     figures.back().panels[0].title = "";
   }
+  write_summary(out, summary);
   if (!figures.empty()) out.set_attribute("/figures", "spec", figures_to_json(figures));
   out.commit();
   written.push_back(dir / "ensemble.h5");

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <Eigen/Core>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +25,50 @@ Schema study_schema() {
       .unset_by_default();
   s.plugins("fits", PluginKind::kFittingModel, "fitting models run on every analysis, each as [[fits]]").unset_by_default();
   return s;
+}
+
+void RunContext::summarize(std::string name, double value, double sigma, std::string unit, double thesis,
+                           std::string description) {
+  summary.push_back({std::move(name), value, sigma, std::move(unit), thesis, std::move(description)});
+}
+
+void summarize_fit(std::vector<SummaryEntry>& summary, const std::string& key, const FitResult& fit) {
+  for (std::size_t i = 0; i < fit.names.size(); ++i)
+    summary.push_back({key + "/" + fit.names[i], fit.value[i], fit.fixed[i] ? std::nan("") : fit.stddev[i], fit.units[i],
+                       std::nan(""), fit.model + " fit of " + fit.y_name + (fit.fixed[i] ? " (fixed)" : "")});
+}
+
+void write_summary(OutputFile& out, const std::vector<SummaryEntry>& entries) {
+  if (entries.empty()) return;
+  std::vector<std::string> names, units, descriptions;
+  std::vector<double> value, sigma, thesis;
+  for (const SummaryEntry& e : entries) {
+    names.push_back(e.name);
+    units.push_back(e.unit);
+    descriptions.push_back(e.description);
+    value.push_back(e.value);
+    sigma.push_back(e.sigma);
+    thesis.push_back(e.thesis);
+  }
+  out.write_strings("/summary/name", names);
+  out.write_strings("/summary/unit", units);
+  out.write_strings("/summary/description", descriptions);
+  out.write("/summary/value", std::span<const double>(value), "see /summary/unit");
+  out.write("/summary/sigma", std::span<const double>(sigma), "see /summary/unit");
+  out.write("/summary/thesis", std::span<const double>(thesis), "see /summary/unit");
+}
+
+std::vector<SummaryEntry> read_summary(const std::filesystem::path& file) {
+  const InputFile in(file);
+  std::vector<SummaryEntry> entries;
+  if (!in.exists("/summary/name")) return entries;
+  const auto names = in.read_strings("/summary/name"), units = in.read_strings("/summary/unit"),
+             descriptions = in.read_strings("/summary/description");
+  const auto value = in.read_reals("/summary/value"), sigma = in.read_reals("/summary/sigma"), thesis = in.read_reals("/summary/thesis");
+  for (std::size_t i = 0; i < names.size() && i < value.size() && i < sigma.size() && i < thesis.size(); ++i)
+    entries.push_back({names[i], value[i], sigma[i], i < units.size() ? units[i] : "", thesis[i],
+                       i < descriptions.size() ? descriptions[i] : ""});
+  return entries;
 }
 
 void RunContext::publish_profiles(const std::string& label, ProfileSequence seq) {
@@ -64,7 +109,7 @@ std::pair<double, std::string> display(const std::string& unit) {
 
 // Each fitting model on one table: /fits/<label>/<model>, a printed table, and a figure.
 void run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
-              const Registry& registry, OutputFile& out, std::vector<Figure>& figures) {
+              const Registry& registry, OutputFile& out, std::vector<Figure>& figures, std::vector<SummaryEntry>* summary) {
   throw_if_interrupted("the fits");
   std::map<std::string, int> seen;
   for (const ParameterSet& m : models) {
@@ -74,6 +119,7 @@ void run_fits(const std::vector<ParameterSet>& models, const FitData& data, cons
     const std::string name = m.type() + (repeat ? "_" + std::to_string(repeat) : "");
     const std::string group = "/fits/" + label + "/" + name;
     write_fit(out, group, r);
+    if (summary) summarize_fit(*summary, "fits/" + label + "/" + name, r);
     out.set_attribute(group, "model_parameters", m.to_json());
     std::printf("fit of %s:\n%s", label.c_str(), r.table().c_str());
     const auto [xs, xu] = display(r.x_unit);
@@ -179,9 +225,11 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
       const auto analysis = registry.create<Analysis>(config.plugin("analysis"), ctx.seed);
       for (const auto& [label, seq] : ctx.profiles) {
         const DataTable table = analysis->analyze(seq, label, out, ctx.figures);
-        if (config.has("fits")) run_fits(config.plugins("fits"), FitData{&table, &seq, &progress}, label, registry, out, ctx.figures);
+        if (config.has("fits"))
+          run_fits(config.plugins("fits"), FitData{&table, &seq, &progress}, label, registry, out, ctx.figures, &ctx.summary);
       }
     }
+    write_summary(out, ctx.summary);
     if (!ctx.figures.empty()) out.set_attribute("/figures", "spec", figures_to_json(ctx.figures));
     out.commit();
   }
@@ -242,7 +290,9 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
     write_provenance(out, config.dump(), "fit", 1);
     out.set_attribute("/parameters", "source", file.string() + (file.extension() == ".csv" ? "" : ":/analysis/" + label));
     std::vector<Figure> figures;
-    run_fits(linked, data, csv ? "data" : label, registry, out, figures);
+    std::vector<SummaryEntry> summary;
+    run_fits(linked, data, csv ? "data" : label, registry, out, figures, &summary);
+    write_summary(out, summary);
     out.set_attribute("/figures", "spec", figures_to_json(figures));
     out.commit();
   }

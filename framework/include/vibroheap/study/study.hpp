@@ -17,6 +17,18 @@ namespace vibroheap {
 
 class Registry;
 struct FitData;
+struct FitResult;
+
+// One headline number of a run (/summary): what a study README quotes, and what `vibroheap
+// summary DIR` prints. σ and the thesis's value are NaN where there is none.
+struct SummaryEntry {
+  std::string name;         // "fits/h_ndt/ndt/efficiency", "h_ndt/final_centre_height"
+  double value = 0;
+  double sigma = 0;         // 1σ, NaN for none
+  std::string unit;         // the unit the value is in (the field's: mm, mm/s, 1, ...)
+  double thesis = 0;        // the thesis's value, NaN where it gives none
+  std::string description;  // what it is, with the thesis equation or figure
+};
 
 struct RunContext {
   const ParameterSet& config;  // the study's resolved root table
@@ -30,9 +42,12 @@ struct RunContext {
   const StudyFile* study_file = nullptr;    // what `resume` needs to rebuild the study
   bool resume = false;                      // continue from out_dir's checkpoint (`vibroheap resume`)
   int threads = 0;                          // --threads: the team size asked for (0: the study's own choice)
+  std::vector<SummaryEntry> summary = {};   // headline numbers, written to /summary with the fits'
 
   // Writes /profiles/<label>/{time, r, value} and hands the sequence to the study's [analysis].
   void publish_profiles(const std::string& label, ProfileSequence seq);
+  // A headline number for /summary (sigma, thesis: NaN when there is none).
+  void summarize(std::string name, double value, double sigma, std::string unit, double thesis, std::string description);
 };
 
 class Study {
@@ -88,9 +103,16 @@ std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bo
 // analysis, or any group of 1-D datasets) as CSV with a `# units:` line; returns the rows written.
 std::size_t export_csv(const std::filesystem::path& file, const std::string& group, const std::filesystem::path& out);
 
+// /summary/{name, value, sigma, unit, thesis, description}, one entry per index; and back.
+void write_summary(OutputFile& out, const std::vector<SummaryEntry>& entries);
+std::vector<SummaryEntry> read_summary(const std::filesystem::path& file);
+// A fit's parameters as summary entries fits/<label>/<model>/<parameter> (the free ones with σ).
+void summarize_fit(std::vector<SummaryEntry>& summary, const std::string& key, const FitResult& fit);
+
 // Each fitting model on one table: /fits/<label>/<model> (a repeated model gets _1, _2, ...),
 // its table printed and a figure of data and fit added to `figures`.
 void run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
-              const Registry& registry, OutputFile& out, std::vector<Figure>& figures);
+              const Registry& registry, OutputFile& out, std::vector<Figure>& figures,
+              std::vector<SummaryEntry>* summary = nullptr);
 
 }  // namespace vibroheap
