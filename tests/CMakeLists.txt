@@ -45,3 +45,12 @@ add_test(NAME Fuzz.SeededMutationsOfEveryInputExitWithADocumentedCode
          COMMAND ${VIBROHEAP_PYTHON} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz.py --binary $<TARGET_FILE:vibroheap>
                  --runner $<TARGET_FILE:fuzz_runner> --cases 2500 --seed 1 --timeout 60)
 set_tests_properties(Fuzz.SeededMutationsOfEveryInputExitWithADocumentedCode PROPERTIES TIMEOUT 300)
+
+# Issue 17: every number a continuum-side study README quotes is its run's /summary at the printed
+# precision (tests/readme/check_readme_numbers.py runs the README's own commands).
+foreach(study continuum_relaxation roering_vs_ndt random_walk itokawa_crater fit_lab_data excitation_trace continuum_sweep)
+  add_test(NAME ReadmeNumbers.${study}
+           COMMAND ${VIBROHEAP_PYTHON} ${CMAKE_SOURCE_DIR}/tests/readme/check_readme_numbers.py $<TARGET_FILE:vibroheap>
+                   ${CMAKE_SOURCE_DIR}/studies/${study}/README.md)
+  set_tests_properties(ReadmeNumbers.${study} PROPERTIES TIMEOUT 300)
+endforeach()

@@ -85,6 +85,9 @@ class RoeringVsNdt final : public Study {
       ctx.out.write("/analysis/steady/h_thesis_outlet_zero", std::span<const double>(thesis), "m");
       ctx.out.write("/analysis/steady/shear_band_bottom", std::span<const double>(band_bottom), "m");
       ctx.out.set_attribute("/analysis/steady", "max_difference_solver_analytic", worst);
+      ctx.summarize("steady/centre_height", h.front() * 1e3, std::nan(""), "mm", std::nan(""), "h(0) of the steady NDT heap, solver");
+      ctx.summarize("steady/max_difference_solver_analytic", worst, std::nan(""), "m", std::nan(""), "max |solver − (6.9)| at the same outlet height");
+      ctx.summarize("steady/solver_error_estimate", estimate, std::nan(""), "m", std::nan(""), "the solver's Richardson error estimate (dr vs dr/2)");
       std::printf("steady profile at q = %g mm²/s: h(0) = %.4g mm analytic, %.4g mm solver; max |solver − (6.9) with "
                   "h(R) = h_b| = %.2e m, the solver's own error estimate (Richardson, dr = %g mm) %.2e m\n",
                   q0 * 1e6, analytic.front() * 1e3, h.front() * 1e3, worst, dr * 1e3, estimate);

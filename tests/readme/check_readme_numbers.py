@@ -58,6 +58,11 @@ def summary_of(out_dir):
     return values
 
 
+def cells(line):
+    """The cells of a markdown table row; `\\|` inside a cell (|∇h|) does not split it."""
+    return [c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
+
+
 def tables(lines):
     """(command, header cells, rows of cells, line number) for each measured table."""
     i = 0
@@ -70,11 +75,11 @@ def tables(lines):
         i += 1
         while i < len(lines) and not lines[i].lstrip().startswith("|"):
             i += 1
-        header = [c.strip() for c in lines[i].strip().strip("|").split("|")]
+        header = cells(lines[i])
         rows = []
         i += 2
         while i < len(lines) and lines[i].lstrip().startswith("|"):
-            rows.append((i + 1, [c.strip() for c in lines[i].strip().strip("|").split("|")]))
+            rows.append((i + 1, cells(lines[i])))
             i += 1
         yield command, header, rows, start + 1
 

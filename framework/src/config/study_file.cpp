@@ -517,8 +517,11 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
       if (key == "type" || info->parameters.find(key)) continue;
       std::string msg = "unknown key '" + key_path(key) + "' in " + kind_name(kind) + " '" + type + "'";
       if (auto hint = did_you_mean(key, info->parameters.names()); !hint.empty()) msg += "; " + hint;
-      out.add(Diagnostic{node.key_where, msg,
-                         {"valid keys: " + join(info->parameters.names()), plugin_note(*info)}});
+      std::vector<std::string> notes{"valid keys: " + join(info->parameters.names()), plugin_note(*info)};
+      if (type_where.file.rfind("--set", 0) == 0 || type_where.file.rfind("--sweep", 0) == 0)
+        notes.push_back("the type was changed on the command line and the file's other keys stayed; to switch plugins, "
+                        "replace the whole table: --set '" + (path.empty() ? std::string("KEY") : path) + "={type = \"" + type + "\"}'");
+      out.add(Diagnostic{node.key_where, msg, std::move(notes)});
     }
   }
   for (const ParameterSpec& spec : info->parameters.specs()) {
