@@ -1,15 +1,12 @@
-// Every contact-law plugin (DEM pair forces), listed by hand (DESIGN §1);
-// tests/unit/registry_contract_test.cpp checks that each VIBROHEAP_PLUGIN(contact_law, ...) appears here.
-#include "vibroheap/app/plugins.hpp"
+// Every contact-law plugin of this folder: one line each. A new plugin is its own file(s) plus its
+// line here; tests/unit/registry_contract_test.cpp names the line a defined plugin is missing.
+#include "vibroheap/core/plugin_folders.hpp"
 
 namespace vibroheap {
 
-VIBROHEAP_DECLARE_PLUGIN(contact_law, hertz_mindlin)
-VIBROHEAP_DECLARE_PLUGIN(contact_law, linear_spring_dashpot)
-
 void register_contact_laws(Registry& registry) {
-  VIBROHEAP_CALL_PLUGIN(contact_law, hertz_mindlin)
-  VIBROHEAP_CALL_PLUGIN(contact_law, linear_spring_dashpot)
+  VIBROHEAP_REGISTER(contact_law, hertz_mindlin);
+  VIBROHEAP_REGISTER(contact_law, linear_spring_dashpot);
 }
 
 }  // namespace vibroheap

@@ -49,23 +49,16 @@ target_include_directories(vibroheap_framework PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(vibroheap_framework PRIVATE ${HDF5_C_LIBRARIES} toml11::toml11 Eigen3::Eigen)
 target_link_libraries(vibroheap_framework PUBLIC OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 
-add_library(vibroheap_excitations
-  excitations/random_acoustic.cpp
-  excitations/seismic_decay.cpp
-  excitations/sinusoidal.cpp
-  excitations/register.cpp)
+# Plugin folders: every .cpp is compiled, so a new plugin is its file plus one line in register.cpp.
+file(GLOB excitation_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/excitations/*.cpp)
+add_library(vibroheap_excitations ${excitation_sources})
 target_include_directories(vibroheap_excitations PUBLIC excitations)
 target_link_libraries(vibroheap_excitations PUBLIC vibroheap_framework)
 
-add_library(vibroheap_initial_profiles
-  initial_profiles/cone.cpp
-  initial_profiles/crater.cpp
-  initial_profiles/power_law.cpp
-  initial_profiles/profile_file.cpp
-  initial_profiles/register.cpp)
+file(GLOB initial_profile_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/initial_profiles/*.cpp)
+add_library(vibroheap_initial_profiles ${initial_profile_sources})
 target_link_libraries(vibroheap_initial_profiles PUBLIC vibroheap_framework)
 
-add_library(vibroheap_analyses
-  analyses/profile_analysis.cpp
-  analyses/register.cpp)
+file(GLOB analysis_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/analyses/*.cpp)
+add_library(vibroheap_analyses ${analysis_sources})
 target_link_libraries(vibroheap_analyses PUBLIC vibroheap_framework)

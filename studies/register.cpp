@@ -1,29 +1,18 @@
-// Every study plugin, listed by hand (DESIGN §1); tests/unit/registry_contract_test.cpp checks
-// that each VIBROHEAP_PLUGIN(study, ...) under studies/ appears here.
-#include "vibroheap/app/plugins.hpp"
-
-#include "vibroheap/core/registry.hpp"
+// Every study plugin of this folder: one line each. A new plugin is its own file(s) plus its
+// line here; tests/unit/registry_contract_test.cpp names the line a defined plugin is missing.
+#include "vibroheap/core/plugin_folders.hpp"
 
 namespace vibroheap {
 
-VIBROHEAP_DECLARE_PLUGIN(study, continuum_relaxation)
-VIBROHEAP_DECLARE_PLUGIN(study, dem_heap)
-VIBROHEAP_DECLARE_PLUGIN(study, excitation_trace)
-VIBROHEAP_DECLARE_PLUGIN(study, fit_lab_data)
-VIBROHEAP_DECLARE_PLUGIN(study, itokawa_crater)
-VIBROHEAP_DECLARE_PLUGIN(study, random_walk)
-VIBROHEAP_DECLARE_PLUGIN(study, roering_vs_ndt)
-VIBROHEAP_DECLARE_PLUGIN(study, synthetic_profiler)
-
 void register_studies(Registry& registry) {
-  VIBROHEAP_CALL_PLUGIN(study, continuum_relaxation)
-  VIBROHEAP_CALL_PLUGIN(study, dem_heap)
-  VIBROHEAP_CALL_PLUGIN(study, excitation_trace)
-  VIBROHEAP_CALL_PLUGIN(study, fit_lab_data)
-  VIBROHEAP_CALL_PLUGIN(study, itokawa_crater)
-  VIBROHEAP_CALL_PLUGIN(study, random_walk)
-  VIBROHEAP_CALL_PLUGIN(study, roering_vs_ndt)
-  VIBROHEAP_CALL_PLUGIN(study, synthetic_profiler)
+  VIBROHEAP_REGISTER(study, continuum_relaxation);
+  VIBROHEAP_REGISTER(study, dem_heap);
+  VIBROHEAP_REGISTER(study, excitation_trace);
+  VIBROHEAP_REGISTER(study, fit_lab_data);
+  VIBROHEAP_REGISTER(study, itokawa_crater);
+  VIBROHEAP_REGISTER(study, random_walk);
+  VIBROHEAP_REGISTER(study, roering_vs_ndt);
+  VIBROHEAP_REGISTER(study, synthetic_profiler);
 }
 
 }  // namespace vibroheap

@@ -1,10 +1,11 @@
-// Every analysis plugin, listed by hand (DESIGN §1).
-#include "vibroheap/app/plugins.hpp"
+// Every analysis plugin of this folder: one line each. A new plugin is its own file(s) plus its
+// line here; tests/unit/registry_contract_test.cpp names the line a defined plugin is missing.
+#include "vibroheap/core/plugin_folders.hpp"
 
 namespace vibroheap {
 
-VIBROHEAP_DECLARE_PLUGIN(analysis, profile_analysis)
-
-void register_analyses(Registry& registry) { VIBROHEAP_CALL_PLUGIN(analysis, profile_analysis) }
+void register_analyses(Registry& registry) {
+  VIBROHEAP_REGISTER(analysis, profile_analysis);
+}
 
 }  // namespace vibroheap

@@ -36,9 +36,11 @@ TEST_F(Cli, UnknownPlugin) {
   write("s.toml", "type = \"excitation_trace\"\nend_time = 0.01\n\n[excitation]\ntype = \"sinusoidl\"\n");
   const Result r = run("run s.toml --out out");
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err,
-            "error: s.toml:5:8: unknown excitation 'sinusoidl'; did you mean 'sinusoidal'?\n"
-            "  available: random_acoustic, seismic_decay, sinusoidal\n");
+  // The list of excitations grows with every new plugin: check the message and that it names them.
+  const std::string first = r.err.substr(0, r.err.find('\n'));
+  EXPECT_EQ(first, "error: s.toml:5:8: unknown excitation 'sinusoidl'; did you mean 'sinusoidal'?");
+  EXPECT_NE(r.err.find("\n  available: "), std::string::npos) << r.err;
+  for (const char* name : {"random_acoustic", "seismic_decay", "sinusoidal"}) EXPECT_NE(r.err.find(name), std::string::npos) << name;
   expect_no_output();
 }
 

@@ -7,12 +7,20 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
 
 #include "vibroheap/app/plugins.hpp"
+#include "vibroheap/analysis/analysis.hpp"
 #include "vibroheap/config/study_file.hpp"
+#include "vibroheap/continuum/initial_profile.hpp"
+#include "vibroheap/continuum/transport_law.hpp"
+#include "vibroheap/dem/contact_law.hpp"
+#include "vibroheap/excitation/excitation.hpp"
+#include "vibroheap/fitting/fitting_model.hpp"
+#include "vibroheap/study/study.hpp"
 
 namespace vibroheap {
 namespace {
@@ -48,8 +56,12 @@ TEST(RegistryContract, EveryDefinedPluginIsRegistered) {
     const auto kind = parse_kind(d.kind);
     ASSERT_TRUE(kind) << d.file << ": VIBROHEAP_PLUGIN names unknown kind '" << d.kind << "'";
     const PluginInfo* info = registry.find(*kind, d.name);
-    EXPECT_TRUE(info) << d.file << " defines " << d.kind << " '" << d.name
-                      << "' but its folder's register.cpp does not list it";
+    EXPECT_TRUE(info) << d.file << " defines " << d.kind << " '" << d.name << "' but does not reach the registry: add the line\n"
+                      << "  VIBROHEAP_REGISTER(" << d.kind << ", " << d.name << ");\nto "
+                      << (std::filesystem::path(d.file).parent_path().filename() == std::filesystem::path(d.name)
+                              ? std::filesystem::path(d.file).parent_path().parent_path()
+                              : std::filesystem::path(d.file).parent_path()).string()
+                      << "/register.cpp";
     if (info) {
       EXPECT_EQ(info->source_file, d.file) << "the registered source file must be the defining file";
     }
@@ -147,8 +159,9 @@ TEST(RegistryContract, DuplicateNamesAreRejectedNamingBothFiles) {
 TEST(RegistryContract, ATestCanBuildARegistryWithOnlyThePluginsItNeeds) {
   Registry registry;
   register_excitations(registry);
-  EXPECT_EQ(registry.names(PluginKind::kExcitation),
-            (std::vector<std::string>{"random_acoustic", "seismic_decay", "sinusoidal"}));
+  // The test needs these; other excitations may exist (a new plugin must not break this test).
+  for (const char* name : {"random_acoustic", "seismic_decay", "sinusoidal"})
+    EXPECT_TRUE(registry.find(PluginKind::kExcitation, name)) << name;
   EXPECT_TRUE(registry.names(PluginKind::kStudy).empty());
 }
 
@@ -213,6 +226,44 @@ TEST(RegistryContract, DescribeShowsEveryParametersUnit) {
       }
     }
   std::filesystem::remove(out);
+}
+
+TEST(RegistryContract, EveryPluginBuildsFromItsDefaults) {
+  // A factory that reads a key its schema does not declare (p.real("coeficient")) or a scaled unit
+  // with real() fails here, not in a user's run. Required keys get the values below.
+  const auto profile = std::filesystem::temp_directory_path() / ("vibroheap_profile_" + std::to_string(::getpid()) + ".csv");
+  std::ofstream(profile) << "r,h\n0,5\n20,2\n40,1\n";
+  const std::map<std::string, std::string> required{
+      {"initial_profile/profile_file", "file = \"" + profile.string() + "\"\n"},
+      {"fitting_model/exponential_profile", "height = 10.0\n"},
+      {"study/excitation_trace", "end_time = 0.01\n"},
+      {"excitation/random_acoustic", "gamma_rms = 2.0\n"},
+      {"study/fit_lab_data", "file = \"" VIBROHEAP_SOURCE_DIR "/studies/fit_lab_data/sample_profiles.csv\"\n"}};
+  const Registry registry = make_registry();
+  for (PluginKind k : kAllPluginKinds)
+    for (const PluginInfo* info : registry.list(k)) {
+      const std::string who = kind_name(k) + "/" + info->name;
+      const std::string extra = required.count(who) ? required.at(who) : "";
+      const StudyFile f = parse_study_text("type = \"" + info->name + "\"\n" + extra, who + ".toml");
+      Diagnostics d;
+      const ParameterSet p = resolve_plugin(f.root, k, k == PluginKind::kStudy ? "" : "x", registry, d);
+      ASSERT_TRUE(d.empty()) << who << " does not resolve from its defaults" << (extra.empty() ? "" : " and " + extra) << ":\n"
+                             << d.str();
+      try {
+        switch (k) {
+          case PluginKind::kContactLaw: registry.create<dem::ContactLaw>(p, 1); break;
+          case PluginKind::kExcitation: registry.create<Excitation>(p, 1); break;
+          case PluginKind::kInitialProfile: registry.create<InitialProfile>(p, 1); break;
+          case PluginKind::kTransportLaw: registry.create<TransportModel>(p, 1); break;
+          case PluginKind::kAnalysis: registry.create<Analysis>(p, 1); break;
+          case PluginKind::kFittingModel: registry.create<FittingModel>(p, 1); break;
+          case PluginKind::kStudy: registry.create<Study>(p, 1); break;
+        }
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << who << " does not build from its defaults: " << e.what();
+      }
+    }
+  std::filesystem::remove(profile);
 }
 
 }  // namespace

@@ -33,5 +33,14 @@ constexpr bool operator>(Dual a, double b) { return a.v > b; }
 inline Dual exp(Dual a) { const double e = std::exp(a.v); return {e, e * a.d}; }
 inline Dual expm1(Dual a) { return {std::expm1(a.v), std::exp(a.v) * a.d}; }
 inline Dual sqrt(Dual a) { const double s = std::sqrt(a.v); return {s, a.d / (2 * s)}; }
+inline Dual log(Dual a) { return {std::log(a.v), a.d / a.v}; }
+// aⁿ for a real exponent; at a = 0 the derivative is 0 for n > 1, a.d for n = 1 and 0 for n = 0
+// (laws declare exponents where their flux stays differentiable, e.g. m >= 1 for h^m).
+inline Dual pow(Dual a, double n) {
+  if (n == 0) return {1.0, 0.0};
+  const double p = std::pow(a.v, n);
+  if (a.v == 0) return {p, n == 1 ? a.d : 0.0};
+  return {p, n * p / a.v * a.d};
+}
 
 }  // namespace vibroheap

@@ -2,11 +2,13 @@
 // Transport laws and the operator that evaluates them on every face of the continuum grid.
 //
 // A law gives the downslope flux of a heap surface as q(h, S) = D(h)·V(S), S = |∇h|, with
-// D(h) = h for depth-averaged-velocity laws (NDT family, Sánchez: V is v̄) and D ≡ 1 for
-// geomorphic flux laws (Roering1999, linear diffusion: V is q itself). A law is a small struct:
+// D(h) = h for depth-averaged-velocity laws (NDT family, Sánchez: V is v̄), D ≡ 1 for geomorphic
+// flux laws (Roering1999, linear diffusion: V is q itself), or any D(h) a law defines (power-law
+// creep: (h/h_ref)^m). A law is a small struct (docs/writing-plugins.md):
 //
 //   struct MyLaw {
-//     static constexpr bool kDepthWeighted = true;          // D(h) = h
+//     static constexpr bool kDepthWeighted = true;          // q depends on h: D(h) = h ...
+//     template <class T> T depth_factor(const T& h) const;  // ... or this D(h), if defined
 //     template <class T> T velocity(const T& S, double v_vib) const;   // V(S) >= 0, V(0) = 0
 //     double critical_slope() const;                        // where V diverges (μ, S_c), or +inf
 //   };
@@ -56,6 +58,10 @@ class TransportModel {
   virtual bool depth_weighted() const = 0;
 };
 
+// A law with its own D(h) (template <class T> T depth_factor(const T& h) const).
+template <class Law>
+concept HasDepthFactor = requires(const Law& law, Dual h) { law.depth_factor(h); };
+
 template <class Law>
 class TransportOperator final : public TransportModel {
  public:
@@ -83,7 +89,12 @@ class TransportOperator final : public TransportModel {
       }
       if (singular) stats.max_slope_ratio = std::max(stats.max_slope_ratio, slope / s_c);
       double depth = 1.0, d_depth = 0.0;
-      if constexpr (Law::kDepthWeighted) {
+      if constexpr (HasDepthFactor<Law>) {
+        const double mean = 0.5 * (left[f] + right[f]);
+        const Dual factor = law_.depth_factor(mean > 0 ? Dual(mean, 0.5) : Dual(0.0, 0.0));  // ∂h_f/∂left = 1/2
+        depth = factor.v;
+        d_depth = factor.d;
+      } else if constexpr (Law::kDepthWeighted) {
         const double mean = 0.5 * (left[f] + right[f]);
         depth = mean > 0 ? mean : 0.0;
         d_depth = mean > 0 ? 0.5 : 0.0;
@@ -108,10 +119,11 @@ class TransportOperator final : public TransportModel {
     return law_.velocity(Dual(slope, 0.0), v_vib).v;
   }
   double flux(double h, double slope, double v_vib) const override {
+    if constexpr (HasDepthFactor<Law>) return law_.depth_factor(Dual(std::max(h, 0.0), 0.0)).v * velocity(slope, v_vib);
     return (Law::kDepthWeighted ? std::max(h, 0.0) : 1.0) * velocity(slope, v_vib);
   }
   double critical_slope() const override { return law_.critical_slope(); }
-  bool depth_weighted() const override { return Law::kDepthWeighted; }
+  bool depth_weighted() const override { return HasDepthFactor<Law> || Law::kDepthWeighted; }
   const Law& law() const { return law_; }
 
  private:

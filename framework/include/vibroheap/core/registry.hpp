@@ -95,11 +95,9 @@ std::uint64_t derive_seed(std::uint64_t seed, const std::string& key_path);
 }  // namespace vibroheap
 
 // Opens the definition of a plugin's registration function. Use exactly once per plugin file, at
-// its end, and list the plugin in the folder's register.cpp:
+// its end, and add `VIBROHEAP_REGISTER(kind, name);` to the folder's register.cpp:
 //
 //   VIBROHEAP_PLUGIN(excitation, sinusoidal) {
 //     registry.add<Excitation>(PluginInfo{...}, factory);
 //   }
 #define VIBROHEAP_PLUGIN(kind, name) void register_##kind##_##name(::vibroheap::Registry& registry)
-#define VIBROHEAP_DECLARE_PLUGIN(kind, name) VIBROHEAP_PLUGIN(kind, name);
-#define VIBROHEAP_CALL_PLUGIN(kind, name) register_##kind##_##name(registry);
