@@ -518,7 +518,10 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
       std::string msg = "unknown key '" + key_path(key) + "' in " + kind_name(kind) + " '" + type + "'";
       if (auto hint = did_you_mean(key, info->parameters.names()); !hint.empty()) msg += "; " + hint;
       std::vector<std::string> notes{"valid keys: " + join(info->parameters.names()), plugin_note(*info)};
-      if (type_where.file.rfind("--set", 0) == 0 || type_where.file.rfind("--sweep", 0) == 0)
+      const ConfigNode* typed = table->get("type");
+      const bool type_on_command_line =
+          typed && (typed->where.file.rfind("--set", 0) == 0 || typed->where.file.rfind("--sweep", 0) == 0);
+      if (type_on_command_line && node.where.file != typed->where.file)
         notes.push_back("the type was changed on the command line and the file's other keys stayed; to switch plugins, "
                         "replace the whole table: --set '" + (path.empty() ? std::string("KEY") : path) + "={type = \"" + type + "\"}'");
       out.add(Diagnostic{node.key_where, msg, std::move(notes)});
