@@ -9,6 +9,7 @@ void register_transport_laws(Registry& registry) {
   VIBROHEAP_REGISTER(transport_law, ndt);
   VIBROHEAP_REGISTER(transport_law, ndt_shear_band);
   VIBROHEAP_REGISTER(transport_law, ndt_surface);
+  VIBROHEAP_REGISTER(transport_law, power_law_creep);
   VIBROHEAP_REGISTER(transport_law, roering1999);
   VIBROHEAP_REGISTER(transport_law, sanchez2007);
 }

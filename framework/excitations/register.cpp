@@ -8,6 +8,7 @@ void register_excitations(Registry& registry) {
   VIBROHEAP_REGISTER(excitation, random_acoustic);
   VIBROHEAP_REGISTER(excitation, seismic_decay);
   VIBROHEAP_REGISTER(excitation, sinusoidal);
+  VIBROHEAP_REGISTER(excitation, square_wave);
 }
 
 }  // namespace vibroheap
