@@ -14,7 +14,9 @@
 #include "roering1999.hpp"
 #include "sanchez2007.hpp"
 #include "sinusoidal.hpp"
+#include "vibroheap/config/study_file.hpp"
 #include "vibroheap/continuum/solver.hpp"
+#include "vibroheap/core/plugin_folders.hpp"
 
 namespace vibroheap {
 namespace {
@@ -68,6 +70,33 @@ TEST(Jacobian, EveryLawMatchesFiniteDifferences) {
   expect_jacobian_matches_finite_differences(TransportOperator<LinearDiffusion>(LinearDiffusion{1e-3}, 0.0),
                                              "linear_diffusion");
   expect_jacobian_matches_finite_differences(TransportOperator<Sanchez2007>(Sanchez2007{0.01}, 0.0), "sanchez2007");
+}
+
+// A law added as a plugin alone (no header): built through the registry like a study builds it.
+std::unique_ptr<TransportModel> law_from(const std::string& toml) {
+  static const Registry registry = [] {
+    Registry r;
+    register_transport_laws(r);
+    return r;
+  }();
+  const StudyFile f = parse_study_text(toml, "law.toml");
+  Diagnostics d;
+  const ParameterSet p = resolve_plugin(f.root, PluginKind::kTransportLaw, "laws.0", registry, d);
+  if (!d.empty()) throw ConfigError(d);
+  return registry.create<TransportModel>(p, 1);
+}
+
+TEST(TransportLaws, PowerLawCreepIsItsFormulaWithAnExactJacobian) {
+  // q = K (h/h_ref)^m S^n: the plugin of docs/writing-plugins.md, with its own depth factor.
+  const auto law = law_from("type = \"power_law_creep\"\ncoefficient = 50.0\nreference_depth = 2.0\n"
+                            "depth_exponent = 2.0\nslope_exponent = 3.0\n");
+  for (double h : {0.0, 1e-3, 4e-3})
+    for (double S : {0.0, 0.1, 0.3})
+      EXPECT_NEAR(law->flux(h, S, 0.05), 50e-6 * std::pow(h / 2e-3, 2.0) * std::pow(S, 3.0), 1e-18) << h << " " << S;
+  EXPECT_TRUE(law->depth_weighted());
+  EXPECT_TRUE(std::isinf(law->critical_slope()));
+  expect_jacobian_matches_finite_differences(*law, "power_law_creep");
+  expect_jacobian_matches_finite_differences(*law_from("type = \"power_law_creep\"\n"), "power_law_creep (m = n = 1)");
 }
 
 TEST(TransportLaws, FluxesMatchTheirEquations) {

@@ -177,5 +177,30 @@ TEST(SeismicDecay, DirectModeTakesVelocityOrGamma) {
   EXPECT_THROW(make("type = \"seismic_decay\"\npeak_velocity = 0.1\n"), ConfigError);
 }
 
+TEST(SquareWave, DerivativesAreConsistentAndVibrationVelocityIsThePeakPlateVelocity) {
+  // The example excitation of docs/writing-plugins.md, a plugin in one file.
+  auto e = make("type = \"square_wave\"\nsharpness = 5.0\nramp_time = 0.05\n");
+  const double A = 0.04e-3, w = 2 * kPi * 200;
+  expect_consistent_derivatives(*e, -0.06, 0.02, e->vibration_velocity(0), e->gamma(0) * 9.8);
+  double peak_v = 0, peak_a = 0, peak_z = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const BaseMotion m = e->motion(0.01 + i * 5e-3 / 100000);
+    peak_v = std::max(peak_v, std::abs(m.velocity));
+    peak_a = std::max(peak_a, std::abs(m.acceleration));
+    peak_z = std::max(peak_z, std::abs(m.position));
+  }
+  EXPECT_NEAR(peak_z / A, 1.0, 1e-9);
+  EXPECT_NEAR(e->vibration_velocity(0.0), A * w * 5 / std::tanh(5.0), 1e-15);
+  EXPECT_NEAR(peak_v / e->vibration_velocity(0.0), 1.0, 1e-6);
+  EXPECT_NEAR(e->gamma(0.0) * 9.8 / peak_a, 1.0, 1e-3);
+  EXPECT_GT(e->max_frequency(), 3 * 200.0) << "a sharp square wave has harmonics";
+  EXPECT_NEAR(e->vibration_velocity(-0.025) / e->vibration_velocity(0.0), 0.5, 1e-12) << "half-way through the ramp";
+  // Small k: the sinusoid of the same amplitude.
+  auto soft = make("type = \"square_wave\"\nsharpness = 0.001\nramp_time = 0.0\n");
+  auto sine = make("type = \"sinusoidal\"\nramp_time = 0.0\n");
+  for (double t : {0.0011, 0.0023, 0.0037}) EXPECT_NEAR(soft->motion(t).position, sine->motion(t).position, 1e-6 * A);  // O(k²)
+  EXPECT_DOUBLE_EQ(soft->max_frequency(), 200.0);
+}
+
 }  // namespace
 }  // namespace vibroheap
