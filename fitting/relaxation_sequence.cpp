@@ -1,5 +1,5 @@
 // fitting_model relaxation_sequence — (c, μ, a) fitted directly to a measured sequence of profiles
-// h(r, t) by running the continuum solver inside the cost (beyond the thesis; SPEC §6).
+// h(r, t) by running the continuum solver inside the cost (beyond the thesis; docs/fitting.md).
 //
 // The first profile is the initial condition; the residuals are h_model − h_data at every later
 // frame and sample. Derivatives are central differences through the adaptive integrator, so the

@@ -1,4 +1,4 @@
-// vibroheap — the command-line interface (SPEC §8). Exit codes: docs/errors.md.
+// vibroheap — the command-line interface. Exit codes: docs/errors.md.
 //
 // run_cli is the whole program; main.cpp only calls it, so that the fuzz runner (tests/fuzz) can
 // run thousands of command lines in forked copies of one loaded process.

@@ -1,4 +1,4 @@
-// Requirement (issue 2, DESIGN §3, docs/errors.md): the `vibroheap` CLI reports bad input with
+// Requirement (issue 2, docs/errors.md): the `vibroheap` CLI reports bad input with
 // exact, located texts and a suggestion, exits with the documented code, and leaves no output
 // file behind; a valid study writes run.h5 (readable by h5dump and h5py) and its PNG.
 
@@ -447,6 +447,22 @@ TEST_F(Cli, PluginDocsAreGeneratedFromTheRegistry) {
   const Result one = run("describe --json fitting_model/ndt");
   EXPECT_EQ(one.code, 0);
   EXPECT_NE(one.out.find("\"follows\": {\n        \"quantity\": \"vibration_velocity\""), std::string::npos) << one.out;
+}
+
+TEST_F(Cli, WritingPluginsShowsTheShippedExamples) {
+  // Issue 17: the tutorial's code is the shipped, compiled and tested plugin, byte for byte.
+  const std::string doc = slurp(fs::path(VIBROHEAP_SOURCE_DIR) / "docs/writing-plugins.md");
+  const std::string marker = "<!-- verbatim: ";
+  int blocks = 0;
+  for (std::size_t at = doc.find(marker); at != std::string::npos; at = doc.find(marker, at + 1)) {
+    const std::size_t end = doc.find(" -->", at);
+    const std::string path = doc.substr(at + marker.size(), end - at - marker.size());
+    const std::size_t code = doc.find("```cpp\n", end) + 7, close = doc.find("```\n", code);
+    EXPECT_TRUE(doc.substr(code, close - code) == slurp(fs::path(VIBROHEAP_SOURCE_DIR) / path))
+        << "docs/writing-plugins.md shows an old " << path << "; paste the file again";
+    ++blocks;
+  }
+  EXPECT_EQ(blocks, 2);
 }
 
 }  // namespace

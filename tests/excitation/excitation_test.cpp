@@ -1,4 +1,4 @@
-// Requirement (issue 2, SPEC §3): the excitation plugins give the plate motion the thesis
+// Requirement (issue 2): the excitation plugins give the plate motion the thesis
 // prescribes — sinusoidal exact after its ramp, random_acoustic with the RMS and band it is asked
 // for and reproducible from its seed, seismic_decay reproducing (6.22) and T_seis — and their z, ż,
 // z̈ are mutually consistent derivatives.

@@ -1,4 +1,4 @@
-// Requirement (issue 2, DESIGN §5): the HDF5 writer puts a `unit` on every dataset, writes H5MD
+// Requirement (issue 2, docs/architecture.md "Output"): the HDF5 writer puts a `unit` on every dataset, writes H5MD
 // time series, and never leaves a file that looks complete unless commit() ran.
 
 #include <gtest/gtest.h>

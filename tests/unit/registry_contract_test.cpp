@@ -1,4 +1,4 @@
-// Requirement (issue 2, DESIGN §1–§2): every plugin defined in the source tree is listed in its
+// Requirement (issue 2, docs/architecture.md "The registry"): every plugin defined in the source tree is listed in its
 // folder's register.cpp and so reaches the registry; its file is named after it; every parameter
 // has a doc and a unit; duplicate names are rejected naming both source files.
 
@@ -76,7 +76,7 @@ TEST(RegistryContract, EveryRegisteredPluginIsDefinedInAFileOfItsName) {
     for (const PluginInfo* info : registry.list(k)) {
       EXPECT_TRUE(defined.count(kind_name(k) + "/" + info->name)) << info->name;
       EXPECT_EQ(std::filesystem::path(info->source_file).stem().string(), info->name)
-          << "file name = registered name (DESIGN §6)";
+          << "file name = registered name (docs/writing-plugins.md)";
     }
   }
 }

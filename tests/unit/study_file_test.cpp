@@ -1,4 +1,4 @@
-// Requirement (issue 2, DESIGN §3): a study file is validated completely before anything runs;
+// Requirement (issue 2, docs/architecture.md "Study files"): a study file is validated completely before anything runs;
 // defaults fill what is absent; --set overrides apply and are recorded; all problems come at once,
 // sorted by position, each with file:line:col.
 

@@ -15,7 +15,7 @@
 //
 // templated on its scalar so that the solver differentiates it with Dual and Ceres with Jets.
 // TransportOperator<Law> runs the whole face loop with the law inlined: one virtual call per
-// flux evaluation of the grid, none per face (DESIGN §4).
+// flux evaluation of the grid, none per face (docs/architecture.md, "Hot loops").
 //
 // Singular laws (V → ∞ as S → S_c) are continued linearly (C¹) above S* = (1 − δ)S_c:
 //   V(S) = V(S*) + V'(S*)(S − S*)  for S > S*.

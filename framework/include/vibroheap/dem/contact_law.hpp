@@ -1,5 +1,5 @@
 #pragma once
-// Contact-law plugins (kind contact_law) and the compile-time contact loop (DESIGN §4).
+// Contact-law plugins (kind contact_law) and the compile-time contact loop (docs/dem.md).
 //
 // A law is a small struct with
 //   static constexpr bool kUsesEffectiveProperties;   // wants m_eff and r_eff (Hertz does)

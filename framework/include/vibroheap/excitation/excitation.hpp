@@ -1,5 +1,5 @@
 #pragma once
-// Base excitations: the prescribed motion of the vibrated plate (SPEC §3).
+// Base excitations: the prescribed motion of the vibrated plate (docs/plugins.md, excitation).
 //
 // The DEM moves its base grains with z(t), ż(t) exactly; the continuum transport laws use the
 // vibration velocity v_vib(t) and the dimensionless acceleration Γ(t) (thesis (1.43)). All values

@@ -1,5 +1,5 @@
 #pragma once
-// The one HDF5 writer of vibroheap (DESIGN §5). Only framework/src/io includes hdf5.h.
+// The one HDF5 writer of vibroheap (docs/architecture.md, "Output"). Only framework/src/io includes hdf5.h.
 //
 // A run's file is written as `<name>.partial` and renamed to `<name>` by commit() after a flush
 // and fsync, so an interrupted run never leaves a file that looks complete; the destructor of an
