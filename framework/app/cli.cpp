@@ -326,6 +326,21 @@ int run_cli(int argc, char** argv) {
     return rc == 0 ? 0 : static_cast<int>(ErrorCategory::kUsage);
   }
 
+  // What every running verb shares: the parsed flags as RunOptions, and the files it reports.
+  auto run_options = [&](std::filesystem::path dir) {
+    RunOptions options;
+    options.quiet = quiet;
+    options.plot = !no_plot;
+    options.overwrite = overwrite;
+    options.threads = threads;  // to the engine itself: OpenMP read OMP_NUM_THREADS long before
+    options.out_dir = std::move(dir);
+    return options;
+  };
+  auto report = [](const RunResult& result) {
+    std::printf("wrote %s\n", result.data_file.c_str());
+    for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
+    return 0;
+  };
   try {
     const Registry registry = make_registry();
     if (*list) return list_plugins(registry, list_kind);
@@ -392,16 +407,9 @@ int run_cli(int argc, char** argv) {
       }
       if (!shard_text.empty() || jobs != 1)
         throw Error(ErrorCategory::kUsage, "--jobs and --shard are for sweeps: this study has no [sweep] and no --sweep was given");
-      RunOptions options;
-      options.quiet = quiet;
-      options.plot = !no_plot;
-      options.overwrite = overwrite;
-      options.threads = threads;  // to the engine itself: OpenMP read OMP_NUM_THREADS long before
-      options.out_dir = out_dir.empty() ? default_out_dir(study_path, resolve_study(file, registry).type()) : std::filesystem::path(out_dir);
-      const RunResult result = run_study(file, registry, options);
-      std::printf("wrote %s\n", result.data_file.c_str());
-      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
-      return 0;
+      return report(run_study(file, registry,
+                              run_options(out_dir.empty() ? default_out_dir(study_path, resolve_study(file, registry).type())
+                                                          : std::filesystem::path(out_dir))));
     }
     if (*resume) {
       const std::filesystem::path dir = resume_dir, checkpoint = dir / "checkpoint.h5";
@@ -425,30 +433,17 @@ int run_cli(int argc, char** argv) {
                                                  exact_number_str(config.real("vibration_time")) + " s; give a longer time");
         apply_override(file, "vibration_time=" + exact_number_str(until));  // recorded: later checkpoints keep it
       }
-      RunOptions options;
-      options.quiet = quiet;
-      options.plot = !no_plot;
-      options.out_dir = dir;
+      RunOptions options = run_options(dir);
       options.resume = true;
-      options.threads = threads;
-      const RunResult result = run_study(file, registry, options);
-      std::printf("wrote %s\n", result.data_file.c_str());
-      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
-      return 0;
+      return report(run_study(file, registry, options));
     }
     if (*fit) {
       const ParameterSet config = resolve_command_table("type = " + json_quote(fit_model) + "\n", "vibroheap fit",
                                                         PluginKind::kFittingModel, overrides, registry);
-      RunOptions options;
-      options.quiet = quiet;
-      options.plot = !no_plot;
-      options.out_dir = out_dir.empty() ? std::filesystem::path("runs") /
-                                              (std::filesystem::path(fit_file_path).stem().string() + "_fit_" + fit_model)
-                                        : std::filesystem::path(out_dir);
-      const RunResult result = fit_file(fit_file_path, fit_label, {config}, registry, options);
-      std::printf("wrote %s\n", result.data_file.c_str());
-      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
-      return 0;
+      const std::filesystem::path dir = out_dir.empty() ? std::filesystem::path("runs") /
+                                                              (std::filesystem::path(fit_file_path).stem().string() + "_fit_" + fit_model)
+                                                        : std::filesystem::path(out_dir);
+      return report(fit_file(fit_file_path, fit_label, {config}, registry, run_options(dir)));
     }
     if (*analyze) {
       // The analysis is configured like a study table, so the same schema checks and messages apply.
@@ -461,16 +456,10 @@ int run_cli(int argc, char** argv) {
       }
       const ParameterSet config =
           resolve_command_table(table, "vibroheap analyze", PluginKind::kAnalysis, overrides, registry);
-      RunOptions options;
-      options.quiet = quiet;
-      options.plot = !no_plot;
-      options.out_dir = out_dir.empty() ? std::filesystem::path("runs") /
-                                              (std::filesystem::path(analyze_file_path).stem().string() + "_analysis")
-                                        : std::filesystem::path(out_dir);
-      const RunResult result = analyze_file(analyze_file_path, analyze_group, config, registry, options);
-      std::printf("wrote %s\n", result.data_file.c_str());
-      for (const auto& f : result.figures) std::printf("wrote %s\n", f.c_str());
-      return 0;
+      const std::filesystem::path dir = out_dir.empty() ? std::filesystem::path("runs") /
+                                                              (std::filesystem::path(analyze_file_path).stem().string() + "_analysis")
+                                                        : std::filesystem::path(out_dir);
+      return report(analyze_file(analyze_file_path, analyze_group, config, registry, run_options(dir)));
     }
     if (*plot) {
       for (const auto& f : plot_run(plot_dir, quiet)) std::printf("wrote %s\n", f.c_str());
