@@ -29,6 +29,16 @@ struct Parameter {
   double upper = std::numeric_limits<double>::infinity();
 };
 
+// A fitted parameter as its model's schema declares it: the start (or fixed) value as written, in
+// the schema's unit, and the schema's constraint as the solver's bounds — an open bound (x > 0)
+// becomes the next double beyond it. The data may tighten a bound further (bound_critical_slope).
+inline Parameter schema_parameter(const ParameterSet& options, const std::string& name, bool fixed = false) {
+  const Range r = options.range(name);
+  const double inf = std::numeric_limits<double>::infinity();
+  return {name, options.unit(name).empty() ? "1" : options.unit(name), options.as_written(name), fixed,
+          r.lo_open ? std::nextafter(r.lo, inf) : r.lo, r.hi_open ? std::nextafter(r.hi, -inf) : r.hi};
+}
+
 struct Problem {
   std::string model;
   std::string x_name, y_name, x_unit, y_unit;

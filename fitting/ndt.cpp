@@ -23,8 +23,7 @@ class NdtFit final : public FittingModel {
     Problem pr = make_problem("ndt", data, options_.text("x"), options_.text("y"), options_);
     const double v = options_.si("vibration_velocity"), mu = options_.real("friction");
     const bool fix_mu = options_.flag("fix_friction");
-    pr.parameters = {{"efficiency", "1", options_.real("efficiency"), false, 0.0},
-                     {"friction", "1", mu, fix_mu, 0.0}};
+    pr.parameters = {schema_parameter(options_, "efficiency"), schema_parameter(options_, "friction", fix_mu)};
     check_problem(pr, options_);
     bound_critical_slope(pr, 1, options_, "friction", "μ", "fix_friction");
     if (fix_mu) pr.parameters[0].initial = linear_start(pr, [&](double s) { return Ndt::mean_velocity(s, 1.0, mu, v); });

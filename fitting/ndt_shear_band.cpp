@@ -22,7 +22,7 @@ class NdtShearBandFit final : public FittingModel {
     using namespace fitting;
     Problem pr = make_problem("ndt_shear_band", data, options_.text("x"), options_.text("y"), options_);
     const double v = options_.si("vibration_velocity"), mu = options_.real("friction");
-    pr.parameters = {{"shear_band", "1", options_.real("shear_band"), false, 1e-6}};
+    pr.parameters = {schema_parameter(options_, "shear_band")};
     check_problem(pr, options_);
     require_below_fixed(pr, mu, options_, "friction", "μ");
     return solve<1>(pr, ShearBandCurve{v, mu, options_.real("surface_efficiency")});

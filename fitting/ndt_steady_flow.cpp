@@ -20,8 +20,7 @@ class NdtSteadyFlowFit final : public FittingModel {
     using namespace fitting;
     const DataTable& data = input.require_table("ndt_steady_flow");
     Problem pr = make_problem("ndt_steady_flow", data, options_.text("x"), options_.text("y"), options_);
-    pr.parameters = {{"efficiency", "1", options_.real("efficiency"), false, 1e-9},
-                     {"friction", "1", options_.real("friction"), options_.flag("fix_friction"), 1e-6}};
+    pr.parameters = {schema_parameter(options_, "efficiency"), schema_parameter(options_, "friction", options_.flag("fix_friction"))};
     check_problem(pr, options_);
     // Every global slope is below μ (the outlet layer runs at μ, the rest is gentler).
     const double smax = *std::max_element(pr.y.begin(), pr.y.end());

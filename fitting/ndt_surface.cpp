@@ -22,7 +22,7 @@ class NdtSurfaceFit final : public FittingModel {
     using namespace fitting;
     Problem pr = make_problem("ndt_surface", data, options_.text("x"), options_.text("y"), options_);
     const double v = options_.si("vibration_velocity"), mu = options_.real("friction");
-    pr.parameters = {{"surface_efficiency", "1", options_.real("surface_efficiency"), false, 0.0}};
+    pr.parameters = {schema_parameter(options_, "surface_efficiency")};
     check_problem(pr, options_);
     require_below_fixed(pr, mu, options_, "friction", "μ");
     pr.parameters[0].initial = linear_start(pr, [&](double s) { return NdtSurface::surface_velocity(s, 1.0, mu, v); });

@@ -26,10 +26,8 @@ class RandomWalkFit final : public FittingModel {
     using namespace fitting;
     const DataTable& data = input.require_table("random_walk");
     Problem pr = make_problem("random_walk", data, options_.text("x"), options_.text("y"), options_);
-    const double mu = options_.real("friction");
     const bool fix_mu = options_.flag("fix_friction");
-    pr.parameters = {{"efficiency", "1", options_.real("efficiency"), false, 1e-9},
-                     {"friction", "1", mu, fix_mu, 0.0}};
+    pr.parameters = {schema_parameter(options_, "efficiency"), schema_parameter(options_, "friction", fix_mu)};
     check_problem(pr, options_);
     const double smax = max_of(pr.x);
     bound_critical_slope(pr, 1, options_, "friction", "μ", "fix_friction");

@@ -126,9 +126,14 @@ class RelaxationSequenceFit final : public FittingModel {
     cost->SetNumResiduals(static_cast<int>(m));
     problem.AddResidualBlock(cost, nullptr, block);
     if (!fixed.empty()) problem.SetManifold(block, new ceres::SubsetManifold(3, fixed));
-    if (free[0]) problem.SetParameterLowerBound(block, 0, 1e-9);
-    if (free[1]) problem.SetParameterLowerBound(block, 1, max_slope * (1 + 1e-6));
-    if (free[2]) problem.SetParameterLowerBound(block, 2, 1e-6);
+    // Bounds from the schema's constraints; μ also stays above every slope of the data.
+    const char* const names[3] = {"efficiency", "friction", "shear_band"};
+    for (int k = 0; k < 3; ++k) {
+      if (!free[k]) continue;
+      const fitting::Parameter bounds = fitting::schema_parameter(options_, names[k]);
+      problem.SetParameterLowerBound(block, k, k == 1 ? std::max(bounds.lower, max_slope * (1 + 1e-6)) : bounds.lower);
+      if (std::isfinite(bounds.upper)) problem.SetParameterUpperBound(block, k, bounds.upper);
+    }
     if (!free[1] && block[1] <= max_slope) {
       Diagnostics d;
       d.add(value_problem(options_, "friction", "the profiles reach slope " + value_str(Value{max_slope}) +

@@ -21,8 +21,8 @@ class RoeringFit final : public FittingModel {
     using namespace fitting;
     Problem pr = make_problem("roering1999", data, options_.text("x"), options_.text("y"), options_);
     const bool fix_sc = options_.flag("fix_critical_slope");
-    pr.parameters = {{"diffusivity", "mm^2/s", options_.as_written("diffusivity"), false, 0.0},
-                     {"critical_slope", "1", options_.real("critical_slope"), fix_sc, 0.0}};
+    pr.parameters = {schema_parameter(options_, "diffusivity"),
+                     schema_parameter(options_, "critical_slope", fix_sc)};
     check_problem(pr, options_);
     bound_critical_slope(pr, 1, options_, "critical_slope", "S_c", "fix_critical_slope");
     const double sc = pr.parameters[1].initial;

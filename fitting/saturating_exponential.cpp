@@ -24,7 +24,8 @@ class SaturatingExponentialFit final : public FittingModel {
     const std::string rate_unit = pr.x_unit == "1" ? "1" : "1/(" + pr.x_unit + ")";
     pr.parameters = {{"plateau", pr.y_unit, options_.real("plateau"), false, -INFINITY, INFINITY},
                      {"depth", pr.y_unit, options_.real("depth"), false, -INFINITY, INFINITY},
-                     {"rate", rate_unit, options_.real("rate"), false, 0.0, INFINITY}};
+                     schema_parameter(options_, "rate")};
+    pr.parameters[2].unit = rate_unit;  // 1/x: the schema cannot know the data's unit
     check_problem(pr, options_);
     if (pr.x.size() < 4) {
       Diagnostics d;

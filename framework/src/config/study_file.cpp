@@ -573,7 +573,7 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
     }
     if (!node) {
       if (spec.default_value) {
-        params.set(spec.name, *spec.default_value, {}, spec.unit);
+        params.set(spec.name, *spec.default_value, {}, spec.unit, spec.range);
       } else if (spec.required()) {
         out.add(Diagnostic{table_where,
                            "missing required key '" + key_path(spec.name) + "' (" + type_name(spec.type) +
@@ -584,7 +584,7 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
       continue;
     }
     if (auto v = convert_value(*node, spec, key_path(spec.name), *info, out))
-      params.set(spec.name, std::move(*v), node->where, spec.unit);
+      params.set(spec.name, std::move(*v), node->where, spec.unit, spec.range);
   }
   if (out.items().size() != errors_before) return std::nullopt;
   if (info->check) {
@@ -686,7 +686,7 @@ void link_tree(ParameterSet& node, const std::map<std::string, Provided>& provid
       if (!implied) continue;
       const std::string shown = value_str(*implied) + (spec.unit == "1" ? "" : " " + spec.unit);
       if (!node.given(spec.name)) {
-        node.set(spec.name, *implied, {}, spec.unit);
+        node.set(spec.name, *implied, {}, spec.unit, spec.range);
       } else if (spec.follows_strictly && !agrees(node.values().at(spec.name), *implied)) {
         Diagnostic problem = value_problem(node, spec.name, "contradicts the study: " + d.origin + " is " + shown +
                                                                 " (more than 1e-6 relative apart)");

@@ -185,6 +185,11 @@ std::optional<double> factor_of(const std::map<std::string, std::string>& units,
 }
 }  // namespace
 
+Range ParameterSet::range(const std::string& name) const {
+  auto it = ranges_.find(name);
+  return it == ranges_.end() ? Range{} : it->second;
+}
+
 const std::string& ParameterSet::unit(const std::string& name) const {
   static const std::string kNone;
   auto it = units_.find(name);
@@ -284,10 +289,11 @@ std::string si_unit_of(const std::string& unit) {
   return u ? u->si_name : unit;
 }
 
-void ParameterSet::set(const std::string& name, Value v, Location where, std::string unit) {
+void ParameterSet::set(const std::string& name, Value v, Location where, std::string unit, Range range) {
   values_[name] = std::move(v);
   origins_[name] = std::move(where);
   if (!unit.empty()) units_[name] = std::move(unit);
+  if (!range.unbounded()) ranges_[name] = range;
 }
 void ParameterSet::set_plugin(const std::string& name, ParameterSet child) {
   children_[name] = std::move(child);

@@ -142,6 +142,8 @@ class ParameterSet {
   // the unit its result reports (K_d in mm²/s), never for physics.
   double as_written(const std::string& name) const;
   const std::string& unit(const std::string& name) const;  // the schema's unit ("" if set by hand)
+  // The schema's constraint on a number (unbounded if set by hand): a fitted parameter's bounds.
+  Range range(const std::string& name) const;
   std::int64_t integer(const std::string& name) const;
   bool flag(const std::string& name) const;
   const std::string& text(const std::string& name) const;  // kString and kChoice
@@ -152,7 +154,7 @@ class ParameterSet {
   // True when the value was written in the study file or on the command line (not a default).
   bool given(const std::string& name) const;
 
-  void set(const std::string& name, Value v, Location where = {}, std::string unit = "");
+  void set(const std::string& name, Value v, Location where = {}, std::string unit = "", Range range = {});
   void set_plugin(const std::string& name, ParameterSet child);
   void set_plugins(const std::string& name, std::vector<ParameterSet> children);
 
@@ -177,6 +179,7 @@ class ParameterSet {
   std::map<std::string, Value> values_;
   std::map<std::string, Location> origins_;
   std::map<std::string, std::string> units_;
+  std::map<std::string, Range> ranges_;
   std::map<std::string, ParameterSet> children_;
   std::map<std::string, std::vector<ParameterSet>> lists_;
 };
