@@ -9,6 +9,8 @@
 
 #include <cmath>
 
+#include "ndt.hpp"
+
 namespace vibroheap {
 
 struct NdtShearBand {
@@ -25,10 +27,10 @@ struct NdtShearBand {
     using std::expm1;
     return -x * expm1(-1.0 / x);
   }
+  // (6.1): χ(aS) times NDT's law with the surface efficiency c₀.
   template <class T>
   static T mean_velocity(const T& slope, const T& c0, const T& mu, const T& a, double v_vib) {
-    const T s = slope / mu;
-    return chi(slope, a) * c0 * v_vib / (mu * mu) * slope / (1.0 - s * s);
+    return chi(slope, a) * Ndt::mean_velocity(slope, c0, mu, v_vib);
   }
   template <class T>
   T velocity(const T& slope, double v_vib) const {

@@ -6,6 +6,8 @@
 // c₀: surface energy conversion efficiency, 0.11 ± 0.022 (3.11). The flux needs the depth average,
 // v̄ = r v_t0; the thesis finds c₀ ≈ 2c (3.12), i.e. r ≈ 1/2, the default.
 
+#include "ndt.hpp"
+
 namespace vibroheap {
 
 struct NdtSurface {
@@ -14,10 +16,10 @@ struct NdtSurface {
   double friction = 0.45;            // μ
   double depth_average_ratio = 0.5;  // v̄/v_t0
 
+  // (3.10) is (3.8) with c₀ for c: the surface grains move as NDT's mean.
   template <class T>
   static T surface_velocity(const T& slope, const T& c0, const T& mu, double v_vib) {
-    const T s = slope / mu;
-    return c0 * v_vib / (mu * mu) * slope / (1.0 - s * s);
+    return Ndt::mean_velocity(slope, c0, mu, v_vib);
   }
   template <class T>
   T velocity(const T& slope, double v_vib) const {
