@@ -35,6 +35,13 @@ DemSimulation<D>::DemSimulation(Grains<D> grains, ContactList<D> contacts, const
   contacts_.skin = settings_.skin;
   contacts_.balance_on_speed = settings_.balance_on_speed;
   if (drive_) base_ = drive_(time());
+  sum_base_force();
+}
+
+// The force the grains exert on the base (the sum over the prescribed grains) and the power the
+// base puts into the heap: what the study's (5.2) integral and the T16 weight check read.
+template <int D>
+void DemSimulation<D>::sum_base_force() {
   base_force_ = {};
   for (std::size_t k = 0; k < grains_.prescribed; ++k) base_force_ += grains_.force[k];
   base_power_ = -base_force_[D - 1] * base_.velocity;
@@ -90,9 +97,7 @@ void DemSimulation<D>::finish_forces(const OverlapRecord& worst) {
         << "  raise the normal stiffness or lower the time step";
     throw Error(ErrorCategory::kRuntime, msg.str());
   }
-  base_force_ = {};
-  for (std::size_t k = 0; k < grains_.prescribed; ++k) base_force_ += grains_.force[k];
-  base_power_ = -base_force_[D - 1] * base_.velocity;
+  sum_base_force();
 }
 
 template <int D>

@@ -85,6 +85,7 @@ class DemSimulation {
   void set_drive(BaseDrive drive);
 
  private:
+  void sum_base_force();
   void move_base();
   void evaluate_forces();
   void finish_forces(const OverlapRecord& worst);
