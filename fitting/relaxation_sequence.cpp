@@ -14,6 +14,7 @@
 #include "ndt.hpp"
 #include "ndt_shear_band.hpp"
 #include "sinusoidal.hpp"
+#include "vibroheap/continuum/setup.hpp"
 #include "vibroheap/continuum/solver.hpp"
 
 namespace vibroheap {
@@ -89,15 +90,10 @@ class RelaxationSequenceFit final : public FittingModel {
     const bool shear_band = options_.text("law") == "ndt_shear_band";
     const double spacing = (data.r.back() - data.r.front()) / double(data.r.size() - 1);
     const double dr = options_.has("cell_size") ? options_.si("cell_size") : spacing;
-    ContinuumSetup setup;
+    ContinuumSetup setup = continuum_grid(options_);
     setup.geometry = data.geometry;
     setup.cells = std::max(4, static_cast<int>(std::lround((data.r.back() + 0.5 * spacing) / dr)));
     setup.radius = setup.cells * dr;
-    setup.edge = options_.text("edge") == "wall" ? EdgeCondition::kWall : EdgeCondition::kOutflow;
-    setup.edge_height = options_.si("edge_height");
-    setup.rtol = options_.real("rtol");
-    setup.atol = 1e-14;
-    setup.gamma_c = 0.0;
     const SequenceModel model{data, setup, shear_band, options_.si("vibration_velocity")};
 
     double block[3] = {options_.real("efficiency"), options_.real("friction"), options_.real("shear_band")};
@@ -189,10 +185,9 @@ VIBROHEAP_PLUGIN(fitting_model, relaxation_sequence) {
   s.flag("fit_friction", "fit μ").defaults(true);
   s.flag("fit_shear_band", "fit a (ndt_shear_band only)").defaults(false);
   s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the experiment; follows the study's excitation, typed only for data without one (a lab CSV)").defaults(fitting::kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
-  s.choice("edge", {"outflow", "wall"}, "edge condition of the model").defaults(std::string("outflow"));
-  s.real("edge_height", "mm", "h_R of the outflow edge").defaults(1.0).at_least(0);
+  // The model's grid follows the data (geometry, R, spacing); its edge and tolerances as every study's.
+  add_continuum_grid(s, {.edge_height = 1.0, .rtol = 1e-10, .atol = 1e-11, .fluidisation_threshold = 0.0, .grid = false});
   s.real("cell_size", "mm", "grid of the model (unset: the data's sample spacing)").unset_by_default().greater_than(0);
-  s.real("rtol", "1", "tolerance of the solver inside the cost").defaults(1e-10).greater_than(0);
   s.real("relative_step", "1", "relative step of the central differences").defaults(1e-4).greater_than(0);
   s.integer("max_iterations", "1", "Levenberg–Marquardt iterations at most (each runs the solver 1 + 2·N_free times); reaching it is a failed fit")
       .defaults(std::int64_t{50}).at_least(1);

@@ -21,6 +21,7 @@ add_library(vibroheap_framework
   src/analysis/profile_analysis.cpp
   src/analysis/profile_sequence.cpp
   src/continuum/random_walk.cpp
+  src/continuum/setup.cpp
   src/continuum/solver.cpp
   src/continuum/steady_profile.cpp
   src/dem/checkpoint.cpp

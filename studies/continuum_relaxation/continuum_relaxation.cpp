@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "vibroheap/continuum/initial_profile.hpp"
+#include "vibroheap/continuum/setup.hpp"
 #include "vibroheap/continuum/solver.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/study/study.hpp"
@@ -128,13 +129,7 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
       "sinusoidal";
   s.plugins("laws", PluginKind::kTransportLaw, "transport laws to run on the same heap, each as [[laws]]").default_plugin = "ndt";
   s.plugin("initial", PluginKind::kInitialProfile, "initial heap shape").default_plugin = "power_law";
-  s.choice("geometry", {"axisymmetric", "planar"}, "axisymmetric heap h(r) (3D) or planar heap h(x) (2D)")
-      .defaults(std::string("axisymmetric"));
-  s.real("radius", "mm", "R: plate radius (planar: half-width)").defaults(40.0).greater_than(0);
-  s.real("cell_size", "mm", "dr: grid spacing (thesis: 0.5 mm)").defaults(0.5).greater_than(0);
-  s.choice("edge", {"outflow", "wall"}, "edge r = R: thin outflow layer h(R) = h_R (§3.4), or a wall (q = 0)")
-      .defaults(std::string("outflow"));
-  s.real("edge_height", "mm", "h_R: thickness of the layer flowing out over the edge (a few grain diameters)").defaults(1.0).at_least(0);
+  add_continuum_grid(s);
   s.real("influx", "mm^3/s", "Q_in: volume fed per second at the centre of an axisymmetric heap").defaults(0.0).at_least(0);
   s.real("influx_per_width", "mm^2/s", "q_in: feed per unit width at the centre of a planar heap").defaults(0.0).at_least(0);
   s.reals("output_times", "s", "times at which profiles are saved and drawn (increasing, from 0)")
@@ -143,10 +138,7 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
       .defaults(0.0).at_least(0);
   s.choice("scheme", {"implicit", "explicit"}, "implicit adaptive TR-BDF2, or the thesis's explicit reference scheme")
       .defaults(std::string("implicit"));
-  s.real("rtol", "1", "relative tolerance of the implicit scheme").defaults(1e-6).greater_than(0).less_than(1);
-  s.real("atol", "mm", "absolute tolerance of the implicit scheme").defaults(1e-6).greater_than(0);
   s.real("time_step", "s", "dt of the explicit scheme (thesis: 1e-5 s)").defaults(1e-5).greater_than(0);
-  s.real("fluidisation_threshold", "1", "Γ_c: no transport while Γ(t) < Γ_c (3.7)").defaults(1.0).at_least(0);
   registry.add<Study>(
       PluginInfo{.name = "continuum_relaxation",
                  .summary = "a heap relaxing under one or more transport laws: profiles h(r, t) and a fig 3.7-like figure",
@@ -167,10 +159,8 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
                          out.add(value_problem(p, planar ? "influx" : "influx_per_width",
                                                planar ? "is the feed of an axisymmetric heap [mm³/s]; a planar heap is fed per unit width: influx_per_width [mm²/s]"
                                                       : "is the feed of a planar heap [mm²/s]; an axisymmetric heap takes influx [mm³/s]"));
+                       check_continuum_grid(p, out);
                        const double cells = p.si("radius") / p.si("cell_size");
-                       if (std::abs(cells - std::round(cells)) > 1e-9 * cells || cells < 4)
-                         out.add(value_problem(p, "cell_size", "must divide radius = " + value_str(p.values().at("radius")) +
-                                                                   " mm into at least 4 whole cells"));
                        // Saved profiles: one row of cells per output time and per frame, for each law.
                        const double frames = double(times.size()) + (p.real("frame_interval") > 0 && !times.empty()
                                                                           ? times.back() / p.real("frame_interval") + 1 : 0.0);
@@ -180,18 +170,10 @@ VIBROHEAP_PLUGIN(study, continuum_relaxation) {
                          out.add(value_problem(p, "cell_size", "the run " + problem + "; use a coarser cell_size, a smaller radius or fewer frames"));
                      }},
       Factory<Study>([](const ParameterSet& p, const PluginContext& ctx) {
-        ContinuumSetup setup;
-        setup.geometry = p.text("geometry") == "planar" ? Geometry::kPlanar : Geometry::kAxisymmetric;
-        setup.radius = p.si("radius");
-        setup.cells = static_cast<int>(std::lround(p.si("radius") / p.si("cell_size")));
-        setup.edge = p.text("edge") == "wall" ? EdgeCondition::kWall : EdgeCondition::kOutflow;
-        setup.edge_height = p.si("edge_height");
+        ContinuumSetup setup = continuum_grid(p);
         setup.influx = setup.geometry == Geometry::kPlanar ? p.si("influx_per_width") : p.si("influx");
         setup.scheme = p.text("scheme") == "explicit" ? TimeScheme::kExplicit : TimeScheme::kImplicit;
-        setup.rtol = p.real("rtol");
-        setup.atol = p.si("atol");
         setup.explicit_dt = p.real("time_step");
-        setup.gamma_c = p.real("fluidisation_threshold");
         std::vector<LawRun> laws;
         for (const ParameterSet& law : p.plugins("laws")) {
           std::string label = law.type();

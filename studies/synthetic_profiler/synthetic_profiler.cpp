@@ -11,6 +11,7 @@
 
 #include "ndt.hpp"
 #include "vibroheap/continuum/initial_profile.hpp"
+#include "vibroheap/continuum/setup.hpp"
 #include "vibroheap/continuum/solver.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/io/output_file.hpp"
@@ -27,12 +28,7 @@ class SyntheticProfiler final : public Study {
   void run(RunContext& ctx) override {
     const double c = p_.real("efficiency"), c0 = p_.real("surface_efficiency"), mu = p_.real("friction");
     const TransportOperator<Ndt> ndt(Ndt{c, mu}, 1e-3);
-    ContinuumSetup s;
-    s.geometry = p_.text("geometry") == "planar" ? Geometry::kPlanar : Geometry::kAxisymmetric;
-    s.radius = p_.si("radius");
-    s.cells = static_cast<int>(std::lround(p_.si("radius") / p_.si("sample_spacing")));
-    s.edge_height = p_.si("edge_height");
-    s.rtol = 1e-7;
+    const ContinuumSetup s = continuum_grid(p_);
     ContinuumSolver solver(s, ndt, *excitation_);
     const std::vector<double>& r = solver.centres();
     std::vector<double> h(r.size());
@@ -128,10 +124,7 @@ VIBROHEAP_PLUGIN(study, synthetic_profiler) {
   s.real("efficiency", "1", "c of the NDT law that relaxes the heap").defaults(0.068).greater_than(0);
   s.real("surface_efficiency", "1", "c₀ of the surface grains' velocity (3.10)").defaults(0.11).greater_than(0);
   s.real("friction", "1", "μ").defaults(0.45).greater_than(0);
-  s.choice("geometry", {"axisymmetric", "planar"}, "heap geometry").defaults(std::string("axisymmetric"));
-  s.real("radius", "mm", "R").defaults(40.0).greater_than(0);
-  s.real("edge_height", "mm", "h_R").defaults(1.0).at_least(0);
-  s.real("sample_spacing", "mm", "the profiler's r resolution").defaults(0.1).greater_than(0);
+  add_continuum_grid(s, {.radius = 40.0, .cell_size = 0.1, .edge_height = 1.0, .rtol = 1e-7});  // dr: the profiler's resolution
   s.real("frame_interval", "s", "the profiler's frame interval").defaults(0.02).greater_than(0);
   s.real("duration", "s", "recording time from t = 0").defaults(3.0).greater_than(0);
   s.real("grain_diameter", "mm", "d: sets the texture's wavelengths (d to 4d)").defaults(0.5).greater_than(0);
@@ -145,7 +138,8 @@ VIBROHEAP_PLUGIN(study, synthetic_profiler) {
                         "Known c, c₀ and μ (stored in /profiles attribute `truth`) to test the analysis and fits against;\n"
                         "optionally exports the wide-form lab CSV.",
                  .source_file = __FILE__,
-                 .parameters = std::move(s)},
+                 .parameters = std::move(s),
+                 .check = check_continuum_grid},
       Factory<Study>([](const ParameterSet& p, const PluginContext& ctx) {
         return std::make_unique<SyntheticProfiler>(p, ctx.registry.create<Excitation>(p.plugin("excitation"), ctx.seed),
                                                    ctx.registry.create<InitialProfile>(p.plugin("initial"), ctx.seed));

@@ -416,7 +416,7 @@ TEST_F(Cli, FitLabDataRecoversCAndC0FromTheShippedSample) {
 }
 
 TEST_F(Cli, SyntheticProfilerWritesACsvThatFitLabDataReads) {
-  write("p.toml", "type = \"synthetic_profiler\"\nduration = 0.5\nsample_spacing = 0.2\ncsv = \"lab.csv\"\n");
+  write("p.toml", "type = \"synthetic_profiler\"\nduration = 0.5\ncell_size = 0.2\ncsv = \"lab.csv\"\n");
   ASSERT_EQ(run("run p.toml --out gen --quiet --no-plot").code, 0);
   ASSERT_TRUE(fs::exists(dir_ / "lab.csv"));
   write("f.toml", "type = \"fit_lab_data\"\nfile = \"lab.csv\"\n");
