@@ -4,11 +4,13 @@
 namespace vibroheap {
 namespace {
 
+// v_t0 and h_s are solved for in their schema units; the curve takes SI through the units' factors.
 struct ExponentialCurve {
+  double velocity_si, length_si;
   template <class T>
   T operator()(const T* p, double depth) const {
     using std::exp;
-    return p[0] * 1e-3 * exp(-depth / (p[1] * 1e-3));  // v_t0 in mm/s, h_s in mm
+    return p[0] * velocity_si * exp(-depth / (p[1] * length_si));
   }
 };
 
@@ -39,7 +41,8 @@ class ExponentialProfileFit final : public FittingModel {
         pr.y.push_back(all.y[i]);
         if (!all.sigma.empty()) pr.sigma.push_back(all.sigma[i]);
       }
-    pr.parameters = {{"surface_velocity", "mm/s", 1.0, false, 0.0}, {"shear_band_thickness", "mm", 1.0, false, 1e-9}};
+    pr.parameters = {schema_parameter(options_, "surface_velocity"), schema_parameter(options_, "shear_band_thickness")};
+    const ExponentialCurve curve{*unit_si_factor(pr.parameters[0].unit), *unit_si_factor(pr.parameters[1].unit)};
     check_problem(pr, options_);
     // Start from the log-linear fit of the positive points.
     double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -53,9 +56,10 @@ class ExponentialProfileFit final : public FittingModel {
         sxy += pr.x[i] * ly;
       }
     const double slope = n > 1 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : -1.0 / h;
-    pr.parameters[0].initial = n > 1 ? std::exp((sy - slope * sx) / n) * 1e3 : max_of(pr.y) * 1e3;
-    pr.parameters[1].initial = slope < 0 ? -1.0 / slope * 1e3 : h * 1e3;
-    FitResult r = solve<2>(pr, ExponentialCurve{});
+    if (!options_.has("surface_velocity"))
+      pr.parameters[0].initial = (n > 1 ? std::exp((sy - slope * sx) / n) : max_of(pr.y)) / curve.velocity_si;
+    if (!options_.has("shear_band_thickness")) pr.parameters[1].initial = (slope < 0 ? -1.0 / slope : h) / curve.length_si;
+    FitResult r = solve<2>(pr, curve);
     r.extras.emplace_back("points_below_half_depth_left_out", double(all.x.size() - pr.x.size()));
     return r;
   }
@@ -70,6 +74,9 @@ VIBROHEAP_PLUGIN(fitting_model, exponential_profile) {
   Schema s;
   s.real("height", "mm", "h: local height of the heap where the profile was measured");
   s.real("grain_diameter", "mm", "d: the largest grain diameter (thesis: 0.5 mm)").defaults(0.5).greater_than(0);
+  s.real("surface_velocity", "mm/s", "v_t0: start value (unset: from a log-linear fit of the positive points)")
+      .unset_by_default().greater_than(0);
+  s.real("shear_band_thickness", "mm", "h_s: start value (unset: from the same log-linear fit)").unset_by_default().greater_than(0);
   s.text("x", "data column of depths below the surface z' [m]").defaults(std::string("depth"));
   s.text("y", "data column of velocities [m/s]").defaults(std::string("velocity"));
   fitting::add_common_options(s);

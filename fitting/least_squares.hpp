@@ -32,10 +32,12 @@ struct Parameter {
 // A fitted parameter as its model's schema declares it: the start (or fixed) value as written, in
 // the schema's unit, and the schema's constraint as the solver's bounds — an open bound (x > 0)
 // becomes the next double beyond it. The data may tighten a bound further (bound_critical_slope).
-inline Parameter schema_parameter(const ParameterSet& options, const std::string& name, bool fixed = false) {
+// `start` serves a parameter the schema leaves unset (the model then starts from the data).
+inline Parameter schema_parameter(const ParameterSet& options, const std::string& name, bool fixed = false,
+                                  double start = std::numeric_limits<double>::quiet_NaN()) {
   const Range r = options.range(name);
   const double inf = std::numeric_limits<double>::infinity();
-  return {name, options.unit(name).empty() ? "1" : options.unit(name), options.as_written(name), fixed,
+  return {name, options.unit(name).empty() ? "1" : options.unit(name), options.has(name) ? options.as_written(name) : start, fixed,
           r.lo_open ? std::nextafter(r.lo, inf) : r.lo, r.hi_open ? std::nextafter(r.hi, -inf) : r.hi};
 }
 

@@ -6,10 +6,12 @@
 namespace vibroheap {
 namespace {
 
+// K_d is solved for in its schema unit (mm²/s); the law takes SI through the unit's factor.
 struct RoeringCurve {
+  double diffusivity_si;
   template <class T>
   T operator()(const T* p, double slope) const {
-    return Roering1999::flux(T(slope), p[0] * 1e-6, p[1]);  // K_d in mm²/s
+    return Roering1999::flux(T(slope), p[0] * diffusivity_si, p[1]);
   }
 };
 
@@ -26,8 +28,9 @@ class RoeringFit final : public FittingModel {
     check_problem(pr, options_);
     bound_critical_slope(pr, 1, options_, "critical_slope", "S_c", "fix_critical_slope");
     const double sc = pr.parameters[1].initial;
-    pr.parameters[0].initial = linear_start(pr, [&](double s) { return Roering1999::flux(s, 1e-6, sc); });
-    return solve<2>(pr, RoeringCurve{});
+    const RoeringCurve curve{*unit_si_factor(pr.parameters[0].unit)};
+    pr.parameters[0].initial = linear_start(pr, [&](double s) { return Roering1999::flux(s, curve.diffusivity_si, sc); });
+    return solve<2>(pr, curve);
   }
 
  private:

@@ -574,7 +574,9 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
     if (!node) {
       if (spec.default_value) {
         params.set(spec.name, *spec.default_value, {}, spec.unit, spec.range);
-      } else if (spec.required()) {
+      } else if (!spec.required()) {
+        params.declare(spec.name, spec.unit, spec.range);
+      } else {
         out.add(Diagnostic{table_where,
                            "missing required key '" + key_path(spec.name) + "' (" + type_name(spec.type) +
                                (spec.unit == "1" ? "" : ", " + spec.unit) + "): " + spec.doc,

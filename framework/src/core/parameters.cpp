@@ -185,6 +185,11 @@ std::optional<double> factor_of(const std::map<std::string, std::string>& units,
 }
 }  // namespace
 
+void ParameterSet::declare(const std::string& name, std::string unit, Range range) {
+  units_[name] = std::move(unit);
+  ranges_[name] = range;
+}
+
 Range ParameterSet::range(const std::string& name) const {
   auto it = ranges_.find(name);
   return it == ranges_.end() ? Range{} : it->second;

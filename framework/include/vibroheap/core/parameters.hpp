@@ -155,6 +155,8 @@ class ParameterSet {
   bool given(const std::string& name) const;
 
   void set(const std::string& name, Value v, Location where = {}, std::string unit = "", Range range = {});
+  // An optional parameter left unset: its unit and constraint are still known (a fit's bounds).
+  void declare(const std::string& name, std::string unit, Range range);
   void set_plugin(const std::string& name, ParameterSet child);
   void set_plugins(const std::string& name, std::vector<ParameterSet> children);
 
