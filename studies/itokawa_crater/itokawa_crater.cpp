@@ -30,6 +30,8 @@ class ItokawaCrater final : public Study {
   CraterRun relax(const Excitation& shaking, double diameter, double duration, bool save) const {
     const double depth = p_.real("depth_ratio") * diameter, level = 2 * depth + 1e-3 * diameter;
     const TransportOperator<Ndt> ndt(Ndt{p_.real("efficiency"), p_.real("friction")}, 1e-3);
+    // Not the study keys of add_continuum_grid: R and the absolute tolerance scale with each crater,
+    // which the erasure sweep bisects from micrometres to kilometres.
     ContinuumSetup s;
     s.geometry = Geometry::kAxisymmetric;
     s.radius = 1.5 * diameter;  // the rim and its apron, with a closed outer wall

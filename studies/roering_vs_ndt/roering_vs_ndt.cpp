@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "vibroheap/config/study_file.hpp"
+#include "vibroheap/continuum/setup.hpp"
 #include "vibroheap/continuum/solver.hpp"
 #include "vibroheap/continuum/steady_profile.hpp"
 #include "vibroheap/core/registry.hpp"
@@ -23,16 +24,9 @@ class RoeringVsNdt final : public Study {
 
   // Steady state of the planar heap fed with q at x = 0 (time-dependent solver, from a wedge).
   std::vector<double> steady(double q, double dr, std::vector<double>* x = nullptr) const {
-    ContinuumSetup s;
-    s.geometry = Geometry::kPlanar;
-    s.radius = p_.si("length");
-    s.cells = static_cast<int>(std::lround(s.radius / dr));
-    s.edge = EdgeCondition::kOutflow;
-    s.edge_height = p_.si("outlet_height");
+    ContinuumSetup s = continuum_grid(p_);
+    s.cells = static_cast<int>(std::lround(s.radius / dr));  // dr and dr/2 for the Richardson estimate
     s.influx = q;
-    s.rtol = 1e-9;
-    s.atol = 1e-13;
-    s.gamma_c = 0;
     ContinuumSolver solver(s, *law_, *excitation_);
     std::vector<double> h(solver.centres().size());
     for (std::size_t i = 0; i < h.size(); ++i) h[i] = s.edge_height + 0.2 * (s.radius - solver.centres()[i]);
@@ -53,8 +47,8 @@ class RoeringVsNdt final : public Study {
   }
 
   void run(RunContext& ctx) override {
-    const double v = excitation_->vibration_velocity(0.0), R = p_.si("length");
-    const double hb = p_.si("outlet_height"), q0 = p_.si("flux"), dr = p_.si("cell_size");
+    const double v = excitation_->vibration_velocity(0.0), R = p_.si("radius");
+    const double hb = p_.si("edge_height"), q0 = p_.si("flux"), dr = p_.si("cell_size");
     const ParameterSet& law = p_.plugins("laws").front();
     const bool ndt = law.type() == "ndt";
     // (a) The steady profile at q0: analytic (our outlet condition h(R) = h_b, and the thesis's
@@ -214,9 +208,10 @@ VIBROHEAP_PLUGIN(study, roering_vs_ndt) {
   s.real("flux", "mm^2/s", "q of the steady profile (§6.2: 100)").defaults(100.0).greater_than(0);
   s.reals("fluxes", "mm^2/s", "q values of the S(q) curve").defaults(std::vector<double>{100, 200, 300, 400, 500, 600, 700, 800, 900, 1000})
       .greater_than(0);
-  s.real("length", "mm", "R: feed to outlet (Roering et al.'s box: 600 mm)").defaults(600.0).greater_than(0);
-  s.real("cell_size", "mm", "dr of the time-dependent runs").defaults(4.0).greater_than(0);
-  s.real("outlet_height", "mm", "h_b at the outlet face (the thesis's closed form takes 0)").defaults(0.5).greater_than(0);
+  // The planar grid from feed (x = 0) to outlet (x = R, Roering et al.'s box: 600 mm), h_b = h_R at the
+  // outlet face (the thesis's closed form takes 0), tight tolerances and no fluidisation threshold.
+  add_continuum_grid(s, {.geometry = "planar", .radius = 600.0, .cell_size = 4.0, .edge_height = 0.5, .rtol = 1e-9, .atol = 1e-10,
+                         .fluidisation_threshold = 0.0});
   s.real("shear_band", "1", "a of h_s/h = a|∇h| (5.6), for the shear-band region (fig 6.4(a): 3.6)").defaults(3.6).greater_than(0);
   s.text("data", "a CSV with columns flux, slope to fit instead of the computed S(q)").unset_by_default();
   registry.add<Study>(
@@ -230,9 +225,14 @@ VIBROHEAP_PLUGIN(study, roering_vs_ndt) {
                  .parameters = std::move(s),
                  .check =
                      [](const ParameterSet& p, Diagnostics& out) {
-                       const double cells = p.si("length") / p.si("cell_size");
-                       if (std::abs(cells - std::round(cells)) > 1e-9 * cells || cells < 8)
-                         out.add(value_problem(p, "cell_size", "must divide length into at least 8 whole cells"));
+                       check_continuum_grid(p, out);
+                       if (p.si("radius") / p.si("cell_size") < 8)
+                         out.add(value_problem(p, "cell_size", "must divide radius into at least 8 cells (dr/2 is run too)"));
+                       if (p.text("geometry") != "planar")
+                         out.add(value_problem(p, "geometry", "the steady flow (6.9) is a planar heap: geometry = \"planar\""));
+                       if (p.text("edge") != "outflow")
+                         out.add(value_problem(p, "edge", "the heap flows out at x = R: edge = \"outflow\""));
+                       if (!(p.si("edge_height") > 0)) out.add(value_problem(p, "edge_height", "h_b must be > 0 at the outlet"));
                      }},
       Factory<Study>([](const ParameterSet& p, const PluginContext& ctx) {
         return std::make_unique<RoeringVsNdt>(p, ctx.registry, ctx.registry.create<Excitation>(p.plugin("excitation"), ctx.seed),

@@ -7,7 +7,7 @@ namespace vibroheap {
 void add_continuum_grid(Schema& s, const ContinuumGridDefaults& d) {
   if (d.grid) {
     s.choice("geometry", {"axisymmetric", "planar"}, "axisymmetric heap h(r) (3D) or planar heap h(x) (2D)")
-        .defaults(std::string("axisymmetric"));
+        .defaults(d.geometry);
     s.real("radius", "mm", "R: plate radius (planar: half-width)").defaults(d.radius).greater_than(0);
     s.real("cell_size", "mm", "dr: grid spacing (thesis: 0.5 mm); must divide radius into whole cells").defaults(d.cell_size).greater_than(0);
   }

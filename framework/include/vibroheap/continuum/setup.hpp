@@ -10,6 +10,7 @@
 namespace vibroheap {
 
 struct ContinuumGridDefaults {
+  std::string geometry = "axisymmetric";
   double radius = 40.0;       // mm
   double cell_size = 0.5;     // mm
   double edge_height = 1.0;   // mm
