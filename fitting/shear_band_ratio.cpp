@@ -18,9 +18,9 @@ class ShearBandRatioFit final : public FittingModel {
     const DataTable& data = input.require_table("shear_band_ratio");
     using namespace fitting;
     Problem pr = make_problem("shear_band_ratio", data, options_.text("x"), options_.text("y"), options_);
-    pr.parameters = {{"shear_band", "1", 1.0, false}};
+    pr.parameters = {schema_parameter(options_, "shear_band")};
     check_problem(pr, options_);
-    pr.parameters[0].initial = linear_start(pr, [](double s) { return s; });
+    if (!options_.has("shear_band")) pr.parameters[0].initial = linear_start(pr, [](double s) { return s; });
     return solve<1>(pr, RatioLine{});
   }
 
@@ -34,6 +34,7 @@ VIBROHEAP_PLUGIN(fitting_model, shear_band_ratio) {
   Schema s;
   s.text("x", "data column of slopes").defaults(std::string("slope"));
   s.text("y", "data column of h_s/h").defaults(std::string("shear_band_ratio"));
+  s.real("shear_band", "1", "a: start value (unset: the least-squares slope of the data)").unset_by_default().greater_than(0);
   fitting::add_common_options(s);
   fitting::add_fitting_model<ShearBandRatioFit>(
       registry, PluginInfo{.name = "shear_band_ratio",
