@@ -173,7 +173,7 @@ TEST_F(Cli, ASweepKilledWhileTwoPointsRunFinishesOnRerunWithoutRerunningFinished
   waitpid(sweep, &status, 0);
   std::map<std::string, fs::file_time_type> times;
   for (const auto& n : done_before) times[n] = fs::last_write_time(dir_ / "s/points" / n / "run.h5");
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the orphaned points checkpoint and exit
+  // No wait here: the orphaned points hold their locks while they checkpoint, and the rerun waits for them.
   const Result r = run("run dem.toml --out s --jobs 2 --threads 1 --no-plot");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("sweep: 4 points, 2 finished earlier"), std::string::npos) << r.err;

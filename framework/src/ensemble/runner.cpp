@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -187,17 +188,37 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
     std::fflush(stderr);
   };
 
-  std::size_t next = 0;
-  bool stopping = false, changed = true;
-  while (next < waiting.size() || !running.empty()) {
+  bool stopping = false, changed = true, told_busy = false;
+  while (!waiting.empty() || !running.empty()) {
     if (interrupt_requested() && !stopping) {
       stopping = true;  // each point checkpoints (DEM) or removes its partial file, then the sweep stops
       for (const Running& r : running) kill(r.pid, interrupt_category() == ErrorCategory::kInterrupted ? SIGINT : SIGTERM);
     }
-    while (!stopping && next < waiting.size() && int(running.size()) < jobs) {
-      const SweepPoint& p = points[waiting[next++]];
+    // A point runs only while its process holds DIR/points/<name>/.lock (inherited across exec):
+    // a point left running by a killed sweep finishes its checkpoint before the new sweep decides
+    // how to continue it, and two sweeps (or a requeued batch task) never run one point twice.
+    std::vector<std::size_t> busy;
+    while (!stopping && !waiting.empty() && int(running.size()) < jobs) {
+      const SweepPoint& p = points[waiting.front()];
+      waiting.erase(waiting.begin());
       const auto dir = options.out_dir / "points" / p.name;
       std::filesystem::create_directories(dir);
+      const int lock = open((dir / ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+      if (lock < 0) throw Error(ErrorCategory::kIo, "cannot create " + (dir / ".lock").string() + ": " + std::strerror(errno));
+      if (flock(lock, LOCK_EX | LOCK_NB) != 0) {
+        close(lock);
+        busy.push_back(p.index);
+        if (!told_busy && !options.quiet)
+          std::fprintf(stderr, "sweep: point %s is still running in another process; waiting for it\n", p.name.c_str());
+        told_busy = true;
+        continue;
+      }
+      if (point_state(dir) == PointState::kDone) {  // that other process finished it
+        close(lock);
+        ++done;
+        changed = true;
+        continue;
+      }
       std::vector<std::string> command{exe};
       if (point_state(dir) == PointState::kResume) {
         command.insert(command.end(), {"resume", dir.string()});
@@ -209,14 +230,16 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
       command.insert(command.end(), {"--threads", std::to_string(threads), "--quiet"});
       if (!options.plot) command.push_back("--no-plot");
       running.push_back({spawn(command, dir / "log.txt"), p.index, Clock::now(), command});
+      close(lock);  // the child holds the lock from here
     }
-    waiting.erase(waiting.begin(), waiting.begin() + static_cast<std::ptrdiff_t>(next));
-    next = 0;
+    waiting.insert(waiting.end(), busy.begin(), busy.end());
+    if (stopping) waiting.clear();
     report(changed);
     changed = false;
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
     if (pid <= 0) {
+      if (running.empty() && waiting.empty()) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       report(false);
       continue;
