@@ -165,7 +165,15 @@ TEST_F(Cli, ASweepKilledWhileTwoPointsRunFinishesOnRerunWithoutRerunningFinished
   };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   while (finished().size() < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the next two points are under way
+  // The next two points are under way once each has written a checkpoint (every 2000 steps): no
+  // fixed delay, so a slow or busy machine only makes the test wait longer.
+  auto checkpointed = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(dir_ / "s/points"))
+      n += fs::exists(e.path() / "checkpoint.h5") && !fs::exists(e.path() / "run.h5");
+    return n;
+  };
+  while (checkpointed() < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   const auto done_before = finished();
   ASSERT_EQ(done_before.size(), 2u);
   kill(sweep, SIGKILL);

@@ -427,7 +427,6 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
       if (dropped && !quiet) std::fprintf(stderr, "%s: %zu finished point(s) without a value in its columns are left out\n", name.c_str(), dropped);
     } else {
       // Pooled tables: the model's derived values (v_vib) must be the same at every point.
-      std::map<std::string, std::set<double>> derived;
       for (std::size_t r = 0; r < points.size(); ++r) {
         if (!done[r]) continue;
         const DataTable t = read_analysis_table(dir / "points" / points[r].name / "run.h5", pool);

@@ -213,14 +213,15 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
         told_busy = true;
         continue;
       }
-      if (point_state(dir) == PointState::kDone) {  // that other process finished it
+      const PointState state = point_state(dir);  // decided now that no other process works there
+      if (state == PointState::kDone) {           // that other process finished it
         close(lock);
         ++done;
         changed = true;
         continue;
       }
       std::vector<std::string> command{exe};
-      if (point_state(dir) == PointState::kResume) {
+      if (state == PointState::kResume) {
         command.insert(command.end(), {"resume", dir.string()});
       } else {
         command.insert(command.end(), {"run", options.study_path, "--point", "--out", dir.string()});
