@@ -1,22 +1,31 @@
-// Times vibroheap's DEM on a heap settled by LAMMPS, vibrated with the thesis's drive, the way
-// ../shared/bench/lammps/in.vib2d runs it: same dt (one period = 640 steps), same skin (0.3 d),
-// rebuild when a grain moved half the skin, grains removed below y (z) = −3 d.
+// Times vibroheap's DEM on a heap from a LAMMPS data file (bench/lammps/dump_to_data.py: free
+// grains type 1, base grains type 2; the same file LAMMPS reads), vibrated with the thesis's drive
+// the way ../shared/bench/lammps/in.vib2d runs it: same dt (one period = 640 steps), same skin
+// (0.3 d), rebuild when a grain moved half the skin, grains removed below y (z) = −3 d.
 //
-//   dem_bench DUMP [--steps N] [--threads T] [--base-radius R] [--law linear_spring_dashpot|hertz_mindlin]
+//   dem_bench DATA [--steps N] [--threads T] [--fixed-team] [--law linear_spring_dashpot|hertz_mindlin]
+//
+// --threads T is the most threads, as in `vibroheap run`: the engine runs fewer while they are
+// faster (thread_team.hpp). --fixed-team runs exactly T (what a speed-up is measured with).
 //
 // Prints particle-steps per second: the sum over steps of the grain count (base included, as
-// LAMMPS counts atoms) divided by the wall time of the stepping loop.
+// LAMMPS counts atoms) divided by the wall time of the stepping loop, and the peak resident memory.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
+
+#include <sys/resource.h>
 
 #include "vibroheap/app/plugins.hpp"
 #include "vibroheap/config/study_file.hpp"
 #include "vibroheap/core/error.hpp"
 #include "vibroheap/dem/drive.hpp"
-#include "vibroheap/dem/lammps_dump.hpp"
+#include "vibroheap/dem/simulation.hpp"
 
 using namespace vibroheap;
 using namespace vibroheap::dem;
@@ -29,29 +38,67 @@ std::unique_ptr<Interface> make(const Registry& registry, PluginKind kind, const
   return registry.create<Interface>(p, 1);
 }
 
+// The atoms of a LAMMPS data file in atom_style sphere (id type diameter density x y z).
+struct DataAtoms {
+  std::vector<std::array<double, 3>> x;
+  std::vector<double> radius;
+  std::vector<int> type;
+  std::vector<std::int64_t> id;
+  int dimension = 2;
+};
+
+DataAtoms read_data_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(ErrorCategory::kIo, "cannot open " + path);
+  DataAtoms a;
+  std::string line;
+  bool atoms = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("Atoms", 0) == 0) {
+      atoms = true;
+      std::getline(in, line);  // the blank line after the header
+      continue;
+    }
+    if (!atoms) continue;
+    if (line.empty()) break;
+    std::istringstream f(line);
+    std::int64_t id;
+    int type;
+    double diameter, density, x, y, z;
+    if (!(f >> id >> type >> diameter >> density >> x >> y >> z)) throw Error(ErrorCategory::kIo, path + ": bad atom line: " + line);
+    a.id.push_back(id);
+    a.type.push_back(type);
+    a.radius.push_back(0.5 * diameter);
+    a.x.push_back({x, y, z});
+    if (z != 0) a.dimension = 3;
+  }
+  if (a.id.empty()) throw Error(ErrorCategory::kIo, path + ": no Atoms section");
+  return a;
+}
+
 template <int D>
-int run(const DumpSnapshot& dump, long steps, int threads, double base_radius, const std::string& law_name) {
+int run(const DataAtoms& atoms, long steps, int threads, bool fixed_team, const std::string& law_name) {
   const Registry registry = make_registry();
   const auto law = make<ContactLaw>(registry, PluginKind::kContactLaw, "type = \"" + law_name + "\"\n");
   const auto shaker = make<Excitation>(registry, PluginKind::kExcitation,
                                        "type = \"sinusoidal\"\namplitude = 0.04\nfrequency = 200\nramp_time = 0.25\n");
   const DemUnits units;
   Grains<D> g;
-  std::int64_t id = 1000000;
-  if constexpr (D == 2) {
-    for (double x = -base_radius + 0.5; x < base_radius; x += 1.0) g.add_prescribed(Vec<2>{{x, 0.0}}, 0.5, id++);
-  } else {
-    const int n = static_cast<int>(std::floor(base_radius));
-    for (int i = -n; i <= n; ++i)
-      for (int j = -n; j <= n; ++j)
-        if (i * i + j * j <= base_radius * base_radius) g.add_prescribed(Vec<3>{{double(i), double(j), 0.0}}, 0.5, id++);
-  }
-  add_free_grains(dump, g);
+  auto at = [&](std::size_t k) {
+    Vec<D> x;
+    for (int a = 0; a < D; ++a) x[a] = atoms.x[k][a];
+    return x;
+  };
+  for (std::size_t k = 0; k < atoms.id.size(); ++k)
+    if (atoms.type[k] == 2) g.add_prescribed(at(k), atoms.radius[k], atoms.id[k]);
+  for (std::size_t k = 0; k < atoms.id.size(); ++k)
+    if (atoms.type[k] != 2) g.add_free(at(k), atoms.radius[k], {}, atoms.id[k]);
   g.sort_spatially(2.3);
   DemSettings s;
   s.dt = 1.0 / (640 * 200 * units.time());
   s.skin = 0.3;
   s.threads = threads;
+  s.adapt = !fixed_team;
   s.outflow_level = -3;
   DemSimulation<D> sim(std::move(g), *law, s, excitation_drive(*shaker, units, shaker->start_time()));
   const std::size_t n0 = sim.grains().size();
@@ -63,27 +110,39 @@ int run(const DumpSnapshot& dump, long steps, int threads, double base_radius, c
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double n = static_cast<double>(sim.grains().size());
-  std::printf("vibroheap %dD %s threads=%d: grains %zu -> %zu, steps %ld, loop %.2f s, rebuilds %lld, pairs/grain %.2f, "
-              "contacts/grain %.2f, %.3g particle-steps/s\n",
-              D, law_name.c_str(), threads, n0, sim.grains().size(), steps, seconds,
+  std::string used;
+  const std::vector<double>& by_team = sim.team().particle_steps();
+  for (std::size_t t = 0; t < by_team.size(); ++t)
+    if (by_team[t] > 0) used += (used.empty() ? "" : ", ") + std::to_string(t + 1) + ": " + std::to_string(std::lround(100 * by_team[t] / particle_steps)) + " %";
+  std::printf("vibroheap %dD %s threads=%d%s (steps by team size %s): grains %zu -> %zu, steps %ld, loop %.2f s, rebuilds %lld, "
+              "pairs/grain %.2f, contacts/grain %.2f, %.3g particle-steps/s\n",
+              D, law_name.c_str(), threads, fixed_team ? " fixed" : "", used.c_str(), n0, sim.grains().size(), steps, seconds,
               static_cast<long long>(sim.contacts().builds), sim.contacts().pairs() / n, sim.contacts().touching() / n,
               particle_steps / seconds);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf("peak RSS %.1f MB, %.0f bytes per grain\n", usage.ru_maxrss / 1024.0, usage.ru_maxrss * 1024.0 / static_cast<double>(n0));
   return 0;
 }
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: dem_bench DUMP [--steps N] [--threads T] [--base-radius R] [--law NAME]\n");
+    std::fprintf(stderr, "usage: dem_bench DATA [--steps N] [--threads T] [--fixed-team] [--law NAME]\n");
     return 2;
   }
   long steps = 100000;
   int threads = 1;
-  double base_radius = -1;
   std::string law = "linear_spring_dashpot";
-  for (int a = 2; a + 1 < argc; a += 2) {
-    if (!std::strcmp(argv[a], "--steps")) steps = std::stol(argv[a + 1]);
+  bool fixed_team = false;
+  for (int a = 2; a < argc; a += 2) {
+    if (!std::strcmp(argv[a], "--fixed-team")) {
+      fixed_team = true;
+      --a;
+    } else if (a + 1 >= argc) {
+      std::fprintf(stderr, "dem_bench: '%s' needs a value\n", argv[a]);
+      return 2;
+    } else if (!std::strcmp(argv[a], "--steps")) steps = std::stol(argv[a + 1]);
     else if (!std::strcmp(argv[a], "--threads")) threads = std::stoi(argv[a + 1]);
-    else if (!std::strcmp(argv[a], "--base-radius")) base_radius = std::stod(argv[a + 1]);
     else if (!std::strcmp(argv[a], "--law")) law = argv[a + 1];
     else {
       std::fprintf(stderr, "dem_bench: unknown option '%s'\n", argv[a]);
@@ -91,9 +150,8 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    const DumpSnapshot dump = read_lammps_dump(argv[1]);
-    if (dump.dimension == 2) return run<2>(dump, steps, threads, base_radius > 0 ? base_radius : 80, law);
-    return run<3>(dump, steps, threads, base_radius > 0 ? base_radius : 25, law);
+    const DataAtoms atoms = read_data_file(argv[1]);
+    return atoms.dimension == 2 ? run<2>(atoms, steps, threads, fixed_team, law) : run<3>(atoms, steps, threads, fixed_team, law);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 4;

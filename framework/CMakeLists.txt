@@ -9,6 +9,7 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/version.cpp.in
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
 add_library(vibroheap_framework
+  src/core/cpu.cpp
   src/core/error.cpp
   src/core/geometry.cpp
   src/core/parameters.cpp
@@ -31,6 +32,7 @@ add_library(vibroheap_framework
   src/dem/lammps.cpp
   src/dem/lammps_dump.cpp
   src/dem/simulation.cpp
+  src/dem/thread_team.cpp
   src/dem/xdmf.cpp
   src/ensemble/results.cpp
   src/ensemble/runner.cpp

@@ -13,7 +13,7 @@ function(vibroheap_test name)
 endfunction()
 
 vibroheap_test(unit_tests
-  SOURCES unit/registry_contract_test.cpp unit/study_file_test.cpp unit/output_file_test.cpp unit/sweep_test.cpp
+  SOURCES unit/registry_contract_test.cpp unit/study_file_test.cpp unit/output_file_test.cpp unit/sweep_test.cpp unit/thread_team_test.cpp
   LIBS vibroheap_plugins)
 vibroheap_test(excitation_tests
   SOURCES excitation/excitation_test.cpp

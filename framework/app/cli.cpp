@@ -252,14 +252,14 @@ int run_cli(int argc, char** argv) {
   run->add_option("--set", overrides, "override a key: key.path=value (repeatable; recorded in the output)");
   run->add_option("--out", out_dir, "output directory (default runs/<study name>)");
   const CLI::Range thread_range(0, 4096);  // CLI11's NonNegativeNumber prints its bound as 1.8e308 in full
-  run->add_option("--threads", threads, "OpenMP threads for studies that use them (default: all cores)")->check(thread_range);
+  run->add_option("--threads", threads, "most OpenMP threads for studies that use them (default: all cores; fewer run while they are faster)")->check(thread_range);
   bool overwrite = false;
   run->add_flag("--no-plot", no_plot, "write the HDF5 file only");
   run->add_flag("--overwrite", overwrite, "discard an unfinished (resumable) run in the output directory");
   run->add_flag("-q,--quiet", quiet, "no progress output on stderr");
   run->add_option("--sweep", sweeps, "sweep a key: KEY=V1,V2,... (repeatable; adds to or replaces the file's [sweep])");
-  int jobs = 1;
-  run->add_option("--jobs", jobs, "sweep points run at once, each its own process (default 1)")->check(CLI::Range(1, 4096));
+  int jobs = 0;
+  run->add_option("--jobs", jobs, "sweep points run at once, each its own process (default: one per core)")->check(CLI::Range(1, 4096));
   std::string shard_text;
   run->add_option("--shard", shard_text, "run only the sweep points I, I+N, ... of a sweep: I/N, e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT");
   bool as_point = false;
@@ -309,7 +309,7 @@ int run_cli(int argc, char** argv) {
   std::string resume_dir;
   auto* resume = app.add_subcommand("resume", "continue an interrupted checkpointed run (dem_heap) to its end and finish it");
   resume->add_option("DIR", resume_dir, "the run directory holding checkpoint.h5")->required();
-  resume->add_option("--threads", threads, "OpenMP threads (default: all cores; results do not depend on it)")->check(thread_range);
+  resume->add_option("--threads", threads, "most OpenMP threads (default: all cores; fewer run while they are faster; results do not depend on it)")->check(thread_range);
   resume->add_flag("--no-plot", no_plot, "write the HDF5 file only");
   double until = 0;
   resume->add_option("--until", until, "lengthen a finished (or unfinished) run: vibrate on to vibration_time = T seconds")
@@ -471,7 +471,7 @@ int run_cli(int argc, char** argv) {
         options.out_dir = out_dir.empty() ? default_out_dir(study_path, "sweep") : std::filesystem::path(out_dir);
         return run_sweep(file, ensemble, options, registry);
       }
-      if (!shard_text.empty() || jobs != 1)
+      if (!shard_text.empty() || jobs != 0)
         throw Error(ErrorCategory::kUsage, "--jobs and --shard are for sweeps: this study has no [sweep] and no --sweep was given");
       return report(run_study(file, registry,
                               run_options(out_dir.empty() ? default_out_dir(study_path, resolve_study(file, registry).type())

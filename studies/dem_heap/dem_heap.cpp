@@ -180,7 +180,14 @@ class HeapRun {
     int team = 1;               // threads (vibroheap) or ranks (LAMMPS) that ran the steps
   };
   EndState end_state(const DemSimulation<D>& sim) const {
-    return {sim.clock().removed - removed_before_, sim.grains().free_count(), sim.team_size() > 0 ? sim.team_size() : threads_};
+    return {sim.clock().removed - removed_before_, sim.grains().free_count(), sim.team().mostly()};
+  }
+  // "2 threads", or "1 of 2 threads: why".
+  static std::string team_text(const ThreadTeam& team) {
+    const std::string used = std::to_string(team.size()) + (team.size() == 1 ? " thread" : " threads");
+    if (team.size() == team.most()) return used;
+    return std::to_string(team.size()) + " of " + std::to_string(team.most()) + " threads" +
+           (team.note().empty() ? "" : ": " + team.note());
   }
   // One measured configuration: free grains, the excitation's time and the base's top.
   struct Frame {
@@ -287,13 +294,14 @@ class HeapRun {
 
   void settle(DemSimulation<D>& sim) {
     const auto chunk = static_cast<std::int64_t>(std::ceil(1.0 / settle_dt_));  // one unit of √(d/g)
-    ctx_.progress.start("settling the heap (" + std::to_string(threads_) + (threads_ == 1 ? " thread)" : " threads)"), s_.settle_time);
+    ctx_.progress.start("settling the heap", s_.settle_time);
     double ke = sim.kinetic_energy() / std::max<std::size_t>(1, sim.grains().free_count());
     while (sim.time() < s_.settle_time) {
       sim.step();
       maybe_checkpoint(sim);
       if (sim.step_count() % chunk == 0) {
         ke = sim.kinetic_energy() / std::max<std::size_t>(1, sim.grains().free_count());
+        ctx_.progress.set_detail(team_text(sim.team()));
         ctx_.progress.update(sim.time(), static_cast<std::uint64_t>(sim.step_count()), sim.grains().size());
         if (ke < s_.settle_energy && sim.time() > 10) break;
       }
@@ -334,8 +342,7 @@ class HeapRun {
     const auto per_snapshot = std::max<std::int64_t>(1, std::llround(s_.snapshot_interval / (vibration_dt_ * tau)));
     const std::int64_t per_sample = std::max<std::int64_t>(1, steps_per_period_ / 8);
     const std::int64_t per_force = std::max<std::int64_t>(1, steps_per_period_ / 32);
-    ctx_.progress.start("vibrating (" + std::to_string(threads_) + (threads_ == 1 ? " thread)" : " threads)"),
-                        s_.vibration_time - vibration_start_);
+    ctx_.progress.start("vibrating", s_.vibration_time - vibration_start_);
     const auto started = std::chrono::steady_clock::now();
     while (sim.step_count() < total) {
       sim.step();
@@ -356,6 +363,7 @@ class HeapRun {
       if (k % per_snapshot == 0) record_snapshot(frame_of(sim));
       maybe_checkpoint(sim);
       output_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - measuring).count();
+      if (k % 256 == 0) ctx_.progress.set_detail(team_text(sim.team()));
       if (k % 256 == 0) ctx_.progress.update(seconds(sim) - vibration_start_, static_cast<std::uint64_t>(k), sim.grains().size());
     }
     ctx_.progress.finish();
@@ -1055,8 +1063,10 @@ class HeapRun {
     out.set_attribute("/heap", "dt_settle", settle_dt_, "sqrt(d/g)");
     out.set_attribute("/heap", "dt_vibration", vibration_dt_, "sqrt(d/g)");
     out.set_attribute("/heap", "steps_per_period", static_cast<std::int64_t>(steps_per_period_));
-    // The team that ran this session's last step (a resumed finished run takes none: what was asked).
+    // The team that ran most of this session's steps (a resumed finished run takes none: what was
+    // asked), and what was asked: the engine uses fewer threads while they are faster.
     out.set_attribute("/heap", lammps_ ? "ranks" : "threads", static_cast<std::int64_t>(end.team));
+    if (!lammps_) out.set_attribute("/heap", "threads_asked", static_cast<std::int64_t>(threads_));
     const auto& ratio = all["observables/power_ratio"].data;
     double ratio_sum = 0;
     std::size_t ratio_n = 0;
@@ -1276,7 +1286,8 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
   s.integer("checkpoint_steps", "1", "checkpoint every this many steps (0: only by time and on SIGINT/SIGTERM)")
       .defaults(std::int64_t{0}).at_least(0);
   s.real("checkpoint_minutes", "min", "checkpoint at least this often in wall time (0: never by time)").defaults(10.0).at_least(0);
-  s.integer("threads", "1", "OpenMP threads (0: all; results are bitwise the same for any number)").defaults(std::int64_t{0}).at_least(0);
+  s.integer("threads", "1", "most OpenMP threads (0: all cores); fewer run while they are faster (a busy core, a small heap), "
+                               "and the progress line says why; results are bitwise the same for any number").defaults(std::int64_t{0}).at_least(0);
   s.text("initial_state", "start from this settled heap instead of filling: a dem_heap run.h5 (its first snapshot) or a "
                           "LAMMPS dump custom file in d (relative to the study file); unset: fill and settle")
       .unset_by_default();

@@ -163,13 +163,15 @@ TEST_F(DemHeap, ResumeWithoutCheckpointSaysWhatToDo) {
 
 TEST_F(DemHeap, ThreadsOptionReachesTheEngine) {
   // Issue 18: --threads was passed through OMP_NUM_THREADS after OpenMP had read it, so the DEM used
-  // every core. The engine reports the team that ran its steps.
+  // every core. The engine reports the team that ran most of its steps and what was asked: at most
+  // that many, fewer for this small heap (ThreadTeam), never more.
   for (const int threads : {1, 2}) {
     const std::string out = "t" + std::to_string(threads);
     const Result r = run("run " + kReduced + " --set threads=0 --threads " + std::to_string(threads) + " --out " + out);
     ASSERT_EQ(r.code, 0) << r.err;
-    const std::string check = "import h5py, sys; sys.exit(0 if int(h5py.File('" + (dir_ / out / "run.h5").string() +
-                              "')['/heap'].attrs['threads']) == " + std::to_string(threads) + " else 1)";
+    const std::string check = "import h5py, sys; a = h5py.File('" + (dir_ / out / "run.h5").string() +
+                              "')['/heap'].attrs; sys.exit(0 if int(a['threads_asked']) == " + std::to_string(threads) +
+                              " and 1 <= int(a['threads']) <= " + std::to_string(threads) + " else 1)";
     EXPECT_EQ(std::system(("'" VIBROHEAP_TEST_PYTHON "' -c \"" + check + "\"").c_str()), 0) << threads;
   }
 }

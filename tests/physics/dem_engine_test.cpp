@@ -119,7 +119,7 @@ DemSimulation<2> small_heap(const ContactLaw& law, const Excitation& excitation,
   DemSettings s = settings(1e-3);
   s.threads = threads;
   s.outflow_level = -3;
-  s.balance_on_speed = false;  // the same thread borders on a loaded machine: the owed-force path below is reached
+  s.adapt = false;  // these threads and the same borders on a loaded machine: the owed-force path below is reached
   const DemUnits units;
   return DemSimulation<2>(std::move(g), law, s, excitation_drive(excitation, units, excitation.start_time()));
 }

@@ -151,6 +151,7 @@ void throw_if_interrupted(const std::string& what) {
 
 void Progress::start(std::string label, double total) {
   label_ = std::move(label);
+  detail_.clear();
   total_ = total > 0 ? total : 1;
   started_ = last_print_ = Clock::now();
   printed_ = false;
@@ -165,8 +166,9 @@ void Progress::update(double done, std::uint64_t steps, std::uint64_t particles)
   const double elapsed = std::chrono::duration<double>(now - started_).count();
   const double fraction = std::clamp(done / total_, 0.0, 1.0);
   const double eta = fraction > 0 ? elapsed * (1 - fraction) / fraction : 0;
-  char buf[256];
-  int n = std::snprintf(buf, sizeof buf, "%s: %5.1f%%  elapsed %s  ETA %s", label_.c_str(), 100 * fraction,
+  char buf[512];
+  const std::string label = detail_.empty() ? label_ : label_ + " (" + detail_ + ")";
+  int n = std::snprintf(buf, sizeof buf, "%s: %5.1f%%  elapsed %s  ETA %s", label.c_str(), 100 * fraction,
                         duration_str(elapsed).c_str(), duration_str(eta).c_str());
   if (steps > 0 && elapsed > 0 && n > 0)
     n += std::snprintf(buf + n, sizeof buf - n, "  %.3g steps/s", steps / elapsed);

@@ -156,8 +156,15 @@ void ContactList<D>::partition(std::size_t team) {
     return w;
   };
   if (threads.size() != team) {
+    // A team size seen before gets back the shares it had learnt (ThreadTeam switches back and
+    // forth; relearning them takes several rebuilds), a new one starts from equal shares.
+    if (shares_by_team.size() <= std::max(team, threads.size())) shares_by_team.resize(std::max(team, threads.size()) + 1);
+    std::vector<double>& left = shares_by_team[threads.size()];
+    left.clear();
+    for (const ThreadShare& t : threads) left.push_back(t.share);
+    const std::vector<double> learnt = shares_by_team[team];
     threads.assign(team, ThreadShare{});
-    for (ThreadShare& t : threads) t.share = 1.0 / static_cast<double>(team);
+    for (std::size_t t = 0; t < team; ++t) threads[t].share = learnt.size() == team ? learnt[t] : 1.0 / static_cast<double>(team);
   } else {
     // Give more to the threads that got through their work faster (half-way each time, so that
     // noise in the timings does not make the borders swing).

@@ -15,9 +15,14 @@ namespace vibroheap::dem {
 template <int D>
 DemSimulation<D>::DemSimulation(Grains<D> grains, const ContactLaw& law, DemSettings settings, BaseDrive drive,
                                 DemClock clock)
-    : grains_(std::move(grains)), law_(&law), settings_(settings), drive_(std::move(drive)), clock_(clock) {
+    : grains_(std::move(grains)),
+      law_(&law),
+      settings_(settings),
+      drive_(std::move(drive)),
+      clock_(clock),
+      team_(settings_.threads, settings_.adapt, grains_.size()) {
   contacts_.skin = settings_.skin;
-  contacts_.balance_on_speed = settings_.balance_on_speed;
+  contacts_.balance_on_speed = settings_.adapt;
   move_base();
   contacts_.build(grains_);
   evaluate_forces();
@@ -31,9 +36,10 @@ DemSimulation<D>::DemSimulation(Grains<D> grains, ContactList<D> contacts, const
       law_(&law),
       settings_(settings),
       drive_(std::move(drive)),
-      clock_(clock) {
+      clock_(clock),
+      team_(settings_.threads, settings_.adapt, grains_.size()) {
   contacts_.skin = settings_.skin;
-  contacts_.balance_on_speed = settings_.balance_on_speed;
+  contacts_.balance_on_speed = settings_.adapt;
   if (drive_) base_ = drive_(time());
   sum_base_force();
 }
@@ -75,8 +81,9 @@ void DemSimulation<D>::restart_clock(double start_time) {
 template <int D>
 void DemSimulation<D>::evaluate_forces() {
   ForceContext<D> ctx{grains_, contacts_, settings_.dt};
-  contacts_.partition(static_cast<std::size_t>(settings_.threads));
-#pragma omp parallel num_threads(settings_.threads) if (settings_.threads > 1)
+  const int threads = team_.size();
+  contacts_.partition(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads) if (threads > 1)
   law_->compute_forces(ctx);
   finish_forces(ctx.worst_overlap);
 }
@@ -125,7 +132,8 @@ void DemSimulation<D>::step() {
   Grains<D>& g = grains_;
   const double dt = settings_.dt, half = 0.5 * dt, outflow = settings_.outflow_level;
   const Vec<D> gravity = vertical<D>(-settings_.gravity);
-  const int threads = settings_.threads;
+  const int threads = team_.size();
+  const double started = omp_get_wtime();
   ++clock_.step;
   if (drive_) base_ = drive_(time());
   const Vec<D> lift = vertical<D>(base_.position), base_velocity = vertical<D>(base_.velocity);
@@ -201,6 +209,7 @@ void DemSimulation<D>::step() {
   }
   if (failure) std::rethrow_exception(failure);
   finish_forces(ctx.worst_overlap);
+  team_.record(omp_get_wtime() - started, g.size());
 }
 
 template <int D>

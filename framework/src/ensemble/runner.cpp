@@ -19,6 +19,7 @@
 #include <optional>
 #include <thread>
 
+#include "vibroheap/core/cpu.hpp"
 #include "vibroheap/core/progress.hpp"
 #include "vibroheap/io/output_file.hpp"
 #include "vibroheap/study/study.hpp"
@@ -147,9 +148,6 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
                                            ": expected I/N with 0 <= I < N");
   claim_directory(options, manifest(base, options, points));
 
-  const int cores = std::max(1u, std::thread::hardware_concurrency());
-  const int jobs = std::max(1, options.jobs);
-  const int threads = options.threads > 0 ? options.threads : std::max(1, cores / jobs);
   const std::string exe = own_executable().string();
   std::vector<std::size_t> waiting;
   std::size_t done = 0, failed = 0, skipped = 0;
@@ -158,6 +156,12 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
     if (point_state(options.out_dir / "points" / p.name) == PointState::kDone) ++skipped, ++done;
     else waiting.push_back(p.index);
   }
+  // By default as many points at once as there are cores, each with the cores left to it: points
+  // side by side scale perfectly, threads of one point do not (docs/ensembles.md: two seeds of
+  // dem_heap_2d at once take 0.7 of the time of running them one after the other on two threads).
+  const int cores = usable_cores();
+  const int jobs = options.jobs > 0 ? options.jobs : std::clamp(static_cast<int>(waiting.size()), 1, cores);
+  const int threads = options.threads > 0 ? options.threads : std::max(1, cores / jobs);
   const std::size_t selected = waiting.size() + skipped;
   if (!options.quiet)
     std::fprintf(stderr, "sweep: %zu points%s, %zu finished earlier; %d at a time, %d thread%s each\n", selected,

@@ -17,12 +17,15 @@ class Progress {
   explicit Progress(bool quiet) : quiet_(quiet) {}
   void start(std::string label, double total);
   void update(double done, std::uint64_t steps = 0, std::uint64_t particles = 0);
+  // Shown in parentheses after the label, e.g. the threads a DEM step uses and why; may change
+  // between updates.
+  void set_detail(std::string detail) { detail_ = std::move(detail); }
   void finish();
 
  private:
   using Clock = std::chrono::steady_clock;
   bool quiet_;
-  std::string label_;
+  std::string label_, detail_;
   double total_ = 1;
   Clock::time_point started_, last_print_;
   bool printed_ = false;

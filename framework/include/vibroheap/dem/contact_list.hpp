@@ -119,6 +119,7 @@ struct ContactList {
     double share = 1;               // fraction of the work it was given
   };
   std::vector<ThreadShare> threads{1};
+  std::vector<std::vector<double>> shares_by_team;  // the shares each team size had when it was left
   void partition(std::size_t threads);
   bool balance_on_speed = true;  // DemSettings::balance_on_speed
   // Valid after partition(T) for the team size T of the calling region.

@@ -16,6 +16,7 @@
 
 #include "vibroheap/dem/contact_law.hpp"
 #include "vibroheap/dem/grains.hpp"
+#include "vibroheap/dem/thread_team.hpp"
 
 namespace vibroheap::dem {
 
@@ -30,10 +31,12 @@ struct DemSettings {
   double dt = 0;                  // [√(d/g)]
   double gravity = 1;             // along −vertical [g]
   double skin = 0.3;              // Verlet skin [d]
-  int threads = 1;
-  // Thread ranges follow each thread's measured speed (faster on a busy machine); off, they follow
-  // the estimated pair work alone, so that a test reaches the same borders however loaded it is.
-  bool balance_on_speed = true;
+  int threads = 1;                // the most threads a step may use (thread_team.hpp)
+  // The team size and the thread ranges follow the measured speed (fewer threads on a busy
+  // machine, more work for the faster thread); off, exactly `threads` threads run, with ranges
+  // from the estimated pair work alone, so that a test reaches the same borders however loaded
+  // the machine is. Results are bitwise the same either way.
+  bool adapt = true;
   double max_overlap = 0.2;       // stop when δ exceeds this fraction of the smaller radius
   double outflow_level = -1e300;  // free grains whose centre falls below this height leave
 };
@@ -65,8 +68,10 @@ class DemSimulation {
   std::int64_t step_count() const { return clock_.step; }
   const DemClock& clock() const { return clock_; }
   const DemSettings& settings() const { return settings_; }
-  // Threads that ran the last step (OpenMP may give fewer than settings().threads).
+  // Threads that ran the last step (fewer than settings().threads when ThreadTeam chose so, or
+  // OpenMP gave fewer).
   int team_size() const { return team_size_; }
+  const ThreadTeam& team() const { return team_; }
   const Grains<D>& grains() const { return grains_; }
   const ContactList<D>& contacts() const { return contacts_; }
   // Force the grains exert on the base during the last force evaluation. [m g]
@@ -102,6 +107,7 @@ class DemSimulation {
   Vec<D> base_force_;
   std::vector<std::int64_t> removal_map_;
   std::vector<int> moved_by_, below_by_;  // per-thread flags of a step's first kick
+  ThreadTeam team_;
   int team_size_ = 0;                     // threads of the last step's parallel region
   double base_power_ = 0;
 };

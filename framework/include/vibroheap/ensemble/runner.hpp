@@ -20,9 +20,9 @@ struct SweepOptions {
   std::string study_path;               // as given; points run it from the same working directory
   std::vector<std::string> overrides;   // --set of the command: every point gets them first
   std::vector<std::string> sweeps;      // --sweep of the command (recorded for `collect`)
-  int jobs = 1;
+  int jobs = 0;                         // points at once; 0: one per core (at most one per point)
   std::size_t shard = 0, shards = 1;
-  int threads = 0;                      // per point; 0: the cores divided by the jobs
+  int threads = 0;                      // most threads per point; 0: the cores divided by the jobs
   bool quiet = false, plot = true, overwrite = false;
 };
 
