@@ -3,10 +3,11 @@
 // the way ../shared/bench/lammps/in.vib2d runs it: same dt (one period = 640 steps), same skin
 // (0.3 d), rebuild when a grain moved half the skin, grains removed below y (z) = −3 d.
 //
-//   dem_bench DATA [--steps N] [--threads T] [--fixed-team] [--law linear_spring_dashpot|hertz_mindlin]
+//   dem_bench DATA [--steps N] [--threads T] [--fixed-team] [--shuffle] [--law linear_spring_dashpot|hertz_mindlin]
 //
 // --threads T is the most threads, as in `vibroheap run`: the engine runs fewer while they are
 // faster (thread_team.hpp). --fixed-team runs exactly T (what a speed-up is measured with).
+// --shuffle puts the free grains in random memory order instead of cell order.
 //
 // Prints particle-steps per second: the sum over steps of the grain count (base included, as
 // LAMMPS counts atoms) divided by the wall time of the stepping loop, and the peak resident memory.
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -77,7 +79,7 @@ DataAtoms read_data_file(const std::string& path) {
 }
 
 template <int D>
-int run(const DataAtoms& atoms, long steps, int threads, bool fixed_team, const std::string& law_name) {
+int run(const DataAtoms& atoms, long steps, int threads, bool fixed_team, bool shuffle, const std::string& law_name) {
   const Registry registry = make_registry();
   const auto law = make<ContactLaw>(registry, PluginKind::kContactLaw, "type = \"" + law_name + "\"\n");
   const auto shaker = make<Excitation>(registry, PluginKind::kExcitation,
@@ -93,7 +95,21 @@ int run(const DataAtoms& atoms, long steps, int threads, bool fixed_team, const 
     if (atoms.type[k] == 2) g.add_prescribed(at(k), atoms.radius[k], atoms.id[k]);
   for (std::size_t k = 0; k < atoms.id.size(); ++k)
     if (atoms.type[k] != 2) g.add_free(at(k), atoms.radius[k], {}, atoms.id[k]);
-  g.sort_spatially(2.3);
+  if (shuffle) {
+    // The memory order of a heap that has flowed for long without re-sorting: what the order
+    // kept by Grains::sort_spatially saves.
+    std::mt19937_64 rng(4711);
+    for (std::size_t k = g.size() - 1; k > g.prescribed; --k) {
+      const std::size_t j = g.prescribed + std::uniform_int_distribution<std::size_t>(0, k - g.prescribed)(rng);
+      std::swap(g.position[k], g.position[j]);
+      std::swap(g.radius[k], g.radius[j]);
+      std::swap(g.inv_mass[k], g.inv_mass[j]);
+      std::swap(g.inv_inertia[k], g.inv_inertia[j]);
+      std::swap(g.id[k], g.id[j]);
+    }
+  } else {
+    g.sort_spatially(kSortCell);
+  }
   DemSettings s;
   s.dt = 1.0 / (640 * 200 * units.time());
   s.skin = 0.3;
@@ -127,16 +143,16 @@ int run(const DataAtoms& atoms, long steps, int threads, bool fixed_team, const 
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: dem_bench DATA [--steps N] [--threads T] [--fixed-team] [--law NAME]\n");
+    std::fprintf(stderr, "usage: dem_bench DATA [--steps N] [--threads T] [--fixed-team] [--shuffle] [--law NAME]\n");
     return 2;
   }
   long steps = 100000;
   int threads = 1;
   std::string law = "linear_spring_dashpot";
-  bool fixed_team = false;
+  bool fixed_team = false, shuffle = false;
   for (int a = 2; a < argc; a += 2) {
-    if (!std::strcmp(argv[a], "--fixed-team")) {
-      fixed_team = true;
+    if (!std::strcmp(argv[a], "--fixed-team") || !std::strcmp(argv[a], "--shuffle")) {
+      (argv[a][2] == 'f' ? fixed_team : shuffle) = true;
       --a;
     } else if (a + 1 >= argc) {
       std::fprintf(stderr, "dem_bench: '%s' needs a value\n", argv[a]);
@@ -151,7 +167,7 @@ int main(int argc, char** argv) {
   }
   try {
     const DataAtoms atoms = read_data_file(argv[1]);
-    return atoms.dimension == 2 ? run<2>(atoms, steps, threads, fixed_team, law) : run<3>(atoms, steps, threads, fixed_team, law);
+    return atoms.dimension == 2 ? run<2>(atoms, steps, threads, fixed_team, shuffle, law) : run<3>(atoms, steps, threads, fixed_team, shuffle, law);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 4;

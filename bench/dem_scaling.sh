@@ -17,7 +17,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 repeats="${1:-3}"
 out="$(mkdir -p "${2:-$root/runs/bench}" && cd "${2:-$root/runs/bench}" && pwd)"
-sizes=("1x1 4000" "2x3 800" "8x7 150")   # tiles and steps: ~1.5e8 particle-steps each
+sizes=("1x1 6000" "2x3 1000" "8x7 100")   # tiles and steps: ~1e8 particle-steps each
 if ! command -v lmp >/dev/null; then
   echo "installing the peer: apt-get install -y lammps openmpi-bin" >&2
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq lammps openmpi-bin >&2 ||

@@ -224,7 +224,7 @@ class HeapRun {
     } else {
       load_initial_state(g);
     }
-    g.sort_spatially(2.3);
+    g.sort_spatially(kSortCell);
     settle_dt_ = shortest_collision(g, law_).collision_time / s_.settle_resolution;
     // dt ≤ t_col/vibration_resolution with a whole number of steps per period, or the user's dt
     // (rounded to whole steps per period) which is then checked against the same bound.

@@ -3,6 +3,9 @@
 // across neighbour rebuilds, and the pre-run and per-step checks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -109,7 +112,8 @@ TEST(DemVibratedBase, LiftOffPhaseIsArcsinOfOneOverGamma) {
 }
 
 // A small 2D heap on a vibrated base, for the determinism tests.
-DemSimulation<2> small_heap(const ContactLaw& law, const Excitation& excitation, int threads) {
+DemSimulation<2> small_heap(const ContactLaw& law, const Excitation& excitation, int threads, std::int64_t resort_every = 0,
+                            double skin = 0.3) {
   std::mt19937_64 rng(4711);
   std::uniform_real_distribution<double> size(0.5 / std::sqrt(2.0), 0.5);
   Grains<2> g;
@@ -120,6 +124,9 @@ DemSimulation<2> small_heap(const ContactLaw& law, const Excitation& excitation,
   s.threads = threads;
   s.outflow_level = -3;
   s.adapt = false;  // these threads and the same borders on a loaded machine: the owed-force path below is reached
+  s.resort_every_builds = resort_every;
+  s.resort_min_grains = 0;
+  s.skin = skin;
   const DemUnits units;
   return DemSimulation<2>(std::move(g), law, s, excitation_drive(excitation, units, excitation.start_time()));
 }
@@ -145,6 +152,79 @@ TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
     EXPECT_TRUE(one.grains().omega == other->grains().omega);
     EXPECT_TRUE(one.contacts().history == other->contacts().history);
     EXPECT_EQ(one.base_force(), other->base_force());
+  }
+}
+
+// Issue 18: large heaps are put back in cell order at every few neighbour builds, so grains move
+// in memory and their contact histories must move with them, also when a pair's order flips
+// (u_ji = −u_ij). Compared over a few steps, before round-off (a different summation order) is
+// amplified by the collisions: a lost history would change the tangential forces by ~k_t u.
+TEST(DemOrder, ResortedGrainsKeepTheirContactHistories) {
+  const Registry registry = make_registry();
+  const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  auto heap = small_heap(kernel, *excitation, 1);
+  heap.run(6000);
+  Grains<2> shuffled = heap.grains();
+  // Reverse the free grains, so that every pair's order flips, then sort them back into cells.
+  std::vector<std::int64_t> order(shuffled.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    order[k] = static_cast<std::int64_t>(k < shuffled.prescribed ? k : shuffled.size() - 1 - (k - shuffled.prescribed));
+  Grains<2> reversed = shuffled;
+  auto take = [&](auto& to, const auto& from) {
+    for (std::size_t k = 0; k < order.size(); ++k) to[k] = from[static_cast<std::size_t>(order[k])];
+  };
+  take(reversed.position, shuffled.position), take(reversed.velocity, shuffled.velocity), take(reversed.force, shuffled.force);
+  take(reversed.omega, shuffled.omega), take(reversed.torque, shuffled.torque), take(reversed.radius, shuffled.radius);
+  take(reversed.inv_mass, shuffled.inv_mass), take(reversed.inv_inertia, shuffled.inv_inertia), take(reversed.id, shuffled.id);
+  ContactList<2> contacts = heap.contacts();
+  contacts.build(reversed, &order);
+  ASSERT_GT(heap.contacts().touching(), 100u);
+  EXPECT_EQ(contacts.touching(), heap.contacts().touching());
+  // Pair histories by grain ids, oriented from the lower id.
+  auto histories = [](const Grains<2>& g, const ContactList<2>& c) {
+    std::map<std::pair<std::int64_t, std::int64_t>, Vec<2>> by_ids;
+    for (std::size_t i = 0; i + 1 < c.first.size(); ++i)
+      for (std::uint32_t p = c.first[i]; p < c.first[i + 1]; ++p)
+        if (c.in_contact[p]) {
+          const std::int64_t a = g.id[i], b = g.id[c.partner[p]];
+          by_ids[{std::min(a, b), std::max(a, b)}] = a < b ? c.history[p] : -c.history[p];
+        }
+    return by_ids;
+  };
+  EXPECT_EQ(histories(heap.grains(), heap.contacts()), histories(reversed, contacts));
+
+  DemSettings s = settings(1e-3);
+  s.outflow_level = -3;
+  const DemUnits units;
+  DemSimulation<2> a(heap.grains(), heap.contacts(), kernel, s, excitation_drive(*excitation, units, excitation->start_time()), heap.clock());
+  DemSimulation<2> b(reversed, contacts, kernel, s, excitation_drive(*excitation, units, excitation->start_time()), heap.clock());
+  a.run(20);
+  b.run(20);
+  std::map<std::int64_t, std::size_t> where;
+  for (std::size_t k = 0; k < a.grains().size(); ++k) where[a.grains().id[k]] = k;
+  double worst = 0;
+  for (std::size_t k = 0; k < b.grains().size(); ++k)
+    worst = std::max(worst, norm(b.grains().velocity[k] - a.grains().velocity[where.at(b.grains().id[k])]));
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(DemOrder, ResortingRunsAreBitwiseTheSameForAnyNumberOfThreads) {
+  const Registry registry = make_registry();
+  const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  // A thin skin and a re-sort at every second build: many re-sorts in a short run.
+  auto one = small_heap(kernel, *excitation, 1, 2, 0.01);
+  auto two = small_heap(kernel, *excitation, 2, 2, 0.01);
+  auto three = small_heap(kernel, *excitation, 3, 2, 0.01);
+  for (auto* sim : {&one, &two, &three}) sim->run(3000);
+  ASSERT_GT(one.contacts().builds, 10);
+  std::vector<std::int64_t> ids(one.grains().id.begin() + static_cast<std::ptrdiff_t>(one.grains().prescribed), one.grains().id.end());
+  EXPECT_FALSE(std::is_sorted(ids.begin(), ids.end()));  // the order did change
+  for (const auto* other : {&two, &three}) {
+    EXPECT_TRUE(one.grains().id == other->grains().id);
+    EXPECT_TRUE(one.grains().position == other->grains().position);
+    EXPECT_TRUE(one.contacts().history == other->contacts().history);
   }
 }
 

@@ -88,27 +88,25 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
   BuildChunk& mine = chunks_[me];
   mine.partner.clear();
   mine.history.clear();
+  // The history of old pair (a, b), a < b, from a's list, or zero. Only pairs that touch carry one
+  // (in_contact marks them).
+  auto old_history = [&](std::int64_t a, std::int64_t b) {
+    if (a < 0 || b < 0 || static_cast<std::size_t>(a) + 1 >= first.size()) return Vec<D>{};
+    for (std::size_t p = first[static_cast<std::size_t>(a)]; p < first[static_cast<std::size_t>(a) + 1]; ++p)
+      if (in_contact[p] && static_cast<std::int64_t>(partner[p]) == b) return history[p];
+    return Vec<D>{};
+  };
   for (std::size_t i = lo; i < hi; ++i) {
     next_first_[i] = static_cast<std::uint32_t>(mine.partner.size());  // within the chunk for now
-    // Only the old pairs of this grain that touch carry a history (in_contact marks them).
-    std::size_t old_begin = 0, old_end = 0;
     const std::int64_t old_i = new_to_old ? (*new_to_old)[i] : static_cast<std::int64_t>(i);
-    if (old_i >= 0 && static_cast<std::size_t>(old_i) + 1 < first.size()) {
-      old_begin = first[static_cast<std::size_t>(old_i)];
-      old_end = first[static_cast<std::size_t>(old_i) + 1];
-    }
     const std::size_t count = find_partners(i, mine.found);
     for (std::size_t k = 0; k < count; ++k) {
       const std::uint32_t j = mine.found[k];
-      Vec<D> u{};
       const std::int64_t old_j = new_to_old ? (*new_to_old)[j] : static_cast<std::int64_t>(j);
-      for (std::size_t p = old_begin; p < old_end; ++p)
-        if (in_contact[p] && static_cast<std::int64_t>(partner[p]) == old_j) {
-          u = history[p];
-          break;
-        }
+      // A re-sort (DemSimulation) can swap a pair's order: u_ji = −u_ij, since the relative
+      // tangential velocity it integrates changes sign with the pair's order.
       mine.partner.push_back(j);
-      mine.history.push_back(u);
+      mine.history.push_back(old_i < old_j ? old_history(old_i, old_j) : -old_history(old_j, old_i));
     }
   }
 #pragma omp barrier

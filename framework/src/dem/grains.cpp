@@ -75,21 +75,22 @@ std::vector<std::int64_t> Grains<D>::compact(const std::vector<char>& keep) {
 }
 
 template <int D>
-void Grains<D>::sort_spatially(double cell) {
+std::vector<std::int64_t> Grains<D>::sort_spatially(double cell) {
   const std::size_t n = size();
-  if (n == prescribed) return;
+  std::vector<std::int64_t> order(n);
+  std::iota(order.begin(), order.end(), std::int64_t{0});
+  if (n == prescribed) return order;
   Vec<D> low = position[prescribed];
   for (std::size_t k = prescribed; k < n; ++k)
     for (int a = 0; a < D; ++a) low[a] = std::min(low[a], position[k][a]);
   std::vector<std::array<std::int64_t, D>> key(n);
   for (std::size_t k = prescribed; k < n; ++k)
     for (int a = 0; a < D; ++a) key[k][a] = static_cast<std::int64_t>(std::floor((position[k][a] - low[a]) / cell));
-  std::vector<std::size_t> order(n - prescribed);
-  std::iota(order.begin(), order.end(), prescribed);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  std::stable_sort(order.begin() + static_cast<std::ptrdiff_t>(prescribed), order.end(),
+                   [&](std::int64_t a, std::int64_t b) { return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)]; });
   auto permute = [&](auto& field) {
     auto copy = field;
-    for (std::size_t k = 0; k < order.size(); ++k) field[prescribed + k] = copy[order[k]];
+    for (std::size_t k = prescribed; k < n; ++k) field[k] = copy[static_cast<std::size_t>(order[k])];
   };
   permute(position);
   permute(velocity);
@@ -100,6 +101,7 @@ void Grains<D>::sort_spatially(double cell) {
   permute(inv_mass);
   permute(inv_inertia);
   permute(id);
+  return order;
 }
 
 template struct Grains<2>;

@@ -187,16 +187,26 @@ void DemSimulation<D>::step() {
     // Every thread combines the same flags, so all take the same branch.
     const int moved = *std::max_element(moved_by.begin(), moved_by.end());
     const int below = *std::max_element(below_by.begin(), below_by.end());
-    if (moved == 2 || below) {
+    const bool rebuild = below || moved == 1;
+    const bool resort = rebuild && g.size() >= settings_.resort_min_grains && settings_.resort_every_builds > 0 &&
+                        (contacts_.builds + 1) % settings_.resort_every_builds == 0;
+    if (moved == 2 || below || resort) {
 #pragma omp single
       try {
         if (moved == 2) contacts_.throw_non_finite(g, clock_.step, time());
-        removal_map_ = remove_grains([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
+        if (below) removal_map_ = remove_grains([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
+        if (resort) {
+          // new index → index before the sort → index before the removal
+          std::vector<std::int64_t> order = g.sort_spatially(kSortCell);
+          if (below)
+            for (std::int64_t& k : order) k = removal_map_[static_cast<std::size_t>(k)];
+          removal_map_ = std::move(order);
+        }
       } catch (...) {
         failure = std::current_exception();
       }
     }
-    if (!failure && (below || moved == 1)) contacts_.build(g, below ? &removal_map_ : nullptr);
+    if (!failure && rebuild) contacts_.build(g, below || resort ? &removal_map_ : nullptr);
     if (!failure) {
       law_->compute_forces(ctx);
       // The kernel's partition: these grains' forces were gathered by this thread.

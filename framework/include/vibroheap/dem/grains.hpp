@@ -25,6 +25,10 @@ constexpr double grain_inertia(double radius) {
   return (D == 2 ? 0.5 : 0.4) * grain_mass<D>(radius) * radius * radius;
 }
 
+// Cell of the memory order of grains [d]: a little more than the neighbour cutoff of two d = 1
+// grains (2 r + skin), so that one cell's grains and its neighbours' lie close together.
+inline constexpr double kSortCell = 2.3;
+
 template <int D>
 struct Grains {
   std::vector<Vec<D>> position, velocity, force;
@@ -48,8 +52,9 @@ struct Grains {
   // Returns, for each old index, its new index or -1.
   std::vector<std::int64_t> compact(const std::vector<char>& keep);
   // Reorders the free grains along a cell grid (x-major, then y, then z) of spacing `cell`, so that
-  // neighbours sit near each other in memory. Only before contacts exist.
-  void sort_spatially(double cell);
+  // neighbours sit near each other in memory. Returns, for each new index, the old one (a contact
+  // list carries its histories over with it: ContactList::build).
+  std::vector<std::int64_t> sort_spatially(double cell);
 };
 
 }  // namespace vibroheap::dem

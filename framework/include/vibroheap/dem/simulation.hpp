@@ -37,6 +37,11 @@ struct DemSettings {
   // from the estimated pair work alone, so that a test reaches the same borders however loaded
   // the machine is. Results are bitwise the same either way.
   bool adapt = true;
+  // Large heaps are put back in cell order (Grains::sort_spatially) at every this many neighbour
+  // builds, so that a grain's neighbours stay near it in memory as the heap flows; below the
+  // size the caches hold, order does not matter and the run is left as it is.
+  std::int64_t resort_every_builds = 50;
+  std::size_t resort_min_grains = 50000;
   double max_overlap = 0.2;       // stop when δ exceeds this fraction of the smaller radius
   double outflow_level = -1e300;  // free grains whose centre falls below this height leave
 };
