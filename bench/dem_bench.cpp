@@ -114,7 +114,7 @@ int run(const DataAtoms& atoms, long steps, int threads, bool fixed_team, bool s
   s.dt = 1.0 / (640 * 200 * units.time());
   s.skin = 0.3;
   s.threads = threads;
-  s.adapt = !fixed_team;
+  s.adapt_team = !fixed_team;
   s.outflow_level = -3;
   DemSimulation<D> sim(std::move(g), *law, s, excitation_drive(*shaker, units, shaker->start_time()));
   const std::size_t n0 = sim.grains().size();

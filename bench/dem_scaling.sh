@@ -10,9 +10,11 @@
 # reference heap. Each is vibrated for a fixed number of steps (the thesis's drive with its ramp,
 # dt = 1/(640 f), skin 0.3 d, rebuild check every step): vibroheap with 1 thread and 2 threads
 # (--fixed-team: the engine's own speed-up, without the team choice of thread_team.hpp), LAMMPS
-# with 1 rank and `mpirun -np 2`. Prints particle-steps/s, the ratios and the peak resident
-# memory per grain of the one-core runs (process peak RSS / grains, libraries included); writes
-# OUT/dem_scaling.csv and OUT/dem_scaling.png.
+# with 1 rank and `mpirun -np 2`; and two 1-thread vibroheap runs at once, whose summed rate over
+# the 1-thread rate is what two cores of this machine give two independent copies of the work (the
+# ceiling of any 2-core speed-up: shared caches, memory bandwidth, the host's scheduling). Prints
+# particle-steps/s, the ratios and the peak resident memory per grain of the one-core runs
+# (process peak RSS / grains, libraries included); writes OUT/dem_scaling.csv and OUT/dem_scaling.png.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 repeats="${1:-3}"
@@ -30,9 +32,10 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 mpi=(mpirun --allow-run-as-root -np 2 --bind-to core)
 rss() { sed -n 's/^peak RSS \([0-9.]*\) MB$/\1/p' "$1"; }
+rate() { sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s/\1/p' "$1"; }
 
 csv="$out/dem_scaling.csv"
-echo "repeat,grains,steps,ours_1,lammps_1,ours_2,lammps_2,ours_rss_mb,lammps_rss_mb" > "$csv"
+echo "repeat,grains,steps,ours_1,lammps_1,ours_2,lammps_2,ours_rss_mb,lammps_rss_mb,copies_2" > "$csv"
 for size in "${sizes[@]}"; do
   read -r tiles steps <<< "$size"
   data="$work/heap_$tiles.data"
@@ -42,8 +45,12 @@ for size in "${sizes[@]}"; do
     echo "== $grains grains ($tiles tiles), $steps steps, repeat $r of $repeats" >&2
     $py "$root/bench/lammps/peak_rss.py" "$bench" "$data" --steps "$steps" --threads 1 > "$work/o1" 2> "$work/o1.err"
     "$bench" "$data" --steps "$steps" --threads 2 --fixed-team > "$work/o2"
-    o1=$(sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s/\1/p' "$work/o1")
-    o2=$(sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s/\1/p' "$work/o2")
+    "$bench" "$data" --steps "$steps" --threads 1 > "$work/c1" & copy=$!
+    "$bench" "$data" --steps "$steps" --threads 1 > "$work/c2"
+    wait "$copy"
+    o1=$(rate "$work/o1")
+    o2=$(rate "$work/o2")
+    c2=$($py -c "import sys; print(float(sys.argv[1]) + float(sys.argv[2]))" "$(rate "$work/c1")" "$(rate "$work/c2")")
     (cd "$work" && $py "$root/bench/lammps/peak_rss.py" lmp -in "$root/bench/lammps/in.vib_data" -var data "$data" -var dim 3 \
        -var nrun "$steps" -log l1.log > /dev/null 2> l1.err)
     (cd "$work" && "${mpi[@]}" lmp -in "$root/bench/lammps/in.vib_data" -var data "$data" -var dim 3 -var nrun "$steps" -log l2.log > /dev/null)
@@ -52,7 +59,8 @@ for size in "${sizes[@]}"; do
     head -1 "$work/o1" >&2
     head -1 "$work/o2" >&2
     echo "LAMMPS: $l1 (1 rank), $l2 (2 ranks) particle-steps/s" >&2
-    echo "$r,$grains,$steps,$o1,$l1,$o2,$l2,$(rss "$work/o1.err"),$(rss "$work/l1.err")" >> "$csv"
+    echo "two 1-thread runs at once: $c2 particle-steps/s together" >&2
+    echo "$r,$grains,$steps,$o1,$l1,$o2,$l2,$(rss "$work/o1.err"),$(rss "$work/l1.err"),$c2" >> "$csv"
   done
 done
 
@@ -63,11 +71,12 @@ rows = list(csv.DictReader(open(sys.argv[1])))
 by = defaultdict(list)
 for r in rows:
     by[int(r['grains'])].append({k: float(v) for k, v in r.items()})
-print("\n  grains  steps | 1 core: vibroheap     LAMMPS  ratio | 2 cores: vibroheap     LAMMPS  ratio | ours 2/1 | bytes/grain: ours  LAMMPS")
+print("\n  grains  steps | 1 core: vibroheap     LAMMPS  ratio | 2 cores: vibroheap     LAMMPS  ratio | ours 2/1 | 2 copies/1 | bytes/grain: ours  LAMMPS")
 for n, rr in sorted(by.items()):
     for r in rr:
         print(f"{n:8d} {int(r['steps']):6d} | {r['ours_1']:18.3g} {r['lammps_1']:10.3g} {r['ours_1'] / r['lammps_1']:6.2f} |"
               f" {r['ours_2']:18.3g} {r['lammps_2']:10.3g} {r['ours_2'] / r['lammps_2']:6.2f} | {r['ours_2'] / r['ours_1']:8.2f} |"
+              f" {r['copies_2'] / r['ours_1']:10.2f} |"
               f" {r['ours_rss_mb'] * 2**20 / n:17.0f} {r['lammps_rss_mb'] * 2**20 / n:7.0f}")
 try:
     import matplotlib

@@ -5,11 +5,11 @@
 #   bash bench/dem_vs_lammps.sh [STEPS_2D] [STEPS_3D]      (defaults 100000 and 20000)
 #
 # Needs build/bench/dem_bench (bash scripts/setup.sh; VIBROHEAP_DEM_BENCH names another build's, e.g.
-# one configured with -DVIBROHEAP_NATIVE=OFF), LAMMPS (`apt-get install lammps openmpi-bin`) and the
-# reference heaps in ../shared/bench/lammps (or VIBROHEAP_LAMMPS_DIR).
+# one configured with -DVIBROHEAP_NATIVE=OFF) and LAMMPS (installed if missing). The heaps are the
+# settled reference heaps of bench/heaps/ (bench/heaps/README.md). vibroheap runs with two threads
+# exactly (--fixed-team), as LAMMPS runs two ranks.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-refs="${VIBROHEAP_LAMMPS_DIR:-$root/../shared/bench/lammps}"
 steps2d="${1:-100000}"
 steps3d="${2:-20000}"
 if ! command -v lmp >/dev/null; then
@@ -24,23 +24,13 @@ trap 'rm -rf "$work"' EXIT
 py=/usr/bin/python3
 mpi=(mpirun --allow-run-as-root -np 2 --bind-to core)
 
-zcat "$refs/results/heaps/heap2d_hh_s4711.dump.gz" > "$work/heap2d.dump"
-zcat "$refs/results/heaps/heap3d_hh_np1.dump.gz" > "$work/heap3d.dump"
-$py "$root/bench/lammps/dump_to_data.py" "$work/heap2d.dump" 80 "$work/heap2d.data"
-$py "$root/bench/lammps/dump_to_data.py" "$work/heap3d.dump" 25 "$work/heap3d.data"
+$py "$root/bench/lammps/dump_to_data.py" "$root/bench/heaps/heap2d_hh_s4711.dump.gz" 80 "$work/heap2d.data"
+$py "$root/bench/lammps/dump_to_data.py" "$root/bench/heaps/heap3d_hh_np1.dump.gz" 25 "$work/heap3d.data"
 
-lammps_rate() {  # LOG -> particle-steps/s over all runs of the log (refs/throughput.py's method)
-  $py - "$1" "$refs" <<'PY'
-import sys
-sys.path.insert(0, sys.argv[2])
-from throughput import runs
-rr = runs(sys.argv[1])
-print(f"{sum(r['mean_atoms'] * r['steps'] for r in rr) / sum(r['loop'] for r in rr):.4g}")
-PY
-}
+lammps_rate() { $py "$root/bench/lammps/lammps_rate.py" "$1"; }  # LOG -> particle-steps/s
 ours() {  # ARGS... -> prints the run's line on stderr, its particle-steps/s on stdout
   local line
-  line=$("$bench" "$@")
+  line=$("$bench" "$@" | head -1)
   echo "$line" >&2
   sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s/\1/p' <<< "$line"
 }
@@ -55,8 +45,8 @@ PY
 
 compare() {  # DIM STEPS -> one table row; both codes on heap<DIM>d, 1 and 2 cores
   local dim=$1 steps=$2 o1 o2 l1 l2
-  o1=$(ours "heap${dim}d.dump" --steps "$steps" --threads 1)
-  o2=$(ours "heap${dim}d.dump" --steps "$steps" --threads 2)
+  o1=$(ours "heap${dim}d.data" --steps "$steps" --threads 1)
+  o2=$(ours "heap${dim}d.data" --steps "$steps" --threads 2 --fixed-team)
   lmp -in "$root/bench/lammps/in.vib_data" -var data "heap${dim}d.data" -var dim "$dim" -var nrun "$steps" -log "l${dim}d1.log" > /dev/null
   "${mpi[@]}" lmp -in "$root/bench/lammps/in.vib_data" -var data "heap${dim}d.data" -var dim "$dim" -var nrun "$steps" -log "l${dim}d2.log" > /dev/null
   l1=$(lammps_rate "l${dim}d1.log")

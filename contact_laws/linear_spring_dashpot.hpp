@@ -65,6 +65,13 @@ struct LinearSpringDashpot {
   double restitution(double m_eff, double r_eff) const {
     return std::exp(-normal_damping * collision_time(m_eff, r_eff) / (2 * m_eff));
   }
+  // The η^(n) that gives restitution e to a pair of effective mass m_eff: (4.10)–(4.11) solved for
+  // η. With x = η/(2 m_eff) and L = −ln e, e = exp(−x t_col) and t_col = π/√(k/m_eff − x²) give
+  // x = L √((k/m_eff)/(π² + L²)); two d = 1 grains (m_eff = 1/2, table 4.1's k) need η = 10.02 for e = 0.8.
+  static double damping_for_restitution(double normal_stiffness, double e, double m_eff) {
+    const double L = -std::log(e);
+    return 2 * m_eff * L * std::sqrt(normal_stiffness / m_eff / (M_PI * M_PI + L * L));
+  }
 };
 
 }  // namespace vibroheap::dem

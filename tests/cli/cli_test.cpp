@@ -116,6 +116,18 @@ TEST_F(Cli, AllErrorsAtOnce) {
   EXPECT_EQ(blocks, 3u) << r.err;  // missing end_time, unknown end_tim, frequency = 0
 }
 
+TEST_F(Cli, RestitutionAndNormalDampingAreExclusive) {
+  write("s.toml", "type = \"dem_heap\"\n[contact]\ntype = \"linear_spring_dashpot\"\nnormal_damping = 10.0\nrestitution = 0.7\n");
+  const Result r = run("validate s.toml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.substr(0, r.err.find('\n')),
+            "error: s.toml:5:15: contact.restitution = 0.7: sets normal_damping by (4.10)–(4.11); give one of the two")
+      << r.err;
+  EXPECT_NE(r.err.find("normal_damping is given at s.toml:4"), std::string::npos) << r.err;
+  write("t.toml", "type = \"dem_heap\"\n[contact]\ntype = \"linear_spring_dashpot\"\nrestitution = 0.7\n");
+  EXPECT_EQ(run("validate t.toml").code, 0);
+}
+
 TEST_F(Cli, PhysicsValidationErrorHasItsOwnExitCode) {
   write("s.toml", "type = \"excitation_trace\"\nend_time = 0.01\nsample_rate = 300.0\n");
   const Result r = run("run s.toml --out out");

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "dem_test_support.hpp"
+#include "vibroheap/app/plugins.hpp"
 
 namespace vibroheap::dem {
 namespace {
@@ -63,6 +64,22 @@ TEST(DemRestitution, TwoEqualGrainsGiveThesisValues) {
   }
   const auto unequal = collide<2>(law, 0.5, 0.3536, false, 1.0, 2000);
   EXPECT_LT(unequal.momentum_error, 1e-13);
+}
+
+// `restitution = e` sets η_n by (4.10)–(4.11) (appendix D varies e through η_n): a collision of
+// two d = 1 grains then has that restitution, and table 4.1's e = 0.8 needs η_n ≈ 10.
+TEST(DemRestitution, RestitutionKeySetsTheDampingOfTheThesisFormula) {
+  const Registry registry = make_registry();
+  for (const double e : {0.7, 0.8, 0.9}) {
+    const auto plugin = testing::make_plugin<ContactLaw>(registry, PluginKind::kContactLaw,
+                                                         "type = \"linear_spring_dashpot\"\nrestitution = " + std::to_string(e) + "\n");
+    const LinearSpringDashpot& law = dynamic_cast<const ContactKernel<LinearSpringDashpot>&>(*plugin).law();
+    EXPECT_NEAR(law.restitution(0.5, 0.25), e, 1e-12);
+    EXPECT_NEAR(collide<2>(law, 0.5, 0.5, false, 1.0, 2000).restitution / e, 1.0, 1e-3) << "e = " << e;
+    if (e == 0.8) {
+      EXPECT_NEAR(law.normal_damping, 10.0, 0.05);
+    }
+  }
 }
 
 // Sliding without rotation: constant deceleration μg, stop after v0²/(2μg).

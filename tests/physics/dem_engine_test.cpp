@@ -123,7 +123,8 @@ DemSimulation<2> small_heap(const ContactLaw& law, const Excitation& excitation,
   DemSettings s = settings(1e-3);
   s.threads = threads;
   s.outflow_level = -3;
-  s.adapt = false;  // these threads and the same borders on a loaded machine: the owed-force path below is reached
+  s.adapt_team = false;        // these threads,
+  s.balance_on_speed = false;  // and the same borders on a loaded machine: the owed-force path below is reached
   s.resort_every_builds = resort_every;
   s.resort_min_grains = 0;
   s.skin = skin;

@@ -20,9 +20,9 @@ DemSimulation<D>::DemSimulation(Grains<D> grains, const ContactLaw& law, DemSett
       settings_(settings),
       drive_(std::move(drive)),
       clock_(clock),
-      team_(settings_.threads, settings_.adapt, grains_.size()) {
+      team_(settings_.threads, settings_.adapt_team, grains_.size()) {
   contacts_.skin = settings_.skin;
-  contacts_.balance_on_speed = settings_.adapt;
+  contacts_.balance_on_speed = settings_.balance_on_speed;
   move_base();
   contacts_.build(grains_);
   evaluate_forces();
@@ -37,9 +37,9 @@ DemSimulation<D>::DemSimulation(Grains<D> grains, ContactList<D> contacts, const
       settings_(settings),
       drive_(std::move(drive)),
       clock_(clock),
-      team_(settings_.threads, settings_.adapt, grains_.size()) {
+      team_(settings_.threads, settings_.adapt_team, grains_.size()) {
   contacts_.skin = settings_.skin;
-  contacts_.balance_on_speed = settings_.adapt;
+  contacts_.balance_on_speed = settings_.balance_on_speed;
   if (drive_) base_ = drive_(time());
   sum_base_force();
 }
@@ -141,9 +141,14 @@ void DemSimulation<D>::step() {
   ForceContext<D> ctx{grains_, contacts_, dt};
   std::exception_ptr failure;
   // The partition of the last build, unless the team size or the grains changed since (a restored
-  // checkpoint has none yet).
-  if (contacts_.thread_first.size() != static_cast<std::size_t>(threads) + 1 || contacts_.thread_first.back() != g.size())
+  // checkpoint has none yet), or the ranges have gone unbalanced for long: a settled heap is rebuilt
+  // rarely, and the ranges then follow the threads' measured speed every kRebalanceSteps steps.
+  if (contacts_.builds != builds_seen_) builds_seen_ = contacts_.builds, since_partition_ = 0;  // a build partitions
+  if (contacts_.thread_first.size() != static_cast<std::size_t>(threads) + 1 || contacts_.thread_first.back() != g.size() ||
+      (threads > 1 && settings_.balance_on_speed && ++since_partition_ >= kRebalanceSteps)) {
     contacts_.partition(static_cast<std::size_t>(threads));
+    since_partition_ = 0;
+  }
   // Per-thread flags, combined after a barrier (each thread keeps to its own grains).
   std::vector<int>& moved_by = moved_by_;
   std::vector<int>& below_by = below_by_;

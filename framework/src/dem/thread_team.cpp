@@ -74,7 +74,6 @@ void ThreadTeam::end_window() {
                                                      "x as fast as " + std::to_string(probing_) +
                                                      " (a core busy with another process, or too few grains)"
                                                : note_);
-      if (current_ == most_) note_.clear();
       interval_ = 8;
     } else {
       switch_to(previous_, note_);

@@ -32,11 +32,12 @@ struct DemSettings {
   double gravity = 1;             // along −vertical [g]
   double skin = 0.3;              // Verlet skin [d]
   int threads = 1;                // the most threads a step may use (thread_team.hpp)
-  // The team size and the thread ranges follow the measured speed (fewer threads on a busy
-  // machine, more work for the faster thread); off, exactly `threads` threads run, with ranges
-  // from the estimated pair work alone, so that a test reaches the same borders however loaded
-  // the machine is. Results are bitwise the same either way.
-  bool adapt = true;
+  // The team size follows the measured speed (fewer threads on a busy machine); off, exactly
+  // `threads` threads run. Results are bitwise the same either way.
+  bool adapt_team = true;
+  // Thread ranges follow each thread's measured speed; off, they follow the estimated pair work
+  // alone, so that a test reaches the same borders however loaded the machine is.
+  bool balance_on_speed = true;
   // Large heaps are put back in cell order (Grains::sort_spatially) at every this many neighbour
   // builds, so that a grain's neighbours stay near it in memory as the heap flows; below the
   // size the caches hold, order does not matter and the run is left as it is.
@@ -113,6 +114,9 @@ class DemSimulation {
   std::vector<std::int64_t> removal_map_;
   std::vector<int> moved_by_, below_by_;  // per-thread flags of a step's first kick
   ThreadTeam team_;
+  static constexpr std::int64_t kRebalanceSteps = 100;
+  std::int64_t since_partition_ = 0;      // steps since the thread ranges were last drawn
+  std::int64_t builds_seen_ = -1;
   int team_size_ = 0;                     // threads of the last step's parallel region
   double base_power_ = 0;
 };
