@@ -363,8 +363,10 @@ class HeapRun {
       if (k % per_snapshot == 0) record_snapshot(frame_of(sim));
       maybe_checkpoint(sim);
       output_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - measuring).count();
-      if (k % 256 == 0) ctx_.progress.set_detail(team_text(sim.team()));
-      if (k % 256 == 0) ctx_.progress.update(seconds(sim) - vibration_start_, static_cast<std::uint64_t>(k), sim.grains().size());
+      if (k % 256 == 0) {
+        ctx_.progress.set_detail(team_text(sim.team()));
+        ctx_.progress.update(seconds(sim) - vibration_start_, static_cast<std::uint64_t>(k), sim.grains().size());
+      }
     }
     ctx_.progress.finish();
     vibration_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

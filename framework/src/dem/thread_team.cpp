@@ -86,9 +86,12 @@ void ThreadTeam::end_window() {
   }
   mine = mine > 0 ? 0.5 * mine + 0.5 * cost : cost;
   reference_cost_ = reference_cost_ > 0 ? std::min(reference_cost_, mine) : mine;
-  const bool slowed = cost > 1.25 * reference_cost_;  // a process started next to the run, say
+  // Two windows in a row 25 % slower than the team's best: a process started next to the run, say
+  // (one slow window is as often the host's noise).
+  slow_windows_ = cost > 1.25 * reference_cost_ ? slow_windows_ + 1 : 0;
+  const bool slowed = slow_windows_ >= 2;
   if (++windows_ < interval_ && !slowed) return;
-  if (slowed) interval_ = 8;
+  slow_windows_ = 0;
   int candidate = current_ + next_direction_;
   if (candidate < 1 || candidate > cap_) candidate = current_ - next_direction_;
   next_direction_ = -next_direction_;

@@ -9,7 +9,7 @@
 // team size (contact_loop.hpp), the team can follow the machine without changing a result:
 // ThreadTeam starts with the threads that the free cores and the heap's size justify, times every
 // step, and from time to time tries a neighbouring team size for one window, keeping whichever
-// runs faster. A sudden slowdown of the current team triggers a try at once.
+// runs faster. A lasting slowdown of the current team triggers a try at once.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -53,6 +53,7 @@ class ThreadTeam {
   int probing_ = 0;            // the team size of the window under way when it is a try, else 0
   int previous_ = 0;           // the team to return to after a try
   int windows_ = 0, interval_ = 8;
+  int slow_windows_ = 0;       // windows in a row 25 % slower than reference_cost_
   int next_direction_ = -1;    // alternate tries below and above the current size
   double reference_cost_ = 0;  // the current team's cost when it was last confirmed
   std::string note_;
