@@ -14,9 +14,7 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 repeats="${1:-3}"
 steps2d="${2:-20000}"
 steps3d="${3:-2000}"
-bench="${VIBROHEAP_DEM_BENCH:-$root/build/bench/dem_bench}"
-[ -x "$bench" ] || { echo "$bench missing: bash scripts/setup.sh" >&2; exit 2; }
-py=/usr/bin/python3
+source "$root/bench/dem_common.sh"
 work="$(mktemp -d)"
 busy=""
 trap '[ -n "$busy" ] && kill "$busy" 2>/dev/null; rm -rf "$work"' EXIT

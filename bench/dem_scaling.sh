@@ -3,6 +3,7 @@
 # cores, both codes on the same data file, one after the other, REPEATS times.
 #
 #   bash bench/dem_scaling.sh [REPEATS] [OUT]        (defaults 3 and runs/bench)
+#   VIBROHEAP_SCALING_SIZES="1x1 500" bash bench/dem_scaling.sh 1 /tmp/s    (a quick look)
 #
 # The heaps: the settled 3D reference heap bench/heaps/heap3d_hh_np1.dump.gz (R = 25 d, 15415 grains
 # on 1961 base grains) repeated side by side (bench/lammps/dump_to_data.py --tile): 1x1, 2x3 and
@@ -19,15 +20,12 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 repeats="${1:-3}"
 out="$(mkdir -p "${2:-$root/runs/bench}" && cd "${2:-$root/runs/bench}" && pwd)"
-sizes=("1x1 6000" "2x3 1000" "8x7 100")   # tiles and steps: ~1e8 particle-steps each
-if ! command -v lmp >/dev/null; then
-  echo "installing the peer: apt-get install -y lammps openmpi-bin" >&2
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq lammps openmpi-bin >&2 ||
-    { echo "LAMMPS not found and could not be installed (apt-get install lammps openmpi-bin)" >&2; exit 2; }
-fi
-bench="${VIBROHEAP_DEM_BENCH:-$root/build/bench/dem_bench}"
-[ -x "$bench" ] || { echo "$bench missing: bash scripts/setup.sh" >&2; exit 2; }
-py=/usr/bin/python3
+# Tiles and steps, ~1e8 particle-steps each; VIBROHEAP_SCALING_SIZES="1x1 500" for a quick look.
+read -r -a flat <<< "${VIBROHEAP_SCALING_SIZES:-1x1 6000 2x3 1000 8x7 100}"
+sizes=()
+for ((k = 0; k + 1 < ${#flat[@]}; k += 2)); do sizes+=("${flat[k]} ${flat[k + 1]}"); done
+source "$root/bench/dem_common.sh"
+need_lammps
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 mpi=(mpirun --allow-run-as-root -np 2 --bind-to core)

@@ -12,16 +12,10 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 steps2d="${1:-100000}"
 steps3d="${2:-20000}"
-if ! command -v lmp >/dev/null; then
-  echo "installing the peer: apt-get install -y lammps openmpi-bin" >&2
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq lammps openmpi-bin >&2 ||
-    { echo "LAMMPS not found and could not be installed (apt-get install lammps openmpi-bin)" >&2; exit 2; }
-fi
-bench="${VIBROHEAP_DEM_BENCH:-$root/build/bench/dem_bench}"
-[ -x "$bench" ] || { echo "$bench missing: bash scripts/setup.sh" >&2; exit 2; }
+source "$root/bench/dem_common.sh"
+need_lammps
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-py=/usr/bin/python3
 mpi=(mpirun --allow-run-as-root -np 2 --bind-to core)
 
 $py "$root/bench/lammps/dump_to_data.py" "$root/bench/heaps/heap2d_hh_s4711.dump.gz" 80 "$work/heap2d.data"
