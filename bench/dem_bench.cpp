@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <string>
@@ -98,15 +99,11 @@ int run(const DataAtoms& atoms, long steps, int threads, bool fixed_team, bool s
   if (shuffle) {
     // The memory order of a heap that has flowed for long without re-sorting: what the order
     // kept by Grains::sort_spatially saves.
+    std::vector<std::int64_t> order(g.size());
+    std::iota(order.begin(), order.end(), std::int64_t{0});
     std::mt19937_64 rng(4711);
-    for (std::size_t k = g.size() - 1; k > g.prescribed; --k) {
-      const std::size_t j = g.prescribed + std::uniform_int_distribution<std::size_t>(0, k - g.prescribed)(rng);
-      std::swap(g.position[k], g.position[j]);
-      std::swap(g.radius[k], g.radius[j]);
-      std::swap(g.inv_mass[k], g.inv_mass[j]);
-      std::swap(g.inv_inertia[k], g.inv_inertia[j]);
-      std::swap(g.id[k], g.id[j]);
-    }
+    std::shuffle(order.begin() + static_cast<std::ptrdiff_t>(g.prescribed), order.end(), rng);
+    g.reorder(order);
   } else {
     g.sort_spatially(kSortCell);
   }
@@ -151,8 +148,11 @@ int main(int argc, char** argv) {
   std::string law = "linear_spring_dashpot";
   bool fixed_team = false, shuffle = false;
   for (int a = 2; a < argc; a += 2) {
-    if (!std::strcmp(argv[a], "--fixed-team") || !std::strcmp(argv[a], "--shuffle")) {
-      (argv[a][2] == 'f' ? fixed_team : shuffle) = true;
+    if (!std::strcmp(argv[a], "--fixed-team")) {
+      fixed_team = true;
+      --a;  // a flag: no value follows
+    } else if (!std::strcmp(argv[a], "--shuffle")) {
+      shuffle = true;
       --a;
     } else if (a + 1 >= argc) {
       std::fprintf(stderr, "dem_bench: '%s' needs a value\n", argv[a]);

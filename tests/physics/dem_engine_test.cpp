@@ -166,18 +166,12 @@ TEST(DemOrder, ResortedGrainsKeepTheirContactHistories) {
   const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
   auto heap = small_heap(kernel, *excitation, 1);
   heap.run(6000);
-  Grains<2> shuffled = heap.grains();
-  // Reverse the free grains, so that every pair's order flips, then sort them back into cells.
-  std::vector<std::int64_t> order(shuffled.size());
+  Grains<2> reversed = heap.grains();
+  // Reverse the free grains, so that every pair's order flips.
+  std::vector<std::int64_t> order(reversed.size());
   for (std::size_t k = 0; k < order.size(); ++k)
-    order[k] = static_cast<std::int64_t>(k < shuffled.prescribed ? k : shuffled.size() - 1 - (k - shuffled.prescribed));
-  Grains<2> reversed = shuffled;
-  auto take = [&](auto& to, const auto& from) {
-    for (std::size_t k = 0; k < order.size(); ++k) to[k] = from[static_cast<std::size_t>(order[k])];
-  };
-  take(reversed.position, shuffled.position), take(reversed.velocity, shuffled.velocity), take(reversed.force, shuffled.force);
-  take(reversed.omega, shuffled.omega), take(reversed.torque, shuffled.torque), take(reversed.radius, shuffled.radius);
-  take(reversed.inv_mass, shuffled.inv_mass), take(reversed.inv_inertia, shuffled.inv_inertia), take(reversed.id, shuffled.id);
+    order[k] = static_cast<std::int64_t>(k < reversed.prescribed ? k : reversed.size() - 1 - (k - reversed.prescribed));
+  reversed.reorder(order);
   ContactList<2> contacts = heap.contacts();
   contacts.build(reversed, &order);
   ASSERT_GT(heap.contacts().touching(), 100u);

@@ -88,9 +88,15 @@ std::vector<std::int64_t> Grains<D>::sort_spatially(double cell) {
     for (int a = 0; a < D; ++a) key[k][a] = static_cast<std::int64_t>(std::floor((position[k][a] - low[a]) / cell));
   std::stable_sort(order.begin() + static_cast<std::ptrdiff_t>(prescribed), order.end(),
                    [&](std::int64_t a, std::int64_t b) { return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)]; });
+  reorder(order);
+  return order;
+}
+
+template <int D>
+void Grains<D>::reorder(const std::vector<std::int64_t>& new_to_old) {
   auto permute = [&](auto& field) {
     auto copy = field;
-    for (std::size_t k = prescribed; k < n; ++k) field[k] = copy[static_cast<std::size_t>(order[k])];
+    for (std::size_t k = prescribed; k < size(); ++k) field[k] = copy[static_cast<std::size_t>(new_to_old[k])];
   };
   permute(position);
   permute(velocity);
@@ -101,7 +107,6 @@ std::vector<std::int64_t> Grains<D>::sort_spatially(double cell) {
   permute(inv_mass);
   permute(inv_inertia);
   permute(id);
-  return order;
 }
 
 template struct Grains<2>;

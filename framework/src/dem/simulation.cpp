@@ -158,7 +158,6 @@ void DemSimulation<D>::step() {
   {
     const std::size_t nb = g.prescribed;
     const int me = omp_get_thread_num();
-    if (me == 0) team_size_ = omp_get_num_threads();  // what the run reports, not what was asked
     // Kick and drift the free grains, move the base, and check displacements and outflow at once.
     // The flags are or-ed without branches so that the loops vectorise: `far` asks for a rebuild
     // (a grain moved more than half the skin since the last build, LAMMPS's "check yes", or its

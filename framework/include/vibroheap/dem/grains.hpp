@@ -55,6 +55,9 @@ struct Grains {
   // neighbours sit near each other in memory. Returns, for each new index, the old one (a contact
   // list carries its histories over with it: ContactList::build).
   std::vector<std::int64_t> sort_spatially(double cell);
+  // Puts old grain new_to_old[k] at index k, every field with it; prescribed grains keep their
+  // places (new_to_old[k] = k below `prescribed`).
+  void reorder(const std::vector<std::int64_t>& new_to_old);
 };
 
 }  // namespace vibroheap::dem

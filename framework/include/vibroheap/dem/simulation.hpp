@@ -74,9 +74,7 @@ class DemSimulation {
   std::int64_t step_count() const { return clock_.step; }
   const DemClock& clock() const { return clock_; }
   const DemSettings& settings() const { return settings_; }
-  // Threads that ran the last step (fewer than settings().threads when ThreadTeam chose so, or
-  // OpenMP gave fewer).
-  int team_size() const { return team_size_; }
+  // The threads that run the steps, and why fewer than settings().threads when they do.
   const ThreadTeam& team() const { return team_; }
   const Grains<D>& grains() const { return grains_; }
   const ContactList<D>& contacts() const { return contacts_; }
@@ -117,7 +115,6 @@ class DemSimulation {
   static constexpr std::int64_t kRebalanceSteps = 100;
   std::int64_t since_partition_ = 0;      // steps since the thread ranges were last drawn
   std::int64_t builds_seen_ = -1;
-  int team_size_ = 0;                     // threads of the last step's parallel region
   double base_power_ = 0;
 };
 
