@@ -152,8 +152,15 @@ void finish(FitResult& r, ceres::Problem& problem, double* block, const ceres::S
   for (std::size_t k = 0; k < n; ++k)
     if (!r.fixed[k]) free.push_back(static_cast<int>(k));
   Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(long(free.size()), long(free.size()));
+  // With fixed parameters Ceres returns the Jacobian in the SubsetManifold's tangent space: one
+  // column per free parameter, in order. (Reading its columns as parameter indices lost the
+  // free ones after a fixed one: χ-NDT with a fixed and c₀ free was refused as rank-deficient.)
   std::vector<int> column_to_free(n, -1);
-  for (std::size_t j = 0; j < free.size(); ++j) column_to_free[free[j]] = int(j);
+  if (jacobian.num_cols == static_cast<int>(free.size())) {
+    for (std::size_t j = 0; j < free.size(); ++j) column_to_free[j] = int(j);
+  } else {
+    for (std::size_t j = 0; j < free.size(); ++j) column_to_free[free[j]] = int(j);
+  }
   for (int row = 0; row < jacobian.num_rows; ++row) {
     for (int a = jacobian.rows[row]; a < jacobian.rows[row + 1]; ++a) {
       const int fa = column_to_free[jacobian.cols[a]];
