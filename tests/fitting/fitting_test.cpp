@@ -68,6 +68,9 @@ std::vector<Case> cases() {
       {"linear", "type = \"linear\"\n", "x", "y", {0.01, 1.5}, [](double x) { return 0.01 + 1.5 * x; }, 0.0, 1.0, 0.01},
       {"saturating_exponential (fig 4.2)", "type = \"saturating_exponential\"\nplateau = 0.3\ndepth = 0.1\nrate = 3.0\n", "x", "y",
        {0.36, 0.15, 4.6}, [](double m) { return 0.36 - 0.15 * std::exp(-4.6 * m); }, 0.05, 1.0, 0.004},
+      {"ndt_shear_band (c₀, a fixed)",
+       "type = \"ndt_shear_band\"\nfix_shear_band = true\nfix_surface_efficiency = false\nshear_band = 3.6\nsurface_efficiency = 0.2\n",
+       "slope", "mean_velocity", {a, c0}, [=](double S) { return chi(S, a) * ndt(S, c0, mu); }, 0.02, 0.4, 2e-4},
   };
 }
 
