@@ -19,6 +19,7 @@ add_library(vibroheap_framework
   src/config/study_file.cpp
   src/io/output_file.cpp
   src/analysis/data_table.cpp
+  src/analysis/depth_profiles.cpp
   src/analysis/profile_analysis.cpp
   src/analysis/profile_sequence.cpp
   src/continuum/random_walk.cpp
@@ -41,6 +42,7 @@ add_library(vibroheap_framework
   src/study/export_csv.cpp
   src/study/figure.cpp
   src/study/run.cpp
+  src/study/shear_band.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/git_sha.cpp)
 add_dependencies(vibroheap_framework vibroheap_git_sha)

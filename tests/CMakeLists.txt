@@ -27,8 +27,8 @@ vibroheap_test(continuum_tests
   SOURCES continuum/analytic_test.cpp continuum/steady_and_singular_test.cpp continuum/jacobian_test.cpp
   LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)
 vibroheap_test(analysis_tests
-  SOURCES analysis/estimators_test.cpp analysis/csv_test.cpp
-  LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)
+  SOURCES analysis/estimators_test.cpp analysis/csv_test.cpp analysis/shear_band_test.cpp
+  LIBS vibroheap_plugins vibroheap_transport_laws vibroheap_excitations)
 vibroheap_test(fitting_tests
   SOURCES fitting/fitting_test.cpp fitting/dynamic_models_test.cpp
   LIBS vibroheap_plugins vibroheap_transport_laws vibroheap_excitations)

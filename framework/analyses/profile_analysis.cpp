@@ -88,6 +88,12 @@ class ProfileAnalysis final : public Analysis {
     table.units = {{"slope", "1"}, {"height", "m"}, {"flux", "m^2/s"}, {"mean_velocity", "m/s"},
                    {"surface_velocity", "m/s"}, {"surface_correlation", "1"}, {"position", "m"}};
     for (double x : r.positions) table.columns["position"].insert(table.columns["position"].end(), nb, x);
+    // Each row's time bin, for stages that average other measurements over the same bins.
+    for (std::size_t p = 0; p < np; ++p) {
+      table.columns["bin_start"].insert(table.columns["bin_start"].end(), r.bin_start.begin(), r.bin_start.end());
+      table.columns["bin_length"].insert(table.columns["bin_length"].end(), r.bin_length.begin(), r.bin_length.end());
+    }
+    table.units["bin_start"] = table.units["bin_length"] = "s";
     return table;
   }
 
@@ -119,6 +125,11 @@ VIBROHEAP_PLUGIN(analysis, profile_analysis) {
   s.real("max_shift", "mm", "largest displacement δr searched").defaults(5.0).greater_than(0);
   s.real("pattern_contrast", "1", "a correlation peak must stand this far above the median f_cc of the searched shifts "
                                   "(texture; a smooth profile matches itself everywhere)").defaults(0.2).greater_than(0).at_most(2);
+  s.flag("shear_band", "where the study measures depth profiles (dem_heap): the shear-band stage of §5.3 on the same "
+                       "positions and time bins — (5.5) per bin, a of (5.6), c₀ of (3.10), χ-NDT (6.1), the check of (3.12)")
+      .defaults(true);
+  s.real("shear_band_friction", "1", "μ, fixed in the shear-band stage's (3.10), (3.8) and (6.1) fits (the thesis's DEM: 0.29); "
+                                     "bins with |∇h| >= μ are left out of them").defaults(0.29).greater_than(0);
   registry.add<Analysis>(
       PluginInfo{.name = "profile_analysis",
                  .summary = "flux, slope, v̄ = q/h, surface velocity and τ(t) from profiles (thesis §3.1, §3.3, App. A–C)",
@@ -126,7 +137,8 @@ VIBROHEAP_PLUGIN(analysis, profile_analysis) {
                         "S = |least-squares slope over r′ ± Δr/2|, v̄ = q/h, v_t0 by detrended normalised cross-correlation\n"
                         "over six lags with threshold 0.4 and f_cc²-weighted mean (App. C), τ = H_ch/|dH_ch/dt| (B.1–B.2).\n"
                         "Writes /analysis/<label>/{positions, bin_start, bin_length, slope, height, flux, mean_velocity,\n"
-                        "surface_velocity, surface_correlation} as [position × bin] and /analysis/<label>/relaxation_time.",
+                        "surface_velocity, surface_correlation} as [position × bin] and /analysis/<label>/relaxation_time.\n"
+                        "With a DEM study's depth profiles, also /analysis/shear_band and /fits/shear_band (docs/analysis.md).",
                  .source_file = __FILE__,
                  .parameters = std::move(s),
                  .check =

@@ -14,6 +14,7 @@
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/core/version.hpp"
 #include "vibroheap/study/study.hpp"
+#include "vibroheap/study/shear_band.hpp"
 
 namespace vibroheap {
 
@@ -78,6 +79,10 @@ void RunContext::publish_profiles(const std::string& label, ProfileSequence seq)
   profiles.emplace_back(label, std::move(seq));
 }
 
+void RunContext::publish_depth_profiles(const std::string& label, DepthProfiles depth) {
+  depth_profiles.emplace_back(label, std::move(depth));
+}
+
 namespace {
 
 std::unique_ptr<Study> build(const ParameterSet& config, const Registry& registry) {
@@ -108,9 +113,11 @@ std::pair<double, std::string> display(const std::string& unit) {
 }  // namespace
 
 // Each fitting model on one table: /fits/<label>/<model>, a printed table, and a figure.
-void run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
-              const Registry& registry, OutputFile& out, std::vector<Figure>& figures, std::vector<SummaryEntry>* summary) {
+std::vector<FitResult> run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
+                                const Registry& registry, OutputFile& out, std::vector<Figure>& figures,
+                                std::vector<SummaryEntry>* summary) {
   throw_if_interrupted("the fits");
+  std::vector<FitResult> results;
   std::map<std::string, int> seen;
   for (const ParameterSet& m : models) {
     const auto model = registry.create<FittingModel>(m, 1);
@@ -132,7 +139,9 @@ void run_fits(const std::vector<ParameterSet>& models, const FitData& data, cons
                                            {.x = group + "/curve_x", .y = group + "/curve_y", .label = m.type() + " fit",
                                             .x_scale = xs, .y_scale = ys, .color = "black"}}}}};
     figures.push_back(std::move(fig));
+    results.push_back(r);
   }
+  return results;
 }
 
 namespace {
@@ -250,13 +259,21 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     write_provenance(out, config.to_json(), config.type(), config.integer("seed"));
     out.set_attribute("/parameters", "study_file", file.path);
     out.set_attribute("/parameters", "overrides", Json(file.overrides).dump());
-    write_derived_values(out, derived_values(config, registry));
+    const std::vector<DerivedValue> derived = derived_values(config, registry);
+    write_derived_values(out, derived);
     if (config.has("analysis")) {
-      const auto analysis = registry.create<Analysis>(config.plugin("analysis"), ctx.seed);
+      const ParameterSet& analysis_options = config.plugin("analysis");
+      const auto analysis = registry.create<Analysis>(analysis_options, ctx.seed);
       for (const auto& [label, seq] : ctx.profiles) {
         const DataTable table = analysis->analyze(seq, label, out, ctx.figures);
         if (config.has("fits"))
           run_fits(config.plugins("fits"), FitData{&table, &seq, &progress}, label, registry, out, ctx.figures, &ctx.summary);
+        for (const auto& [depth_label, depth] : ctx.depth_profiles)
+          if (depth_label == label && analysis_options.has("shear_band") && analysis_options.flag("shear_band")) {
+            throw_if_interrupted("the shear-band stage");
+            run_shear_band(table, depth, ShearBandOptions{analysis_options.real("shear_band_friction")}, derived, registry, out,
+                           ctx.figures, ctx.summary);
+          }
       }
     }
     write_summary(out, ctx.summary);

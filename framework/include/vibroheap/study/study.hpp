@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "vibroheap/analysis/depth_profiles.hpp"
 #include "vibroheap/analysis/profile_sequence.hpp"
 #include "vibroheap/config/study_file.hpp"
 #include "vibroheap/core/parameters.hpp"
@@ -50,6 +51,7 @@ struct RunContext {
   Progress& progress;
   std::vector<Figure> figures;  // drawn after the file is committed
   std::vector<std::pair<std::string, ProfileSequence>> profiles;  // published, for the [analysis]
+  std::vector<std::pair<std::string, DepthProfiles>> depth_profiles = {};  // published, for the shear-band stage
   std::filesystem::path out_dir = {};       // the run directory (checkpoints live here)
   const StudyFile* study_file = nullptr;    // what `resume` needs to rebuild the study
   bool resume = false;                      // continue from out_dir's checkpoint (`vibroheap resume`)
@@ -59,6 +61,9 @@ struct RunContext {
 
   // Writes /profiles/<label>/{time, r, value} and hands the sequence to the study's [analysis].
   void publish_profiles(const std::string& label, ProfileSequence seq);
+  // Hands v_t(z′), φ(z′) below the surface of profile sequence `label` to the shear-band stage
+  // (study/shear_band.hpp), run after the [analysis] of that sequence.
+  void publish_depth_profiles(const std::string& label, DepthProfiles depth);
   // A headline number for /summary (sigma, thesis: NaN when there is none).
   void summarize(std::string name, double value, double sigma, std::string unit, double thesis, std::string description);
 };
@@ -129,9 +134,9 @@ std::vector<SummaryEntry> read_summary(const std::filesystem::path& file);
 void summarize_fit(std::vector<SummaryEntry>& summary, const std::string& key, const FitResult& fit);
 
 // Each fitting model on one table: /fits/<label>/<model> (a repeated model gets _1, _2, ...),
-// its table printed and a figure of data and fit added to `figures`.
-void run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
-              const Registry& registry, OutputFile& out, std::vector<Figure>& figures,
-              std::vector<SummaryEntry>* summary = nullptr);
+// its table printed and a figure of data and fit added to `figures`; returns the results in order.
+std::vector<FitResult> run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
+                                const Registry& registry, OutputFile& out, std::vector<Figure>& figures,
+                                std::vector<SummaryEntry>* summary = nullptr);
 
 }  // namespace vibroheap
