@@ -60,6 +60,7 @@ struct HeapSettings {
   double outflow_depth = 3;                // grains whose centre falls this far below the base leave [d]
   std::string initial_state;               // a settled heap to start from instead of filling (run.h5 or a LAMMPS dump)
   std::int64_t initial_state_base_type = 2;  // LAMMPS atom type of base grains, left out (the study builds its base)
+  bool vibrate = true;                     // false: settle only (the angle of repose, fig 4.2)
   bool lammps_settle = true;               // --engine lammps: LAMMPS settles the heap too (false: vibroheap does)
   std::string study_path;                  // for the LAMMPS deck's header
   std::string contact_name, excitation_name;  // plugin names, for messages and the deck
@@ -69,7 +70,7 @@ struct HeapSettings {
 const std::pair<const char*, const char*> kObservables[] = {
     {"base_force", "N"},     {"vibration_power", "W"}, {"power_ratio", "1"}, {"potential_energy", "J"},
     {"potential_rate", "W"}, {"kinetic_energy", "J"},  {"grains", "1"},      {"outflow", "1"},
-    {"vibration_velocity", "m/s"}};
+    {"vibration_velocity", "m/s"}, {"potential_rate_ratio", "1"}};
 
 // Rows measured since the last checkpoint, by channel; each checkpoint writes them to a segment.
 struct Channel {
@@ -157,7 +158,7 @@ class HeapRun {
     if (!ctx_.engine.import_dumps.empty()) return import_dumps();
     if (ctx_.engine.name == "lammps" || (ctx_.resume && checkpoint_engine() == "lammps")) return run_on_lammps();
     std::unique_ptr<DemSimulation<D>> sim = ctx_.resume ? restore() : fresh();
-    if (phase_ == "done" && sim->step_count() < total_steps()) {
+    if (s_.vibrate && phase_ == "done" && sim->step_count() < total_steps()) {
       // `resume --until T`: a finished run vibrates on to the longer vibration_time.
       std::fprintf(stderr, "dem_heap: lengthening the finished run from step %lld to %lld (vibration_time = %g s)\n",
                    static_cast<long long>(sim->step_count()), static_cast<long long>(total_steps()), s_.vibration_time);
@@ -165,8 +166,10 @@ class HeapRun {
     }
     if (phase_ == "settle") {
       settle(*sim);
+      if (!s_.vibrate) return end_after_settling(*sim);
       start_vibration(*sim);
     }
+    if (!s_.vibrate) return finish(end_state(*sim));  // a finished settle-only run, resumed
     if (phase_ == "vibrate") vibrate(*sim);
     finish(end_state(*sim));
   }
@@ -178,9 +181,11 @@ class HeapRun {
     std::int64_t left = 0;      // grains that left over the edge while vibrating
     std::size_t remaining = 0;  // free grains at the end
     int team = 1;               // threads (vibroheap) or ranks (LAMMPS) that ran the steps
+    double weight = std::nan("");  // M g of the free grains at the end [N] (fig 6.5 scales F_b by it)
   };
   EndState end_state(const DemSimulation<D>& sim) const {
-    return {sim.clock().removed - removed_before_, sim.grains().free_count(), sim.team().mostly()};
+    return {sim.clock().removed - removed_before_, sim.grains().free_count(), sim.team().mostly(),
+            sim.grains().total_free_mass() * s_.units.force()};
   }
   // "2 threads", or "1 of 2 threads: why".
   static std::string team_text(const ThreadTeam& team) {
@@ -317,6 +322,17 @@ class HeapRun {
                 "base force / weight = %.6f\n",
                 settled_.time, ke, ke < s_.settle_energy ? "" : ", above the threshold: settle_time reached", settled_.grains,
                 settled_.slope, settled_.base_ratio);
+  }
+
+  // vibrate = false (fig 4.2: the angle of repose only): the settled heap is the run's one
+  // snapshot, so that it can be the initial_state of vibrated runs.
+  void end_after_settling(DemSimulation<D>& sim) {
+    removed_before_ = sim.clock().removed;
+    max_grains_ = sim.grains().free_count();
+    record_snapshot(frame_of(sim));
+    phase_ = "done";
+    write_checkpoint(sim);
+    finish(end_state(sim));
   }
 
   void start_vibration(DemSimulation<D>& sim) {
@@ -474,6 +490,9 @@ class HeapRun {
     frames_.append("observables/grains", static_cast<double>(sim.grains().free_count()));
     frames_.append("observables/outflow", static_cast<double>(sim.clock().removed - removed_before_));
     frames_.append("observables/vibration_velocity", v_vib * s_.units.velocity());
+    // Fig 5.4's inset: the rate at which the heap loses potential energy against W_vib^tot = M g v_vib (5.1).
+    frames_.append("observables/potential_rate_ratio",
+                   v_vib > 0 ? -(potential - previous_potential_) / period_time / (mass * v_vib) : std::nan(""));
     previous_potential_ = potential;
     work_ = 0;
     force_sum_ = 0;
@@ -724,6 +743,8 @@ class HeapRun {
 
   void run_on_lammps() {
     lammps_ = true;
+    if (!s_.vibrate)
+      throw Error(ErrorCategory::kUsage, "LAMMPS engine: vibrate = false (settle only) runs on vibroheap's own engine; leave out --engine lammps");
     if (!ctx_.engine.export_only) lammps_executable();  // a missing lmp is said before the heap is built
     const fs::path ldir = lammps_dir();
     LammpsLaunch launch{ctx_.engine.launcher, ctx_.engine.ranks};
@@ -881,7 +902,7 @@ class HeapRun {
     std::map<double, std::vector<double>> ends;
     for (auto& row : read_lammps_table(session_files("period_ends", ".txt"))) ends[row[0]] = row;
     const double period_time = double(steps_per_period_) * vibration_dt_;
-    double left = 0, remaining = double(settled_.grains);
+    double left = 0, remaining = double(settled_.grains), weight = std::nan("");
     for (const auto& m : means) {
       const auto found = ends.find(m[0]);
       if (m.size() < 3 || found == ends.end() || found->second.size() < 5)
@@ -898,9 +919,12 @@ class HeapRun {
       frames_.append("observables/grains", e[3]);
       frames_.append("observables/outflow", double(settled_.grains) - e[3]);
       frames_.append("observables/vibration_velocity", v_vib * s_.units.velocity());
+      frames_.append("observables/potential_rate_ratio",
+                     v_vib > 0 && e[4] > 0 ? -(e[1] - previous_potential_) / period_time / (e[4] * v_vib) : std::nan(""));
       previous_potential_ = e[1];
       left = double(settled_.grains) - e[3];
       remaining = e[3];
+      weight = e[4] * s_.units.force();
     }
     for (const auto& row : read_lammps_table(session_files("base_force", ".txt"))) {
       if (row[0] == 0) continue;  // vibroheap's samples start after the first step
@@ -916,7 +940,7 @@ class HeapRun {
     std::ifstream deck(ldir / LammpsFiles::kDeck);
     out.set_attribute("/engine", "deck", std::string(std::istreambuf_iterator<char>(deck), {}));
     out.set_attribute("/engine", "depth_profile_samples", std::string("one instantaneous sample per profile frame"));
-    finish(EndState{static_cast<std::int64_t>(left), static_cast<std::size_t>(remaining), launch.ranks});
+    finish(EndState{static_cast<std::int64_t>(left), static_cast<std::size_t>(remaining), launch.ranks, weight});
   }
 
   // `vibroheap import lammps DUMP...`: any dump sequence measured as a run of this study would be.
@@ -943,7 +967,7 @@ class HeapRun {
       throw Error(ErrorCategory::kUsage, "import lammps: the dumps carry no ITEM: TIME (dump_modify time yes); give the time step with --dt (in sqrt(d/g))");
     max_grains_ = most;
     velocities_measured_ = velocities;
-    unmeasured_ = {"base_force", "vibration_power", "power_ratio", "potential_rate", "vibration_velocity"};
+    unmeasured_ = {"base_force", "vibration_power", "power_ratio", "potential_rate", "vibration_velocity", "potential_rate_ratio"};
     if (!velocities) unmeasured_.insert({"kinetic_energy", "velocity_profile"});
     std::printf("dem_heap: importing %zu frames of %zu files (%zu base grains of type %lld)%s\n", frames, files.size(), base_grains,
                 static_cast<long long>(base_type), velocities ? "" : "; the dumps hold no velocities: no velocity profiles or kinetic energy");
@@ -991,47 +1015,80 @@ class HeapRun {
     all.append_all(frames_);
     OutputFile& out = ctx_.out;
     const double L = s_.units.length;
+    const bool vibrated = s_.vibrate;  // false: a settle-only run (fig 4.2) has only the settled heap
+    const bool powered = vibrated && !unmeasured_.count("power_ratio");
+    const std::size_t np = vibrated ? s_.positions.size() : 0, nb = s_.depth_bins;
+    double mean_ratio = std::nan("");
     // Surface profiles: the analysis pipeline and the fits read /profiles/h.
     ProfileSequence seq;
     seq.geometry = D == 2 ? Geometry::kPlanar : Geometry::kAxisymmetric;
     const std::size_t bins = all["profile/value"].row_shape[0];
     for (std::size_t n = 0; n < bins; ++n) seq.r.push_back((static_cast<double>(n) + 0.5) * L);
-    for (std::size_t f = 0; f < all["profile/time"].rows; ++f)
-      seq.add_frame(all["profile/time"].data[f], std::span<const double>(all["profile/value"].data.data() + f * bins, bins));
-    ctx_.publish_profiles("h", seq);
-    // Observables.
-    const auto& t = all["observables/time"].data;
-    for (const auto& [name, unit] : kObservables)
-      if (!unmeasured_.count(name)) out.write_series(std::string("/observables/") + name, t, all[std::string("observables/") + name].data, unit);
-    const bool powered = !unmeasured_.count("power_ratio");
-    if (powered) {
-      std::vector<double> reference(t.size(), 2 / M_PI);
-      out.write_series("/observables/power_ratio_two_over_pi", t, reference, "1");
-      out.write_series("/observables/base_force_samples", all["base_force/time"].data, all["base_force/value"].data, "N");
-    }
-    // Depth profiles.
-    const std::size_t np = s_.positions.size(), nb = s_.depth_bins;
-    out.write_series("/observables/velocity_profile", all["depth/time"].data, all["depth/velocity"].data, "m/s", {np, nb});
-    out.write_series("/observables/packing_fraction_profile", all["depth/time"].data, all["depth/packing_fraction"].data, "1", {np, nb});
-    out.write_series("/observables/profile_surface", all["depth/time"].data, all["depth/surface"].data, "m", {np});
-    std::vector<double> depth(nb), positions(np);
-    for (std::size_t b = 0; b < nb; ++b) depth[b] = (static_cast<double>(b) + 0.5) * L;
-    for (std::size_t p = 0; p < np; ++p) positions[p] = s_.positions[p] * L;
-    out.write("/observables/velocity_profile/depth", std::span<const double>(depth), "m");
-    out.write("/observables/velocity_profile/positions", std::span<const double>(positions), "m");
-    // The same per analysis position, [time × depth], for plotting and for fitting (5.5).
-    const std::size_t frames = all["depth/time"].rows;
-    for (std::size_t p = 0; p < np; ++p) {
-      std::vector<double> v(frames * nb), phi(frames * nb);
-      for (std::size_t f = 0; f < frames; ++f)
-        for (std::size_t b = 0; b < nb; ++b) {
-          v[f * nb + b] = all["depth/velocity"].data[(f * np + p) * nb + b];
-          phi[f * nb + b] = all["depth/packing_fraction"].data[(f * np + p) * nb + b];
+    if (vibrated) {
+      for (std::size_t f = 0; f < all["profile/time"].rows; ++f)
+        seq.add_frame(all["profile/time"].data[f], std::span<const double>(all["profile/value"].data.data() + f * bins, bins));
+      ctx_.publish_profiles("h", seq);
+      // Observables.
+      const auto& t = all["observables/time"].data;
+      for (const auto& [name, unit] : kObservables)
+        if (!unmeasured_.count(name)) out.write_series(std::string("/observables/") + name, t, all[std::string("observables/") + name].data, unit);
+      if (powered) {
+        std::vector<double> reference(t.size(), 2 / M_PI);
+        out.write_series("/observables/power_ratio_two_over_pi", t, reference, "1");
+        out.write_series("/observables/base_force_samples", all["base_force/time"].data, all["base_force/value"].data, "N");
+      }
+      // Depth profiles.
+      out.write_series("/observables/velocity_profile", all["depth/time"].data, all["depth/velocity"].data, "m/s", {np, nb});
+      out.write_series("/observables/packing_fraction_profile", all["depth/time"].data, all["depth/packing_fraction"].data, "1", {np, nb});
+      out.write_series("/observables/profile_surface", all["depth/time"].data, all["depth/surface"].data, "m", {np});
+      std::vector<double> depth(nb), positions(np);
+      for (std::size_t b = 0; b < nb; ++b) depth[b] = (static_cast<double>(b) + 0.5) * L;
+      for (std::size_t p = 0; p < np; ++p) positions[p] = s_.positions[p] * L;
+      out.write("/observables/velocity_profile/depth", std::span<const double>(depth), "m");
+      out.write("/observables/velocity_profile/positions", std::span<const double>(positions), "m");
+      // The same per analysis position, [time × depth], for plotting and for fitting (5.5).
+      const std::size_t frames = all["depth/time"].rows;
+      for (std::size_t p = 0; p < np; ++p) {
+        std::vector<double> v(frames * nb), phi(frames * nb);
+        for (std::size_t f = 0; f < frames; ++f)
+          for (std::size_t b = 0; b < nb; ++b) {
+            v[f * nb + b] = all["depth/velocity"].data[(f * np + p) * nb + b];
+            phi[f * nb + b] = all["depth/packing_fraction"].data[(f * np + p) * nb + b];
+          }
+        const std::string suffix = "/position_" + std::to_string(p);
+        out.write("/observables/velocity_profile" + suffix, std::span<const double>(v), "m/s", {frames, nb});
+        out.write("/observables/packing_fraction_profile" + suffix, std::span<const double>(phi), "1", {frames, nb});
+      }
+      // The depth profiles go on to the shear-band stage of the [analysis] (study/shear_band.hpp).
+      if (np > 0 && !unmeasured_.count("velocity_profile"))
+        ctx_.publish_depth_profiles("h", DepthProfiles{positions, depth, L, all["depth/time"].data, all["depth/velocity"].data,
+                                                       all["depth/packing_fraction"].data});
+      // Fig 6.5: F_b/(M g) over the last four periods, M the free grains' mass at the end.
+      if (powered && end.weight > 0 && all["base_force/time"].rows > 0) {
+        const auto& ft = all["base_force/time"].data;
+        const auto& fv = all["base_force/value"].data;
+        const double T = period_ * s_.units.time(), from = ft.back() - 4 * T;
+        std::vector<double> phase, over_weight;
+        for (std::size_t k = 0; k < ft.size(); ++k)
+          if (ft[k] > from) {
+            phase.push_back((ft[k] - from) / T);
+            over_weight.push_back(-fv[k] / end.weight);
+          }
+        out.write("/observables/base_force_periods/t_over_T", std::span<const double>(phase), "1");
+        out.write("/observables/base_force_periods/over_weight", std::span<const double>(over_weight), "1");
+        out.set_attribute("/observables/base_force_periods", "start", from, "s");
+        base_force_periods_ = true;
+      }
+      const auto& ratio = all["observables/power_ratio"].data;
+      double ratio_sum = 0;
+      std::size_t ratio_n = 0;
+      for (std::size_t k = 0; k < ratio.size(); ++k)
+        if (t[k] > 0 && std::isfinite(ratio[k])) {
+          ratio_sum += ratio[k];
+          ++ratio_n;
         }
-      const std::string suffix = "/position_" + std::to_string(p);
-      out.write("/observables/velocity_profile" + suffix, std::span<const double>(v), "m/s", {frames, nb});
-      out.write("/observables/packing_fraction_profile" + suffix, std::span<const double>(phi), "1", {frames, nb});
-    }
+      mean_ratio = ratio_n ? ratio_sum / double(ratio_n) : std::nan("");
+    }  // vibrated
     // Particle snapshots (H5MD; rows beyond each frame's count are NaN, ids −1).
     const auto& st = all["snapshot/time"].data;
     out.write_series("/particles/grains/position", st, all["snapshot/position"].data, "m", {max_grains_, std::size_t(D)});
@@ -1069,22 +1126,13 @@ class HeapRun {
     // asked), and what was asked: the engine uses fewer threads while they are faster.
     out.set_attribute("/heap", lammps_ ? "ranks" : "threads", static_cast<std::int64_t>(end.team));
     if (!lammps_) out.set_attribute("/heap", "threads_asked", static_cast<std::int64_t>(threads_));
-    const auto& ratio = all["observables/power_ratio"].data;
-    double ratio_sum = 0;
-    std::size_t ratio_n = 0;
-    for (std::size_t k = 0; k < ratio.size(); ++k)
-      if (t[k] > 0 && std::isfinite(ratio[k])) {
-        ratio_sum += ratio[k];
-        ++ratio_n;
-      }
-    const double mean_ratio = ratio_n ? ratio_sum / double(ratio_n) : std::nan("");
     ctx_.summarize("heap/tan_repose", settled_.slope, std::nan(""), "1", D == 2 ? 0.36 : 0.39,
                    "tan θ_c of the settled heap over r in [0.25R, 0.75R] (thesis §4.2: 0.36 in 2D, 0.39 in 3D)");
     if (powered) {
       out.set_attribute("/observables/power_ratio", "mean_after_ramp", mean_ratio);
       out.set_attribute("/heap", "power_ratio_after_ramp", mean_ratio, "1");
       ctx_.summarize("heap/power_ratio_after_ramp", mean_ratio, std::nan(""), "1", std::nan(""), "W'_vib/(M g v_vib) after the ramp (5.2)");
-    } else {
+    } else if (vibrated) {
       std::string names;
       for (const auto& n : unmeasured_) names += (names.empty() ? "" : ", ") + n;
       out.set_attribute("/observables", "not_measured", names);
@@ -1096,22 +1144,33 @@ class HeapRun {
     const double output_fraction = vibration_seconds_ > 0 ? output_seconds_ / vibration_seconds_ : std::nan("");
     out.set_attribute("/heap", "output_time_fraction", output_fraction, "1");
     const auto left = static_cast<double>(end.left);
-    out.set_attribute("/heap", "outflow_fraction", settled_.grains ? left / double(settled_.grains) : std::nan(""), "1");
-    ctx_.summarize("heap/outflow_fraction", settled_.grains ? left / double(settled_.grains) : std::nan(""), std::nan(""), "1",
-                   std::nan(""), "fraction of the settled grains that left over the edge while vibrating");
+    if (vibrated && settled_.grains) {
+      out.set_attribute("/heap", "outflow_fraction", left / double(settled_.grains), "1");
+      ctx_.summarize("heap/outflow_fraction", left / double(settled_.grains), std::nan(""), "1", std::nan(""),
+                     "fraction of the settled grains that left over the edge while vibrating");
+    }
     // XDMF next to the run file, for ParaView.
     SnapshotLayout layout{D, max_grains_, st, {}, ctx_.out.final_path().filename().string()};
     for (double c : all["snapshot/count"].data) layout.counts.push_back(static_cast<std::size_t>(c));
     write_file_atomically(dir_ / "run.xdmf", xdmf_text(layout));
-    std::printf("dem_heap: tanθ_c = %.3f (settled, %zu grains); ", settled_.slope, settled_.grains);
-    if (powered) std::printf("W'_vib/(M g v_vib) = %.3f after the ramp (2/π = 0.637); ", mean_ratio);
-    std::printf("%lld grains left over the edge; %zu grains remain", static_cast<long long>(end.left), end.remaining);
+    std::printf("dem_heap: tanθ_c = %.3f (settled, %zu grains)", settled_.slope, settled_.grains);
+    if (powered) std::printf("; W'_vib/(M g v_vib) = %.3f after the ramp (2/π = 0.637)", mean_ratio);
+    if (vibrated) std::printf("; %lld grains left over the edge; %zu grains remain", static_cast<long long>(end.left), end.remaining);
+    else std::printf("; settle only (vibrate = false)");
     if (std::isfinite(output_fraction)) std::printf("; measurements and output took %.1f %% of the vibration time", 100 * output_fraction);
     std::printf("\n");
     add_figures(np);
   }
 
   void add_figures(std::size_t np) {
+    if (!s_.vibrate) {
+      ctx_.figures.push_back(Figure{.name = "dem_heap_settled", .title = "The settled heap (§4.2): tan θ_c = " +
+                                                                         std::to_string(settled_.slope).substr(0, 5),
+                                    .panels = {Panel{.xlabel = "r [mm]", .ylabel = "h [mm]",
+                                                     .series = {{.x = "/heap/settled_profile_r", .y = "/heap/settled_profile",
+                                                                 .label = "settled", .x_scale = 1e3, .y_scale = 1e3}}}}});
+      return;
+    }
     Figure heap{.name = "dem_heap_profiles", .title = "Surface profiles h(r, t) (4.12)"};
     Panel p{.title = "", .xlabel = "r [mm]", .ylabel = "h [mm]"};
     const std::size_t frames = ctx_.profiles.back().second.frames();
@@ -1127,10 +1186,18 @@ class HeapRun {
                             .series = {{.x = "/observables/power_ratio/time", .y = "/observables/power_ratio/value", .label = "DEM"},
                                        {.x = "/observables/power_ratio_two_over_pi/time", .y = "/observables/power_ratio_two_over_pi/value",
                                         .label = "2/π (thesis 5.3)", .style = "dashed", .color = "red"}}});
+    power.panels.push_back({.xlabel = "", .ylabel = "−U̇_g / (M g v_vib)",
+                            .series = {{.x = "/observables/potential_rate_ratio/time", .y = "/observables/potential_rate_ratio/value",
+                                        .label = "potential energy released (fig 5.4 inset)"}}});
     power.panels.push_back({.xlabel = "t [s]", .ylabel = "grains",
                             .series = {{.x = "/observables/grains/time", .y = "/observables/grains/value", .label = "on the plate"},
                                        {.x = "/observables/outflow/time", .y = "/observables/outflow/value", .label = "left over the edge"}}});
     ctx_.figures.push_back(power);
+    if (base_force_periods_)
+      ctx_.figures.push_back(Figure{.name = "dem_heap_base_force", .title = "Force on the base grains over the last four periods (thesis fig 6.5)",
+                                    .panels = {Panel{.xlabel = "t / T", .ylabel = "F_b / (M g)",
+                                                     .series = {{.x = "/observables/base_force_periods/t_over_T",
+                                                                 .y = "/observables/base_force_periods/over_weight", .label = "DEM"}}}}});
     add_depth_figure(np);
   }
 
@@ -1181,7 +1248,7 @@ class HeapRun {
   double work_ = 0, force_sum_ = 0, previous_force_ = 0, previous_base_ = 0, previous_potential_ = 0, samples_ = 0;
   std::vector<DepthProfileSums> depth_;
   std::set<std::string> unmeasured_;     // observables a LAMMPS dump import cannot give (no invented numbers)
-  bool velocities_measured_ = true, lammps_ = false;
+  bool velocities_measured_ = true, lammps_ = false, base_force_periods_ = false;
   LammpsRunReport report_;
   FrameStore frames_;
   std::chrono::steady_clock::time_point wall_start_, last_checkpoint_ = std::chrono::steady_clock::now();
@@ -1293,6 +1360,8 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
   s.text("initial_state", "start from this settled heap instead of filling: a dem_heap run.h5 (its first snapshot) or a "
                           "LAMMPS dump custom file in d (relative to the study file); unset: fill and settle")
       .unset_by_default();
+  s.flag("vibrate", "false: settle only and end with the settled heap (its /heap numbers and one /particles snapshot, "
+                    "usable as initial_state; fig 4.2's angle of repose)").defaults(true);
   s.flag("lammps_settle", "with --engine lammps: LAMMPS fills and settles the heap too (false: vibroheap settles it and LAMMPS "
                           "vibrates it; contact histories do not cross over)").defaults(true);
   s.integer("initial_state_base_type", "1", "LAMMPS atom type of the dump's base grains, left out (the study builds its own base)")
@@ -1336,6 +1405,7 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
         h.checkpoint_seconds = p.si("checkpoint_minutes");
         h.threads = static_cast<int>(p.integer("threads"));
         h.lammps_settle = p.flag("lammps_settle");
+        h.vibrate = p.flag("vibrate");
         h.study_path = p.location().file;
         h.contact_name = p.plugin("contact").type();
         h.excitation_name = p.plugin("excitation").type();
@@ -1347,7 +1417,7 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
           if (!fs::is_regular_file(h.initial_state, ec))
             problems.add(value_problem(p, "initial_state", "no such file: " + h.initial_state));
         }
-        for (double r : p.si_list("positions"))
+        for (double r : h.vibrate ? p.si_list("positions") : std::vector<double>{})  // settle only: no profiles below the surface
           if (r <= 0 || r >= p.si("radius"))
             problems.add(value_problem(p, "positions", "each position must lie inside the base, 0 < r < radius = " +
                                                            p.shown("radius") + "; got " + value_str(Value{r * 1e3}) + " mm"));

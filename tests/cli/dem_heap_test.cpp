@@ -135,6 +135,28 @@ TEST_F(DemHeap, ReducedHeapSettlesNearTheAngleOfReposeAndRelaxes) {
       "g = f['/observables/grains/value'][()]; print(t, w, g[0], g[-1]); "
       "sys.exit(0 if 0.2 < t < 0.55 and abs(w - 1) < 5e-3 and g[-1] < g[0] else 1)";
   EXPECT_EQ(std::system(("'" VIBROHEAP_TEST_PYTHON "' -c \"" + check + "\"").c_str()), 0);
+  // The shear-band stage saw every analysis bin and accounted for each: an estimate or a reason.
+  const std::string shear =
+      "import h5py, sys; f = h5py.File('" + (dir_ / "out/run.h5").string() +
+      "'); a = f['/analysis/shear_band'].attrs; n = f['/analysis/shear_band/thickness'].size; "
+      "k = sum(int(a[x]) for x in ('estimates', 'no_estimate_thin_layer', 'no_estimate_too_few_points', 'no_estimate_fit_failed')); "
+      "print(n, k); sys.exit(0 if n == k == f['/analysis/h/slope'].size and n > 0 else 1)";
+  EXPECT_EQ(std::system(("'" VIBROHEAP_TEST_PYTHON "' -c \"" + shear + "\"").c_str()), 0);
+}
+
+// vibrate = false (fig 4.2): the run settles, ends with the settled heap as its one snapshot, writes
+// no profiles in time (nothing to analyse), and that heap starts a vibrated run.
+TEST_F(DemHeap, SettleOnlyRunEndsWithTheSettledHeapForLaterRuns) {
+  const Result r = run("run " + kReduced + " --set vibrate=false --out settled");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string check =
+      "import h5py, sys; f = h5py.File('" + (dir_ / "settled/run.h5").string() +
+      "'); t = float(f['/heap'].attrs['tan_repose']); c = f['/particles/grains/count/value'][()]; "
+      "print(t, c); sys.exit(0 if 0.2 < t < 0.55 and len(c) == 1 and c[0] > 100 and '/profiles' not in f "
+      "and '/analysis' not in f and 'heap/power_ratio_after_ramp' not in [x.decode() for x in f['/summary/name'][()]] else 1)";
+  EXPECT_EQ(std::system(("'" VIBROHEAP_TEST_PYTHON "' -c \"" + check + "\"").c_str()), 0);
+  const Result shaken = run("run " + kReduced + " --set initial_state=settled/run.h5 --out shaken");
+  EXPECT_EQ(shaken.code, 0) << shaken.err;
 }
 
 TEST_F(DemHeap, TooLargeTimeStepIsRefusedWithTheFix) {
