@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <fstream>
 #include <cstring>
 #include <random>
 #include <sstream>
@@ -157,6 +158,39 @@ TEST_F(DemHeap, SettleOnlyRunEndsWithTheSettledHeapForLaterRuns) {
   EXPECT_EQ(std::system(("'" VIBROHEAP_TEST_PYTHON "' -c \"" + check + "\"").c_str()), 0);
   const Result shaken = run("run " + kReduced + " --set initial_state=settled/run.h5 --out shaken");
   EXPECT_EQ(shaken.code, 0) << shaken.err;
+}
+
+// The instruction set and compiler that the doubles of a run depend on (FMA contraction, vector
+// width): a stored reference is bitwise only where they are the same.
+std::string build_signature() {
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line, flags;
+  while (std::getline(cpu, line))
+    if (line.rfind("flags", 0) == 0) break;
+  for (const char* isa : {"avx512f", "avx2", "fma"})
+    if ((" " + line + " ").find(std::string(" ") + isa + " ") != std::string::npos) flags += std::string(" ") + isa;
+  return std::string("compiler ") + __VERSION__ + "\nisa" + flags + "\n";
+}
+
+// Issue 15: the same seed gives bitwise the run file of tests/data/dem_heap_2d_reduced (made before
+// the DEM run moved into the framework), except for datasets added since and the /summary table.
+// Regenerate only on purpose, after a change meant to alter the physics:
+//   VIBROHEAP_REGENERATE_REFERENCE=1 build/tests/cli_tests --gtest_filter=DemHeap.SameSeedGivesTheStoredReferenceRun
+TEST_F(DemHeap, SameSeedGivesTheStoredReferenceRun) {
+  const fs::path reference = VIBROHEAP_SOURCE_DIR "/tests/data/dem_heap_2d_reduced";
+  const Result r = run("run " + kReduced + " --out now");
+  ASSERT_EQ(r.code, 0) << r.err;
+  if (std::getenv("VIBROHEAP_REGENERATE_REFERENCE")) {
+    fs::copy_file(dir_ / "now/run.h5", reference / "run.h5", fs::copy_options::overwrite_existing);
+    std::ofstream(reference / "build.txt") << build_signature();
+    GTEST_SKIP() << "regenerated " << reference;
+  }
+  std::stringstream stored;
+  stored << std::ifstream(reference / "build.txt").rdbuf();
+  if (stored.str() != build_signature())
+    GTEST_SKIP() << "the reference was made by another compiler or instruction set (" << stored.str() << " vs "
+                 << build_signature() << "); its bits do not carry over: regenerate it (see the comment above)";
+  EXPECT_EQ(python("h5_compare.py", "'" + (reference / "run.h5").string() + "' '" + (dir_ / "now/run.h5").string() + "' --ignore /summary"), 0);
 }
 
 TEST_F(DemHeap, TooLargeTimeStepIsRefusedWithTheFix) {

@@ -1,18 +1,21 @@
 #!/usr/bin/python3
 """Exit 0 when two vibroheap run files hold bitwise-equal datasets (NaN equal to NaN) and every
 time axis is strictly increasing (no frame measured twice); print what differs otherwise.
-usage: h5_compare.py A.h5 B.h5"""
+Datasets only in B are allowed (a newer run may measure more); `--ignore PREFIX` skips A's
+datasets under PREFIX (e.g. /summary, a table that grows with every new headline number).
+usage: h5_compare.py A.h5 B.h5 [--ignore PREFIX ...]"""
 import sys
 
 import h5py
 import numpy as np
 
 a, b = h5py.File(sys.argv[1], 'r'), h5py.File(sys.argv[2], 'r')
+ignored = [sys.argv[k + 1].strip('/') for k in range(3, len(sys.argv) - 1) if sys.argv[k] == '--ignore']
 problems = []
 
 
 def check(name, obj):
-    if not isinstance(obj, h5py.Dataset):
+    if not isinstance(obj, h5py.Dataset) or any(name == p or name.startswith(p + '/') for p in ignored):
         return
     if name not in b:
         problems.append(f'{name}: missing from {sys.argv[2]}')
