@@ -45,13 +45,20 @@ DataTable read_analysis_table(const std::filesystem::path& file, const std::stri
     throw Error(ErrorCategory::kUsage, "'" + file.string() + "' has no " + g +
                                            ": run the profile analysis first (an [analysis] table, or `vibroheap analyze`)");
   DataTable t;
-  std::vector<std::size_t> shape;
   const std::vector<double> positions = in.read_reals(g + "/positions");
-  for (const char* name : {"slope", "height", "flux", "mean_velocity", "surface_velocity", "surface_correlation"}) {
-    t.columns[name] = in.read_reals(g + "/" + name, &shape);
+  std::vector<std::size_t> slope_shape;
+  in.read_reals(g + "/slope", &slope_shape);
+  // Every [position × bin] dataset of the group is a column (the profile analysis's, the
+  // shear-band stage's), flattened row by row as the fits read them.
+  for (const std::string& name : in.members(g)) {
+    if (in.is_group(g + "/" + name)) continue;
+    std::vector<std::size_t> shape;
+    std::vector<double> values = in.read_reals(g + "/" + name, &shape);
+    if (shape != slope_shape) continue;
+    t.columns[name] = std::move(values);
     t.units[name] = in.string_attribute(g + "/" + name, "unit");
   }
-  const std::size_t bins = shape.size() == 2 ? shape[1] : 0;
+  const std::size_t bins = slope_shape.size() == 2 ? slope_shape[1] : 0;
   for (double x : positions) t.columns["position"].insert(t.columns["position"].end(), bins, x);
   t.units["position"] = "m";
   return t;

@@ -15,8 +15,9 @@ struct DataTable {
   const std::vector<double>& column(const std::string& name, const std::string& who) const;
 };
 
-// /analysis/<label>/{slope, height, flux, mean_velocity, surface_velocity, ...} of a run file,
-// flattened over [position × bin], with a `position` column.
+// Every [position × bin] dataset of a run file's /analysis/<label> (slope, height, flux,
+// mean_velocity, ...; the shear band's surface_velocity, thickness, ratio, ...) as a column,
+// flattened row by row, with a `position` column.
 DataTable read_analysis_table(const std::filesystem::path& file, const std::string& label);
 // A CSV of named columns: optional '# units: name=unit, ...' (1, m, mm, um, m/s, mm/s, m^2/s,
 // mm^2/s), a header of names, rows of numbers; converted to SI. Errors carry file:line:col.
