@@ -17,6 +17,7 @@ add_library(vibroheap_framework
   src/core/registry.cpp
   src/core/units.cpp
   src/config/study_file.cpp
+  src/io/frame_store.cpp
   src/io/output_file.cpp
   src/analysis/data_table.cpp
   src/analysis/depth_profiles.cpp

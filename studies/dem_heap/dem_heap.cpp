@@ -31,6 +31,7 @@
 #include "vibroheap/dem/lammps_dump.hpp"
 #include "vibroheap/dem/xdmf.hpp"
 #include "vibroheap/excitation/excitation.hpp"
+#include "vibroheap/io/frame_store.hpp"
 #include "vibroheap/io/output_file.hpp"
 #include "vibroheap/study/study.hpp"
 
@@ -71,70 +72,6 @@ const std::pair<const char*, const char*> kObservables[] = {
     {"base_force", "N"},     {"vibration_power", "W"}, {"power_ratio", "1"}, {"potential_energy", "J"},
     {"potential_rate", "W"}, {"kinetic_energy", "J"},  {"grains", "1"},      {"outflow", "1"},
     {"vibration_velocity", "m/s"}, {"potential_rate_ratio", "1"}};
-
-// Rows measured since the last checkpoint, by channel; each checkpoint writes them to a segment.
-struct Channel {
-  std::vector<double> data;
-  std::vector<std::size_t> row_shape;
-  std::string unit;
-  std::size_t rows = 0;
-};
-class FrameStore {
- public:
-  void define(const std::string& name, std::vector<std::size_t> row_shape, std::string unit) {
-    channels_[name] = Channel{{}, std::move(row_shape), std::move(unit), 0};
-  }
-  void append(const std::string& name, std::span<const double> row) {
-    Channel& c = channels_.at(name);
-    c.data.insert(c.data.end(), row.begin(), row.end());
-    ++c.rows;
-  }
-  void append(const std::string& name, double value) { append(name, std::span<const double>(&value, 1)); }
-  bool empty() const {
-    for (const auto& [name, c] : channels_)
-      if (c.rows) return false;
-    return true;
-  }
-  void write(OutputFile& out) const {
-    for (const auto& [name, c] : channels_) {
-      std::vector<std::size_t> shape{c.rows};
-      shape.insert(shape.end(), c.row_shape.begin(), c.row_shape.end());
-      out.write("/" + name, std::span<const double>(c.data), c.unit, shape);
-    }
-  }
-  void clear() {
-    for (auto& [name, c] : channels_) {
-      c.data.clear();
-      c.rows = 0;
-    }
-  }
-  // Appends the rows of a segment file this store (or one with the same channels) wrote.
-  void append_file(const InputFile& in) {
-    for (auto& [name, c] : channels_) {
-      std::vector<std::size_t> shape;
-      const std::vector<double> rows = in.read_reals("/" + name, &shape);
-      c.data.insert(c.data.end(), rows.begin(), rows.end());
-      c.rows += shape.empty() ? 0 : shape[0];
-    }
-  }
-  // Appends all rows of `other` (same channels).
-  void append_all(const FrameStore& other) {
-    for (const auto& [name, c] : other.channels_) {
-      Channel& target = channels_.at(name);
-      target.data.insert(target.data.end(), c.data.begin(), c.data.end());
-      target.rows += c.rows;
-    }
-  }
-  const Channel& operator[](const std::string& name) const { return channels_.at(name); }
-  FrameStore empty_copy() const {
-    FrameStore s = *this;
-    s.clear();
-    return s;
-  }
-
- private:
-  std::map<std::string, Channel> channels_;
-};
 
 template <int D>
 class HeapRun {
