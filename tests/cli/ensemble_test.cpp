@@ -144,6 +144,20 @@ TEST_F(Cli, ShardsPartitionTheSweepAndCollectJoinsThem) {
   EXPECT_EQ(run("run " + kStudy + " --out s --shard 3/3" + sweep).code, 2);
 }
 
+// Rebuilding vibroheap while a sweep runs replaced the executable file; every point started after
+// that failed with exit 127 (the sweep exec'd the path of a deleted file). Points run the sweep's
+// own image now, whatever happens to the file.
+TEST_F(Cli, ASweepWhoseExecutableIsRemovedMidRunStillRunsEveryPoint) {
+  fs::copy_file(VIBROHEAP_BINARY, dir_ / "vh");
+  fs::permissions(dir_ / "vh", fs::perms::owner_all);
+  write("sweep.sh", "./vh run " + kStudy + " --out s --sweep laws.0.efficiency=0.05,0.06,0.07 --jobs 1 --no-plot -q >out.txt 2>err.txt &\n"
+                    "pid=$!\nwhile [ ! -d s/points ]; do sleep 0.02; done\nrm vh\nwait $pid\necho $? > rc.txt\n");
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && bash sweep.sh").c_str()), 0);
+  EXPECT_EQ(slurp(dir_ / "rc.txt"), "0\n") << slurp(dir_ / "err.txt");
+  EXPECT_FALSE(fs::exists(dir_ / "vh"));
+  EXPECT_EQ(read_csv(dir_ / "s/ensemble.csv").at("status"), std::vector<std::string>(3, "done"));
+}
+
 TEST_F(Cli, ASweepKilledWhileTwoPointsRunFinishesOnRerunWithoutRerunningFinishedPoints) {
   // Four short DEM points, two at a time; the sweep is killed with SIGKILL once two points have
   // finished and the next two run. Its points get SIGTERM from the kernel and checkpoint.

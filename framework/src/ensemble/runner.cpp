@@ -33,8 +33,13 @@ using nlohmann::json;
 
 std::filesystem::path own_executable() {
   std::error_code ec;
-  auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
   if (ec) throw Error(ErrorCategory::kRuntime, "cannot find the vibroheap executable (/proc/self/exe): " + ec.message());
+  // A rebuild while the sweep runs replaces the file: the link then ends in " (deleted)". The
+  // points still run this sweep's binary (spawn execs /proc/self/exe); the path is for point.json.
+  const std::string deleted = " (deleted)";
+  if (exe.size() > deleted.size() && exe.compare(exe.size() - deleted.size(), deleted.size(), deleted) == 0)
+    exe.resize(exe.size() - deleted.size());
   return exe;
 }
 
@@ -115,7 +120,9 @@ pid_t spawn(const std::vector<std::string>& command, const std::filesystem::path
     std::vector<char*> argv;
     for (const auto& a : command) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    execv(argv[0], argv.data());
+    // The running image, even if its file was replaced since (a rebuild during the sweep): every
+    // point runs the same code as the sweep that started it.
+    execv("/proc/self/exe", argv.data());
     std::fprintf(stderr, "cannot run %s: %s\n", argv[0], std::strerror(errno));
     _exit(127);
   }
