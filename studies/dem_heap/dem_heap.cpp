@@ -1057,8 +1057,10 @@ class HeapRun {
     out.set_attribute("/heap", "settle_time", settled_.time * s_.units.time(), "s");
     out.set_attribute("/heap", "settle_kinetic_energy_per_grain", settled_.ke, "m g d");
     out.set_attribute("/heap", "dt_settle", settle_dt_, "sqrt(d/g)");
-    out.set_attribute("/heap", "dt_vibration", vibration_dt_, "sqrt(d/g)");
-    out.set_attribute("/heap", "steps_per_period", static_cast<std::int64_t>(steps_per_period_));
+    if (vibrated) {
+      out.set_attribute("/heap", "dt_vibration", vibration_dt_, "sqrt(d/g)");
+      out.set_attribute("/heap", "steps_per_period", static_cast<std::int64_t>(steps_per_period_));
+    }
     // The team that ran most of this session's steps (a resumed finished run takes none: what was
     // asked), and what was asked: the engine uses fewer threads while they are faster.
     out.set_attribute("/heap", lammps_ ? "ranks" : "threads", static_cast<std::int64_t>(end.team));
@@ -1079,7 +1081,7 @@ class HeapRun {
     out.set_attribute("/heap", "wall_time_this_session", wall, "s");
     // What the measurements, segments and checkpoints cost while vibrating (this session).
     const double output_fraction = vibration_seconds_ > 0 ? output_seconds_ / vibration_seconds_ : std::nan("");
-    out.set_attribute("/heap", "output_time_fraction", output_fraction, "1");
+    if (std::isfinite(output_fraction)) out.set_attribute("/heap", "output_time_fraction", output_fraction, "1");
     const auto left = static_cast<double>(end.left);
     if (vibrated && settled_.grains) {
       out.set_attribute("/heap", "outflow_fraction", left / double(settled_.grains), "1");

@@ -145,6 +145,20 @@ TEST_F(DemHeap, ReducedHeapSettlesNearTheAngleOfReposeAndRelaxes) {
   EXPECT_EQ(std::system(("'" VIBROHEAP_TEST_PYTHON "' -c \"" + shear + "\"").c_str()), 0);
 }
 
+// `vibroheap analyze` of a DEM run file runs the shear-band stage on its stored depth profiles and
+// gives the run's own numbers.
+TEST_F(DemHeap, AnalyzeOfARunFileRepeatsTheShearBandStage) {
+  ASSERT_EQ(run("run " + kReduced + " --out out").code, 0);
+  const Result a = run("analyze out/run.h5 --positions 2,4,6 --set slope_window=3 --set surface_velocity=false --out again --no-plot -q");
+  ASSERT_EQ(a.code, 0) << a.err;
+  const std::string check =
+      "import h5py, numpy as np, sys; a = h5py.File('" + (dir_ / "out/run.h5").string() + "'); b = h5py.File('" +
+      (dir_ / "again/run.h5").string() + "'); g = '/analysis/shear_band/'; "
+      "same = all(np.array_equal(a[g + n][()], b[g + n][()], equal_nan=True) for n in ('thickness', 'surface_velocity', 'ratio', 'slope')); "
+      "sys.exit(0 if same and a[g + 'thickness'].size > 0 else 1)";
+  EXPECT_EQ(std::system(("'" VIBROHEAP_TEST_PYTHON "' -c \"" + check + "\"").c_str()), 0);
+}
+
 // vibrate = false (fig 4.2): the run settles, ends with the settled heap as its one snapshot, writes
 // no profiles in time (nothing to analyse), and that heap starts a vibrated run.
 TEST_F(DemHeap, SettleOnlyRunEndsWithTheSettledHeapForLaterRuns) {

@@ -180,6 +180,26 @@ std::vector<DerivedValue> read_derived_values(const std::filesystem::path& file)
   return values;
 }
 
+// The depth profiles a dem_heap run file stores (/observables/velocity_profile and
+// packing_fraction_profile, [frame × position × depth]); none for other files.
+std::optional<DepthProfiles> read_depth_profiles(const std::filesystem::path& file) {
+  if (file.extension() != ".h5") return std::nullopt;
+  const InputFile in(file);
+  const std::string v = "/observables/velocity_profile", phi = "/observables/packing_fraction_profile";
+  if (!in.exists(v + "/value") || !in.exists(v + "/depth") || !in.exists(phi + "/value")) return std::nullopt;
+  DepthProfiles d;
+  d.positions = in.read_reals(v + "/positions");
+  d.depth = in.read_reals(v + "/depth");
+  d.times = in.read_reals(v + "/time");
+  d.velocity = in.read_reals(v + "/value");
+  d.packing_fraction = in.read_reals(phi + "/value");
+  if (d.depth.size() < 2 || d.velocity.size() != d.times.size() * d.positions.size() * d.depth.size() ||
+      d.packing_fraction.size() != d.velocity.size())
+    return std::nullopt;
+  d.grain_diameter = d.depth[1] - d.depth[0];  // bins of one grain diameter
+  return d;
+}
+
 }  // namespace
 
 void prepare_out_dir(const RunOptions& options) {
@@ -297,7 +317,13 @@ RunResult analyze_file(const std::filesystem::path& file, const std::string& gro
     out.set_attribute("/parameters", "source", file.string() + (file.extension() == ".csv" ? "" : ":" + group));
     write_profiles(out, "/profiles/h", seq);
     std::vector<Figure> figures;
-    analyzer->analyze(seq, "h", out, figures);
+    const DataTable table = analyzer->analyze(seq, "h", out, figures);
+    // A DEM run file holds its depth profiles: the shear-band stage runs on them as in the run.
+    std::vector<SummaryEntry> summary;
+    if (const auto depth = read_depth_profiles(file); depth && analysis.has("shear_band") && analysis.flag("shear_band"))
+      run_shear_band(table, *depth, ShearBandOptions{analysis.real("shear_band_friction")}, read_derived_values(file), registry, out,
+                     figures, summary);
+    write_summary(out, summary);
     out.set_attribute("/figures", "spec", figures_to_json(figures));
     out.commit();
   }

@@ -138,8 +138,10 @@ void run_shear_band(const DataTable& analysis, const DepthProfiles& depth, const
   const std::size_t nb = rows / np;
   for (std::size_t p = 0; p < np; ++p)
     if (std::fabs(position[p * nb] - depth.positions[p]) > 1e-9) {
-      std::printf("shear band: not measured (the analysis positions are not the depth profiles' positions; leave the "
-                  "analysis's positions unset to follow the study's)\n");
+      std::string at;
+      for (double r : depth.positions) at += (at.empty() ? "" : ", ") + fixed2(r * 1e3) ;
+      std::printf("shear band: not measured (the analysis positions are not the depth profiles' %s mm; analyse at those: "
+                  "`--positions` of vibroheap analyze, or leave a study's analysis positions unset)\n", at.c_str());
       out.set_attribute(g, "not_measured", std::string("the analysis positions differ from the depth profiles' positions"));
       return;
     }
