@@ -182,9 +182,9 @@ double si(const Column& c, double v) {
   return f ? v * *f : v;
 }
 
-std::string shown_value(double v) {
+std::string shown_value(double v, int digits = 6) {
   char text[32];
-  std::snprintf(text, sizeof text, "%.6g", v);
+  std::snprintf(text, sizeof text, "%.*g", digits, v);
   return text;
 }
 
@@ -381,6 +381,7 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
   // [[ensemble_fits]]: a model fitted to result columns across points, or to the pooled analysis
   // tables of every point.
   std::map<std::string, std::string> fit_groups;  // name → /fits/<name>/<model>
+  std::map<std::string, std::string> fit_labels;  // name → "name: A = … ± …, …" for the legends
   for (std::size_t i = 0; i < sweep.spec.fits.size(); ++i) {
     const ConfigNode& node = sweep.spec.fits[i];
     const std::string path = "ensemble_fits." + std::to_string(i);
@@ -467,8 +468,13 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
     if (data.columns.empty() || data.columns.begin()->second.empty())
       refuse(node.where, path + ": no finished point has data for this fit (" + std::to_string(done_count) + " points finished)");
     const FitData fit_data{&data, nullptr, &progress};
-    run_fits({model}, fit_data, name, registry, out, figures, &summary);
+    const FitResult r = run_fits({model}, fit_data, name, registry, out, figures, &summary).at(0);
     fit_groups[name] = "/fits/" + name + "/" + model.type();
+    // The legend of figures that draw this fit: its free parameters with their 1σ.
+    std::string values;
+    for (std::size_t k = 0; k < r.names.size(); ++k)
+      if (!r.fixed[k]) values += (values.empty() ? ": " : ", ") + r.names[k] + " = " + shown_value(r.value[k], 3) + " ± " + shown_value(r.stddev[k], 2);
+    fit_labels[name] = name + values;
   }
 
   // [[ensemble_figures]]: a result against a swept key (seed means ± 1σ), curves of every point.
@@ -538,7 +544,9 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
         out.write(rg + "/x", std::span<const double>(rx), "see x");
         out.write(rg + "/y", std::span<const double>(ry), "see y");
         out.write(rg + "/sigma", std::span<const double>(rs), "see y");
-        panel.series.push_back({.x = rg + "/x", .y = rg + "/y", .label = label + " " + shown_value(value) + " ± " + shown_value(sigma),
+        // A band with σ = 0 is a line: its label is the value alone.
+        const std::string shown = shown_value(value) + (sigma > 0 ? " ± " + shown_value(sigma) : "");
+        panel.series.push_back({.x = rg + "/x", .y = rg + "/y", .label = label.find(shown) == std::string::npos ? label + " " + shown : label,
                                 .x_scale = x_scale, .y_scale = y_scale, .style = "band", .color = "#d95f02", .yerr = rg + "/sigma"});
       }
     }
@@ -550,7 +558,7 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
         refuse(node.where, path + ".fit = \"" + fit + "\" is not the name of an [[ensemble_fits]] entry",
                {"ensemble fits: " + (known.empty() ? std::string("(none)") : join(known))});
       }
-      panel.series.push_back({.x = it->second + "/curve_x", .y = it->second + "/curve_y", .label = fit + " fit",
+      panel.series.push_back({.x = it->second + "/curve_x", .y = it->second + "/curve_y", .label = fit_labels.at(fit),
                               .x_scale = x_scale, .y_scale = y_scale, .style = "line", .color = "black"});
     }
     if (curve) {
