@@ -955,7 +955,7 @@ class HeapRun {
     const bool vibrated = s_.vibrate;  // false: a settle-only run (fig 4.2) has only the settled heap
     const bool powered = vibrated && !unmeasured_.count("power_ratio");
     const std::size_t np = vibrated ? s_.positions.size() : 0, nb = s_.depth_bins;
-    double mean_ratio = std::nan("");
+    double mean_ratio = std::nan(""), mean_potential_ratio = std::nan("");
     // Surface profiles: the analysis pipeline and the fits read /profiles/h.
     ProfileSequence seq;
     seq.geometry = D == 2 ? Geometry::kPlanar : Geometry::kAxisymmetric;
@@ -1016,15 +1016,19 @@ class HeapRun {
         out.set_attribute("/observables/base_force_periods", "start", from, "s");
         base_force_periods_ = true;
       }
-      const auto& ratio = all["observables/power_ratio"].data;
-      double ratio_sum = 0;
-      std::size_t ratio_n = 0;
-      for (std::size_t k = 0; k < ratio.size(); ++k)
-        if (t[k] > 0 && std::isfinite(ratio[k])) {
-          ratio_sum += ratio[k];
-          ++ratio_n;
-        }
-      mean_ratio = ratio_n ? ratio_sum / double(ratio_n) : std::nan("");
+      // Means over the periods after the ramp (t > 0).
+      auto mean_after_ramp = [&](const std::vector<double>& v) {
+        double sum = 0;
+        std::size_t n = 0;
+        for (std::size_t k = 0; k < v.size(); ++k)
+          if (t[k] > 0 && std::isfinite(v[k])) {
+            sum += v[k];
+            ++n;
+          }
+        return n ? sum / double(n) : std::nan("");
+      };
+      mean_ratio = mean_after_ramp(all["observables/power_ratio"].data);
+      mean_potential_ratio = mean_after_ramp(all["observables/potential_rate_ratio"].data);
     }  // vibrated
     // Particle snapshots (H5MD; rows beyond each frame's count are NaN, ids −1).
     const auto& st = all["snapshot/time"].data;
@@ -1071,6 +1075,9 @@ class HeapRun {
       out.set_attribute("/observables/power_ratio", "mean_after_ramp", mean_ratio);
       out.set_attribute("/heap", "power_ratio_after_ramp", mean_ratio, "1");
       ctx_.summarize("heap/power_ratio_after_ramp", mean_ratio, std::nan(""), "1", std::nan(""), "W'_vib/(M g v_vib) after the ramp (5.2)");
+      out.set_attribute("/heap", "potential_rate_ratio_after_ramp", mean_potential_ratio, "1");
+      ctx_.summarize("heap/potential_rate_ratio_after_ramp", mean_potential_ratio, std::nan(""), "1", std::nan(""),
+                     "−U̇_g/(M g v_vib) after the ramp: the potential energy released against the vibration's power (fig 5.4 inset)");
     } else if (vibrated) {
       std::string names;
       for (const auto& n : unmeasured_) names += (names.empty() ? "" : ", ") + n;
