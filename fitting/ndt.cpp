@@ -24,11 +24,30 @@ class NdtFit final : public FittingModel {
     const double v = options_.si("vibration_velocity"), mu = options_.real("friction");
     const bool fix_mu = options_.flag("fix_friction");
     pr.parameters = {schema_parameter(options_, "efficiency"), schema_parameter(options_, "friction", fix_mu)};
+    // With μ fixed, rows at or beyond it have no finite NDT velocity: an error, or left out and counted.
+    std::size_t steep = 0;
+    if (fix_mu && options_.text("steep") == "drop") {
+      Problem kept = pr;
+      kept.x.clear();
+      kept.y.clear();
+      kept.sigma.clear();
+      for (std::size_t i = 0; i < pr.x.size(); ++i) {
+        if (pr.x[i] >= mu) {
+          ++steep;
+          continue;
+        }
+        kept.x.push_back(pr.x[i]);
+        kept.y.push_back(pr.y[i]);
+        if (!pr.sigma.empty()) kept.sigma.push_back(pr.sigma[i]);
+      }
+      pr = std::move(kept);
+    }
     check_problem(pr, options_);
     bound_critical_slope(pr, 1, options_, "friction", "μ", "fix_friction");
     if (fix_mu) pr.parameters[0].initial = linear_start(pr, [&](double s) { return Ndt::mean_velocity(s, 1.0, mu, v); });
     FitResult r = solve<2>(pr, NdtCurve{v});
     r.extras.emplace_back("vibration_velocity_m_per_s", v);
+    if (steep) r.extras.emplace_back("rows_at_or_above_friction_left_out", double(steep));
     return r;
   }
 
@@ -46,6 +65,9 @@ VIBROHEAP_PLUGIN(fitting_model, ndt) {
   s.real("friction", "1", "μ: the fixed value, or the start value when free (tan θ_c = 0.45 for material 1)").defaults(0.45).greater_than(0);
   s.flag("fix_friction", "keep μ fixed (as the thesis does with μ = tan θ_c) or fit it with c").defaults(true);
   s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the data (A = 0.04 mm, f = 200 Hz: 50.27); follows the study's excitation, typed only for data without one (a lab CSV)").defaults(kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
+  s.choice("steep", {"error", "drop"}, "with μ fixed, rows whose slope reaches μ (where the law diverges): an error, or "
+                                      "left out and counted (a DEM heap's first bins may be steeper than the thesis's μ = 0.29)")
+      .defaults(std::string("error"));
   s.text("x", "data column of slopes").defaults(std::string("slope"));
   s.text("y", "data column of depth-averaged velocities [m/s]").defaults(std::string("mean_velocity"));
   fitting::add_common_options(s);

@@ -144,6 +144,25 @@ TEST_F(Cli, ShardsPartitionTheSweepAndCollectJoinsThem) {
   EXPECT_EQ(run("run " + kStudy + " --out s --shard 3/3" + sweep).code, 2);
 }
 
+// A fit that cannot be made fails the command (exit 3) but no longer costs the run: run.h5 holds
+// the measurements and the reason; a sweep runs such a point again instead of taking it as done.
+TEST_F(Cli, AFailedFitKeepsTheRunsMeasurementsAndItsSweepPointIsRunAgain) {
+  const std::string steep = " --set fits.0.fix_friction=true --set fits.0.friction=0.1 --no-plot -q";
+  const Result r = run("run " + kStudy + " --out one" + steep);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("the data reach slope"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("note: the run's measurements are saved in one/run.h5"), std::string::npos) << r.err;
+  ASSERT_TRUE(fs::exists(dir_ / "one/run.h5"));
+  const vibroheap::InputFile in(dir_ / "one/run.h5");
+  EXPECT_TRUE(in.exists("/profiles/h_ndt/value"));
+  EXPECT_NE(in.string_attribute("/fits", "failed").find("the data reach slope"), std::string::npos);
+  const std::string sweep = " --sweep laws.0.efficiency=0.05,0.06" + steep;
+  EXPECT_EQ(run("run " + kStudy + " --out s" + sweep).code, 4);
+  EXPECT_EQ(read_csv(dir_ / "s/ensemble.csv").at("status"), std::vector<std::string>(2, "failed"));
+  const Result again = run("run " + kStudy + " --out s" + sweep);
+  EXPECT_NE(again.err.find("2 of 2 sweep points failed"), std::string::npos) << again.err;  // both ran again
+}
+
 // Rebuilding vibroheap while a sweep runs replaced the executable file; every point started after
 // that failed with exit 127 (the sweep exec'd the path of a deleted file). Points run the sweep's
 // own image now, whatever happens to the file.

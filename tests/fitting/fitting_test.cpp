@@ -198,6 +198,13 @@ TEST(Fitting, BadDataIsAClearError) {
             "error: fit.toml:2:12: friction = 0.45: the data reach slope 0.47 >= μ = 0.45 (fixed), where the law "
             "diverges; fit it (fix_friction = false) or leave those points out\n");
   EXPECT_EQ(category, ErrorCategory::kPhysics);
+  // steep = "drop" leaves such rows out, counts them, and fits the rest exactly.
+  const FitResult kept = fit("type = \"ndt\"\nfriction = 0.45\nsteep = \"drop\"\n", steep);
+  EXPECT_EQ(kept.x.size(), 9u);
+  EXPECT_NEAR(kept.value[0] / 0.068, 1.0, 1e-8);
+  bool counted = false;
+  for (const auto& [name, value] : kept.extras) counted = counted || (name == "rows_at_or_above_friction_left_out" && value == 1);
+  EXPECT_TRUE(counted);
 
   DataTable two = synthetic(cases()[0], 2, 0.0, 1);
   EXPECT_EQ(error_of("type = \"ndt\"\nfix_friction = false\n", two),

@@ -343,11 +343,15 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
     }
     std::error_code ec;
     if (std::filesystem::exists(point_dir / "run.h5", ec)) {
-      status = "done";
+      // A failed fit leaves the measurements in run.h5: they go into the row, the point stays failed.
+      const bool failed_fit = run_has_failed_fit(point_dir / "run.h5");
+      status = failed_fit ? "failed" : "done";
       try {
         read_point_results(point_dir / "run.h5", row, table);
-        done[row] = true;
-        ++done_count;
+        if (!failed_fit) {
+          done[row] = true;
+          ++done_count;
+        }
       } catch (const Error& e) {
         status = "unreadable";
         if (!quiet) std::fprintf(stderr, "warning: sweep point %s: %s\n", p.name.c_str(), e.what());

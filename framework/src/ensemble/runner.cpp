@@ -80,11 +80,24 @@ void claim_directory(const SweepOptions& options, const json& wanted) {
   write_file_atomically(path, wanted.dump(2) + "\n");
 }
 
+}  // namespace
+
+bool run_has_failed_fit(const std::filesystem::path& run_file) {
+  try {
+    return !InputFile(run_file).string_attribute("/fits", "failed").empty();
+  } catch (const Error&) {
+    return false;  // no /fits, or no failure recorded
+  }
+}
+
+namespace {
+
 enum class PointState { kDone, kResume, kRun };
 
 PointState point_state(const std::filesystem::path& dir) {
   std::error_code ec;
-  if (std::filesystem::exists(dir / "run.h5", ec)) return PointState::kDone;
+  // A run whose fit failed keeps its measurements in run.h5 but is not finished: run it again.
+  if (std::filesystem::exists(dir / "run.h5", ec) && !run_has_failed_fit(dir / "run.h5")) return PointState::kDone;
   if (std::filesystem::exists(dir / "checkpoint.h5", ec)) {
     try {
       if (InputFile(dir / "checkpoint.h5").string_attribute("/study/texts", "phase") != "done") return PointState::kResume;

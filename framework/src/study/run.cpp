@@ -281,20 +281,31 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     out.set_attribute("/parameters", "overrides", Json(file.overrides).dump());
     const std::vector<DerivedValue> derived = derived_values(config, registry);
     write_derived_values(out, derived);
-    if (config.has("analysis")) {
-      const ParameterSet& analysis_options = config.plugin("analysis");
-      const auto analysis = registry.create<Analysis>(analysis_options, ctx.seed);
-      for (const auto& [label, seq] : ctx.profiles) {
-        const DataTable table = analysis->analyze(seq, label, out, ctx.figures);
-        if (config.has("fits"))
-          run_fits(config.plugins("fits"), FitData{&table, &seq, &progress}, label, registry, out, ctx.figures, &ctx.summary);
-        for (const auto& [depth_label, depth] : ctx.depth_profiles)
-          if (depth_label == label && analysis_options.has("shear_band") && analysis_options.flag("shear_band")) {
-            throw_if_interrupted("the shear-band stage");
-            run_shear_band(table, depth, ShearBandOptions{analysis_options.real("shear_band_friction")}, derived, registry, out,
-                           ctx.figures, ctx.summary);
-          }
+    // A fit that cannot be made (too few points, data beyond a fixed μ) must not cost the run: its
+    // file is committed with what was measured, and the error still fails the command.
+    try {
+      if (config.has("analysis")) {
+        const ParameterSet& analysis_options = config.plugin("analysis");
+        const auto analysis = registry.create<Analysis>(analysis_options, ctx.seed);
+        for (const auto& [label, seq] : ctx.profiles) {
+          const DataTable table = analysis->analyze(seq, label, out, ctx.figures);
+          if (config.has("fits"))
+            run_fits(config.plugins("fits"), FitData{&table, &seq, &progress}, label, registry, out, ctx.figures, &ctx.summary);
+          for (const auto& [depth_label, depth] : ctx.depth_profiles)
+            if (depth_label == label && analysis_options.has("shear_band") && analysis_options.flag("shear_band")) {
+              throw_if_interrupted("the shear-band stage");
+              run_shear_band(table, depth, ShearBandOptions{analysis_options.real("shear_band_friction")}, derived, registry, out,
+                             ctx.figures, ctx.summary);
+            }
+        }
       }
+    } catch (const ConfigError& e) {
+      out.set_attribute("/fits", "failed", std::string(e.what()));
+      write_summary(out, ctx.summary);
+      out.commit();
+      std::fprintf(stderr, "note: the run's measurements are saved in %s (without the failed fit); fit them again with "
+                           "`vibroheap fit MODEL %s --set ...`\n", result.data_file.c_str(), result.data_file.c_str());
+      throw;
     }
     write_summary(out, ctx.summary);
     if (!ctx.figures.empty()) out.set_attribute("/figures", "spec", figures_to_json(ctx.figures));

@@ -115,6 +115,7 @@ ExponentialProfileEstimate fit_exponential_profile(const std::vector<double>& de
     e.thickness = r.value[1] * 1e-3;
     e.thickness_sigma = r.stddev[1] * 1e-3;
   } catch (const Error& err) {
+    if (err.category() == interrupt_category()) throw;  // Ctrl-C stops the stage, it is no failed fit
     e.no_estimate = std::string("the fit failed: ") + err.what();
   }
   return e;

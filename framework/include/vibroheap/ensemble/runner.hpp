@@ -28,6 +28,10 @@ struct SweepOptions {
 
 // Validates every point, runs those of the shard that are not finished and, for an unsharded
 // sweep, collects. Returns the exit code: 0 when every point of the shard finished.
+// True when a point's run.h5 records a fit that failed (/fits attribute `failed`): its measurements
+// are there, but the point is not finished.
+bool run_has_failed_fit(const std::filesystem::path& run_file);
+
 int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOptions& options, const Registry& registry);
 
 // DIR/ensemble.h5 (/results/<column>, /fits/<label>/<model>, figure data) and DIR/ensemble.csv from
