@@ -28,8 +28,6 @@ ParameterSet model_parameters(const std::string& toml, const std::vector<Derived
   return p;
 }
 
-std::string toml_number(double x) { return exact_number_str(x); }
-
 double vibration_velocity(const std::vector<DerivedValue>& derived) {
   for (const DerivedValue& v : derived)
     if (v.name == "vibration_velocity")
@@ -38,7 +36,8 @@ double vibration_velocity(const std::vector<DerivedValue>& derived) {
   return std::nan("");
 }
 
-std::string fixed2(double x, int digits = 3) {
+// A number for a legend or a message: `digits` significant digits.
+std::string shown(double x, int digits = 3) {
   char s[32];
   std::snprintf(s, sizeof s, "%.*g", digits, x);
   return s;
@@ -100,8 +99,8 @@ ExponentialProfileEstimate fit_exponential_profile(const std::vector<double>& de
     return e;
   }
   try {
-    const ParameterSet p = model_parameters("type = \"exponential_profile\"\nheight = " + toml_number(height * 1e3) +
-                                                "\ngrain_diameter = " + toml_number(grain_diameter * 1e3) + "\n",
+    const ParameterSet p = model_parameters("type = \"exponential_profile\"\nheight = " + exact_number_str(height * 1e3) +
+                                                "\ngrain_diameter = " + exact_number_str(grain_diameter * 1e3) + "\n",
                                             {}, registry);
     const FitResult r = registry.create<FittingModel>(p, 1)->fit(FitData{&t});
     check_fit_result(r);
@@ -140,7 +139,7 @@ void run_shear_band(const DataTable& analysis, const DepthProfiles& depth, const
   for (std::size_t p = 0; p < np; ++p)
     if (std::fabs(position[p * nb] - depth.positions[p]) > 1e-9) {
       std::string at;
-      for (double r : depth.positions) at += (at.empty() ? "" : ", ") + fixed2(r * 1e3) ;
+      for (double r : depth.positions) at += (at.empty() ? "" : ", ") + shown(r * 1e3);
       std::printf("shear band: not measured (the analysis positions are not the depth profiles' %s mm; analyse at those: "
                   "`--positions` of vibroheap analyze, or leave a study's analysis positions unset)\n", at.c_str());
       out.set_attribute(g, "not_measured", std::string("the analysis positions differ from the depth profiles' positions"));
@@ -269,13 +268,13 @@ void run_shear_band(const DataTable& analysis, const DepthProfiles& depth, const
   out.set_attribute(g, "bins_at_or_above_friction", above_mu);
   out.set_attribute(g, "bins_at_or_above_friction.unit", std::string("1"));
   out.set_attribute(g, "friction", mu);
-  const std::string m = toml_number(mu);
+  const std::string m = exact_number_str(mu);
   const StageFit a = stage_fit("type = \"shear_band_ratio\"\n", ratio_table, derived, registry, out, summary);
   const StageFit c0 = stage_fit("type = \"ndt_surface\"\nfriction = " + m + "\n", surface_table, derived, registry, out, summary);
   const StageFit c = stage_fit("type = \"ndt\"\nfriction = " + m + "\n", mean_table, derived, registry, out, summary);
   StageFit chi;
   if (a.result)
-    chi = stage_fit("type = \"ndt_shear_band\"\nfriction = " + m + "\nshear_band = " + toml_number(a.value(0)) +
+    chi = stage_fit("type = \"ndt_shear_band\"\nfriction = " + m + "\nshear_band = " + exact_number_str(a.value(0)) +
                         "\nfix_shear_band = true\nfix_surface_efficiency = false\n",
                     mean_table, derived, registry, out, summary);
   else
@@ -289,10 +288,10 @@ void run_shear_band(const DataTable& analysis, const DepthProfiles& depth, const
     }
   set_thesis(summary, "fits/shear_band/shear_band_ratio/shear_band", 2.2, "a of h_s/h = a|∇h| (5.6) from the (5.5) fits (thesis fig 5.10: 2.2)");
   set_thesis(summary, "fits/shear_band/ndt_surface/surface_efficiency", 0.12,
-             "c₀ of (3.10) from the (5.5) surface velocities, μ = " + fixed2(mu) + " fixed (thesis fig 5.8: 0.12)");
-  set_thesis(summary, "fits/shear_band/ndt/efficiency", 0.053, "c of the NDT law (3.8), μ = " + fixed2(mu) + " fixed (thesis fig 5.2: 0.053)");
+             "c₀ of (3.10) from the (5.5) surface velocities, μ = " + shown(mu) + " fixed (thesis fig 5.8: 0.12)");
+  set_thesis(summary, "fits/shear_band/ndt/efficiency", 0.053, "c of the NDT law (3.8), μ = " + shown(mu) + " fixed (thesis fig 5.2: 0.053)");
   set_thesis(summary, "fits/shear_band/ndt_shear_band/surface_efficiency", std::nan(""),
-             "c₀ of χ-NDT (6.1) fitted to v̄(|∇h|) with the measured a and μ = " + fixed2(mu) + " fixed");
+             "c₀ of χ-NDT (6.1) fitted to v̄(|∇h|) with the measured a and μ = " + shown(mu) + " fixed");
 
   // Step 6: (3.12) c₀ ≈ 2c, and what (6.4) predicts with the measured a: c₀/c = 1/χ(μ).
   if (c0.result && c.result) {
@@ -324,9 +323,9 @@ void run_shear_band(const DataTable& analysis, const DepthProfiles& depth, const
   if (std::isfinite(v_vib)) out.write(g + "/thesis/surface_velocity", std::span<const double>(thesis_surface), "m/s");
 
   // Figures of §5.3 (5.5–5.10) and the χ-NDT fit.
-  auto where = [&](std::size_t p) { return "r = " + fixed2(depth.positions[p] * 1e3) + " mm"; };
+  auto where = [&](std::size_t p) { return "r = " + shown(depth.positions[p] * 1e3) + " mm"; };
   auto pm = [](double v, double s, double scale = 1, int digits = 2) {
-    return fixed2(v * scale, digits + 1) + " ± " + fixed2(s * scale, digits);
+    return shown(v * scale, digits + 1) + " ± " + shown(s * scale, digits);
   };
   const std::string F = "/fits/shear_band/";
   {
@@ -339,7 +338,7 @@ void run_shear_band(const DataTable& analysis, const DepthProfiles& depth, const
     const std::string prof = g + "/velocity_profile/position_" + std::to_string(p);
     for (std::size_t j = 0; j < with.size(); j += std::max<std::size_t>(1, with.size() / 5)) {
       const std::size_t k = with[j], i = p * nb + k;
-      all.series.push_back({.x = g + "/depth", .y = prof, .label = "t = " + fixed2(bin_start[i] + 0.5 * bin_length[i], 2) + " s",
+      all.series.push_back({.x = g + "/depth", .y = prof, .label = "t = " + shown(bin_start[i] + 0.5 * bin_length[i], 2) + " s",
                             .row = int(k), .x_scale = 1e3, .y_scale = 1e3});
     }
     if (!with.empty()) {
@@ -353,7 +352,7 @@ void run_shear_band(const DataTable& analysis, const DepthProfiles& depth, const
         }
       out.write(g + "/example/depth", std::span<const double>(fx), "m");
       out.write(g + "/example/velocity", std::span<const double>(fy), "m/s");
-      semilog.series.push_back({.x = g + "/depth", .y = prof, .label = "t = " + fixed2(bin_start[i] + 0.5 * bin_length[i], 2) + " s",
+      semilog.series.push_back({.x = g + "/depth", .y = prof, .label = "t = " + shown(bin_start[i] + 0.5 * bin_length[i], 2) + " s",
                                 .row = int(k), .x_scale = 1e3, .y_scale = 1e3, .style = "points"});
       semilog.series.push_back({.x = g + "/example/depth", .y = g + "/example/velocity",
                                 .label = "(5.5) on z′ ≤ h/2: v_t0 = " + pm(v0[i], v0_sigma[i], 1e3) + " mm/s, h_s = " +
@@ -393,7 +392,7 @@ void run_shear_band(const DataTable& analysis, const DepthProfiles& depth, const
   collapse.share_x = true;
   if (c0.result)
     surface.panels[0].series.push_back({.x = F + "ndt_surface/curve_x", .y = F + "ndt_surface/curve_y",
-                                        .label = "(3.10): c₀ = " + pm(c0.value(0), c0.sigma(0)) + ", μ = " + fixed2(mu) + " fixed",
+                                        .label = "(3.10): c₀ = " + pm(c0.value(0), c0.sigma(0)) + ", μ = " + shown(mu) + " fixed",
                                         .y_scale = 1e3, .color = "black"});
   if (std::isfinite(v_vib))
     surface.panels[0].series.push_back({.x = g + "/thesis/slope", .y = g + "/thesis/surface_velocity", .label = "thesis: c₀ = 0.12",
@@ -408,12 +407,12 @@ void run_shear_band(const DataTable& analysis, const DepthProfiles& depth, const
   if (c.result) {
     chi_fig.panels[0].series.push_back({.x = F + "ndt/x", .y = F + "ndt/y", .label = "DEM (|∇h| < μ)", .y_scale = 1e3, .style = "points"});
     chi_fig.panels[0].series.push_back({.x = F + "ndt/curve_x", .y = F + "ndt/curve_y",
-                                        .label = "NDT (3.8): c = " + pm(c.value(0), c.sigma(0), 1, 2) + ", μ = " + fixed2(mu) + " fixed",
+                                        .label = "NDT (3.8): c = " + pm(c.value(0), c.sigma(0), 1, 2) + ", μ = " + shown(mu) + " fixed",
                                         .y_scale = 1e3, .color = "black"});
   }
   if (chi.result)
     chi_fig.panels[0].series.push_back({.x = F + "ndt_shear_band/curve_x", .y = F + "ndt_shear_band/curve_y",
-                                        .label = "χ-NDT (6.1): c₀ = " + pm(chi.value(1), chi.sigma(1)) + ", a = " + fixed2(a.value(0)) + " (5.6)",
+                                        .label = "χ-NDT (6.1): c₀ = " + pm(chi.value(1), chi.sigma(1)) + ", a = " + shown(a.value(0)) + " (5.6)",
                                         .y_scale = 1e3, .style = "dashed", .color = "blue"});
   if (estimates > 0) {
     figures.push_back(collapse);
