@@ -9,6 +9,7 @@
 #include <variant>
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <new>
 #include <optional>
 #include <iostream>
@@ -158,8 +159,25 @@ int print_summary(const std::string& what) {
   return 0;
 }
 
-StudyFile load_with_overrides(const std::string& path, const std::vector<std::string>& overrides) {
-  StudyFile file = load_study_file(path);
+// `recorded`: a sweep.json whose study_text is used instead of the file at `path`, so that every
+// point of a sweep runs the study as the sweep read it, whatever happens to the file meanwhile;
+// `path` still names it (messages, files relative to the study).
+StudyFile load_with_overrides(const std::string& path, const std::vector<std::string>& overrides, const std::string& recorded = "") {
+  StudyFile file;
+  if (recorded.empty()) {
+    file = load_study_file(path);
+  } else {
+    std::ifstream in(recorded);
+    Json sweep;
+    try {
+      sweep = Json::parse(in);
+    } catch (const Json::exception& e) {
+      throw Error(ErrorCategory::kIo, "cannot read the sweep record " + recorded + ": " + e.what());
+    }
+    if (!sweep.contains("study_text") || !sweep["study_text"].is_string())
+      throw Error(ErrorCategory::kIo, "the sweep record " + recorded + " holds no study_text");
+    file = parse_study_text(sweep["study_text"].get<std::string>(), path);
+  }
   Diagnostics all;
   for (const auto& o : overrides) {
     try {
@@ -264,6 +282,9 @@ int run_cli(int argc, char** argv) {
   run->add_option("--shard", shard_text, "run only the sweep points I, I+N, ... of a sweep: I/N, e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT");
   bool as_point = false;
   run->add_flag("--point", as_point, "run the file as one plain study, ignoring its [sweep] (how a sweep runs its points)");
+  std::string recorded_study;
+  run->add_option("--recorded-study", recorded_study, "with --point: the study's text from this sweep.json, as the sweep read it "
+                                                      "(how a sweep runs its points)");
   run->add_option("--engine", engine.name, "vibroheap (default) or lammps: hand the grains to LAMMPS (dem_heap; docs/lammps.md)")
       ->check(CLI::IsMember({"vibroheap", "lammps"}));
   run->add_option("--np", engine.ranks, "--engine lammps: MPI ranks (default 1)")->check(CLI::Range(1, 10000000));
@@ -443,7 +464,7 @@ int run_cli(int argc, char** argv) {
       return 0;
     }
     if (*run) {
-      StudyFile file = load_with_overrides(study_path, overrides);
+      StudyFile file = load_with_overrides(study_path, overrides, as_point ? recorded_study : "");
       const EnsembleSpec ensemble = take_ensemble(file, as_point ? std::vector<std::string>{} : sweeps);
       if (ensemble.sweeps() && !as_point) {
         SweepOptions options;

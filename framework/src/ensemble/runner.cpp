@@ -248,7 +248,9 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
       if (state == PointState::kResume) {
         command.insert(command.end(), {"resume", dir.string()});
       } else {
-        command.insert(command.end(), {"run", options.study_path, "--point", "--out", dir.string()});
+        // The study as this sweep read it (sweep.json), not the file as it may have been edited since.
+        command.insert(command.end(), {"run", options.study_path, "--point", "--recorded-study", (options.out_dir / "sweep.json").string(),
+                                       "--out", dir.string()});
         for (const auto& o : options.overrides) command.insert(command.end(), {"--set", o});
         for (const auto& a : p.assignments()) command.insert(command.end(), {"--set", a});
       }
