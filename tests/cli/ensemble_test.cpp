@@ -144,6 +144,19 @@ TEST_F(Cli, ShardsPartitionTheSweepAndCollectJoinsThem) {
   EXPECT_EQ(run("run " + kStudy + " --out s --shard 3/3" + sweep).code, 2);
 }
 
+// Points ran the study file as it was when they started: editing it during a sweep changed the
+// later points (a key the sweep's binary did not know made them fail). They run the text the sweep
+// recorded in sweep.json.
+TEST_F(Cli, ASweepRunsTheStudyAsItReadItEvenIfTheFileChangesMidRun) {
+  fs::copy_file(VIBROHEAP_SOURCE_DIR "/studies/continuum_relaxation/study.toml", dir_ / "study.toml");
+  write("sweep.sh", "'" VIBROHEAP_BINARY "' run study.toml --out s --sweep laws.0.efficiency=0.05,0.06,0.07 --jobs 1 --no-plot -q "
+                    ">out.txt 2>err.txt &\npid=$!\nwhile [ ! -d s/points ]; do sleep 0.02; done\n"
+                    "echo 'this is no longer a study' > study.toml\nwait $pid\necho $? > rc.txt\n");
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && bash sweep.sh").c_str()), 0);
+  EXPECT_EQ(slurp(dir_ / "rc.txt"), "0\n") << slurp(dir_ / "err.txt");
+  EXPECT_EQ(read_csv(dir_ / "s/ensemble.csv").at("status"), std::vector<std::string>(3, "done"));
+}
+
 // A fit that cannot be made fails the command (exit 3) but no longer costs the run: run.h5 holds
 // the measurements and the reason; a sweep runs such a point again instead of taking it as done.
 TEST_F(Cli, AFailedFitKeepsTheRunsMeasurementsAndItsSweepPointIsRunAgain) {
