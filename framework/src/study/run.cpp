@@ -200,6 +200,15 @@ std::optional<DepthProfiles> read_depth_profiles(const std::filesystem::path& fi
   return d;
 }
 
+// The shear-band stage after an analysis that asks for it (profile_analysis: shear_band, on by default).
+void shear_band_if_asked(const ParameterSet& analysis, const DataTable& table, const DepthProfiles& depth,
+                         const std::vector<DerivedValue>& derived, const Registry& registry, OutputFile& out,
+                         std::vector<Figure>& figures, std::vector<SummaryEntry>& summary) {
+  if (!analysis.has("shear_band") || !analysis.flag("shear_band")) return;
+  throw_if_interrupted("the shear-band stage");
+  run_shear_band(table, depth, ShearBandOptions{analysis.real("shear_band_friction")}, derived, registry, out, figures, summary);
+}
+
 }  // namespace
 
 void prepare_out_dir(const RunOptions& options) {
@@ -292,11 +301,8 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
           if (config.has("fits"))
             run_fits(config.plugins("fits"), FitData{&table, &seq, &progress}, label, registry, out, ctx.figures, &ctx.summary);
           for (const auto& [depth_label, depth] : ctx.depth_profiles)
-            if (depth_label == label && analysis_options.has("shear_band") && analysis_options.flag("shear_band")) {
-              throw_if_interrupted("the shear-band stage");
-              run_shear_band(table, depth, ShearBandOptions{analysis_options.real("shear_band_friction")}, derived, registry, out,
-                             ctx.figures, ctx.summary);
-            }
+            if (depth_label == label)
+              shear_band_if_asked(analysis_options, table, depth, derived, registry, out, ctx.figures, ctx.summary);
         }
       }
     } catch (const ConfigError& e) {
@@ -331,9 +337,8 @@ RunResult analyze_file(const std::filesystem::path& file, const std::string& gro
     const DataTable table = analyzer->analyze(seq, "h", out, figures);
     // A DEM run file holds its depth profiles: the shear-band stage runs on them as in the run.
     std::vector<SummaryEntry> summary;
-    if (const auto depth = read_depth_profiles(file); depth && analysis.has("shear_band") && analysis.flag("shear_band"))
-      run_shear_band(table, *depth, ShearBandOptions{analysis.real("shear_band_friction")}, read_derived_values(file), registry, out,
-                     figures, summary);
+    if (const auto depth = read_depth_profiles(file))
+      shear_band_if_asked(analysis, table, *depth, read_derived_values(file), registry, out, figures, summary);
     write_summary(out, summary);
     out.set_attribute("/figures", "spec", figures_to_json(figures));
     out.commit();
