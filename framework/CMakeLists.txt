@@ -33,6 +33,8 @@ add_library(vibroheap_framework
   src/dem/grains.cpp
   src/dem/lammps.cpp
   src/dem/lammps_dump.cpp
+  src/dem/measurement.cpp
+  src/dem/dem_run.cpp
   src/dem/simulation.cpp
   src/dem/thread_team.cpp
   src/dem/xdmf.cpp
@@ -65,6 +67,14 @@ target_link_libraries(vibroheap_excitations PUBLIC vibroheap_framework)
 file(GLOB initial_profile_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/initial_profiles/*.cpp)
 add_library(vibroheap_initial_profiles ${initial_profile_sources})
 target_link_libraries(vibroheap_initial_profiles PUBLIC vibroheap_framework)
+
+file(GLOB measurement_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/measurements/*.cpp)
+add_library(vibroheap_measurements ${measurement_sources})
+target_link_libraries(vibroheap_measurements PUBLIC vibroheap_framework)
+# A measurement's bits must not depend on where the compiler fuses a multiply and an add (W'_vib's
+# running sum was rounded differently once it moved into its own file): no contraction here. The
+# measurements are not the hot loop; the contact loop keeps its FMAs.
+target_compile_options(vibroheap_measurements PRIVATE -ffp-contract=off)
 
 file(GLOB analysis_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/analyses/*.cpp)
 add_library(vibroheap_analyses ${analysis_sources})

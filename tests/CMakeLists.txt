@@ -36,7 +36,8 @@ vibroheap_test(lammps_tests
   SOURCES lammps/lammps_test.cpp
   LIBS vibroheap_plugins)
 vibroheap_test(physics_tests
-  SOURCES physics/dem_contact_test.cpp physics/dem_engine_test.cpp
+  SOURCES physics/dem_contact_test.cpp physics/dem_engine_test.cpp physics/dem_measurement_test.cpp
+          ${CMAKE_SOURCE_DIR}/docs/examples/centre_of_mass.cpp
   LIBS vibroheap_plugins)
 
 # Issue 13: seeded mutations of every input, fed to validate, analyze, fit, plot and resume inside

@@ -1,7 +1,7 @@
 # Every plugin library behind one registry, and the `vibroheap` executable.
 add_library(vibroheap_plugins plugins.cpp)
 target_link_libraries(vibroheap_plugins PUBLIC
-  vibroheap_framework vibroheap_contact_laws vibroheap_excitations vibroheap_initial_profiles vibroheap_transport_laws vibroheap_analyses
+  vibroheap_framework vibroheap_contact_laws vibroheap_excitations vibroheap_initial_profiles vibroheap_transport_laws vibroheap_analyses vibroheap_measurements
   vibroheap_fitting vibroheap_studies)
 
 add_library(vibroheap_cli cli.cpp)

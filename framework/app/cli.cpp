@@ -110,6 +110,7 @@ Json plugin_json(const PluginInfo& info) {
     }
     if (p.default_value) j["default"] = value_json(*p.default_value);
     else if (!p.default_plugin.empty()) j["default"] = p.default_plugin;
+    else if (!p.default_plugins.empty()) j["default"] = p.default_plugins;
     else j["default"] = nullptr;
     if (p.type == ParamType::kChoice) j["choices"] = p.choices;
     if (p.type == ParamType::kPlugin || p.type == ParamType::kPluginList) j["plugin_kind"] = kind_name(p.plugin_kind);

@@ -10,6 +10,7 @@ Registry make_registry() {
   register_transport_laws(registry);
   register_analyses(registry);
   register_fitting_models(registry);
+  register_measurements(registry);
   register_studies(registry);
   return registry;
 }

@@ -152,7 +152,7 @@ TEST_F(Cli, UnknownKindAndPluginInDescribe) {
   Result r = run("describe excitaton/sinusoidal");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "error: unknown plugin kind 'excitaton'; did you mean 'excitation'?\n"
-                   "  kinds: contact_law, excitation, initial_profile, transport_law, analysis, fitting_model, study\n");
+                   "  kinds: contact_law, excitation, initial_profile, transport_law, analysis, fitting_model, measurement, study\n");
   r = run("describe excitation/seismic");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err.substr(0, r.err.find('\n')), "error: unknown excitation 'seismic'");
@@ -177,9 +177,15 @@ TEST_F(Cli, DescribeListsEveryParameterWithUnitDefaultAndConstraint) {
 TEST_F(Cli, ListShowsEveryKind) {
   const Result r = run("list");
   ASSERT_EQ(r.code, 0);
-  for (const char* k : {"contact_law\n", "excitation\n", "transport_law\n", "fitting_model\n", "study\n"})
+  for (const char* k : {"contact_law\n", "excitation\n", "transport_law\n", "fitting_model\n", "measurement\n", "study\n"})
     EXPECT_NE(r.out.find(k), std::string::npos) << k;
   EXPECT_NE(r.out.find("  sinusoidal "), std::string::npos);
+  // Issue 15: the DEM's measurements are plugins like every other kind.
+  const Result m = run("list measurement");
+  ASSERT_EQ(m.code, 0) << m.err;
+  for (const char* name : {"surface_profile", "depth_profiles", "base_force", "vibration_power", "potential_energy", "kinetic_energy",
+                           "outflow", "snapshots"})
+    EXPECT_NE(m.out.find(std::string("  ") + name + " "), std::string::npos) << name << "\n" << m.out;
 }
 
 TEST_F(Cli, RunWritesReadableHdf5WithProvenanceAndAFigure) {

@@ -201,8 +201,10 @@ TEST_F(Cli, DamagedCheckpointsAreRefusedNotTrusted) {
                                    "d = f['dem/grains/radius']; v = d[()]; v[-1] = -1; d[...] = v",
                                    "d = f['dem/grains/position']; v = d[()]; v[7] = float('nan'); d[...] = v",
                                    "del f['dem/contacts/history']",
-                                   "d = f['study/numbers/vibration']; v = d[()]; del f['study/numbers/vibration']; "
-                                   "f['study/numbers/vibration'] = v[:5]"}) {
+                                   // Named state (issue 15): the driver's counters and a measurement's accumulators.
+                                   "f['study/numbers/steps_per_period'][...] = [0]",
+                                   "f['study/numbers/settled_grains'][...] = [-3]",
+                                   "n = 'study/numbers/measurement.depth_profiles.count_1'; v = f[n][()]; del f[n]; f[n] = v[:5]"}) {
     fs::remove_all(dir_ / "bad");
     fs::copy(dir_ / "dem", dir_ / "bad", fs::copy_options::recursive);
     fs::remove(dir_ / "bad/run.h5");

@@ -18,6 +18,7 @@
 #include "vibroheap/continuum/initial_profile.hpp"
 #include "vibroheap/continuum/transport_law.hpp"
 #include "vibroheap/dem/contact_law.hpp"
+#include "vibroheap/dem/measurement.hpp"
 #include "vibroheap/excitation/excitation.hpp"
 #include "vibroheap/fitting/fitting_model.hpp"
 #include "vibroheap/study/study.hpp"
@@ -257,6 +258,7 @@ TEST(RegistryContract, EveryPluginBuildsFromItsDefaults) {
           case PluginKind::kTransportLaw: registry.create<TransportModel>(p, 1); break;
           case PluginKind::kAnalysis: registry.create<Analysis>(p, 1); break;
           case PluginKind::kFittingModel: registry.create<FittingModel>(p, 1); break;
+          case PluginKind::kMeasurement: registry.create<Measurement>(p, 1); break;
           case PluginKind::kStudy: registry.create<Study>(p, 1); break;
         }
       } catch (const std::exception& e) {

@@ -18,6 +18,7 @@ std::string kind_name(PluginKind kind) {
     case PluginKind::kTransportLaw: return "transport_law";
     case PluginKind::kAnalysis: return "analysis";
     case PluginKind::kFittingModel: return "fitting_model";
+    case PluginKind::kMeasurement: return "measurement";
     case PluginKind::kStudy: return "study";
   }
   return "?";
@@ -103,7 +104,14 @@ std::string ParameterSpec::constraint_str() const {
 
 std::string ParameterSpec::default_str() const {
   if (type == ParamType::kPlugin || type == ParamType::kPluginList)
+  {
+    if (!default_plugins.empty()) {
+      std::string names;
+      for (const auto& n : default_plugins) names += (names.empty() ? "'" : ", '") + n + "'";
+      return names;
+    }
     return !default_plugin.empty() ? "'" + default_plugin + "'" : optional ? "none" : "required";
+  }
   if (default_value) return value_str(*default_value);
   return optional ? "unset" : "required";
 }

@@ -103,6 +103,27 @@ const std::string& StudyState::text(const std::string& name, const std::vector<s
   return it->second;
 }
 
+void NamedState::field(const std::string& name, double& value) {
+  if (restoring_) value = state_.values(prefix_ + name, 1, false)[0];
+  else state_.numbers[prefix_ + name] = {value};
+}
+void NamedState::field(const std::string& name, std::int64_t& value) {
+  if (restoring_) value = state_.whole(prefix_ + name, -9.007199254740992e15, 9.007199254740992e15);
+  else state_.numbers[prefix_ + name] = {static_cast<double>(value)};
+}
+void NamedState::field(const std::string& name, std::size_t& value) {
+  if (restoring_) value = static_cast<std::size_t>(state_.whole(prefix_ + name, 0, 9.007199254740992e15));
+  else state_.numbers[prefix_ + name] = {static_cast<double>(value)};
+}
+void NamedState::field(const std::string& name, std::vector<double>& values) {
+  if (restoring_) values = state_.values(prefix_ + name, 0, false);
+  else state_.numbers[prefix_ + name] = values;
+}
+void NamedState::field(const std::string& name, std::string& text) {
+  if (restoring_) text = state_.text(prefix_ + name);
+  else state_.texts[prefix_ + name] = text;
+}
+
 template <int D>
 void write_dem_state(OutputFile& out, const std::string& group, const DemSimulation<D>& sim) {
   const Grains<D>& g = sim.grains();

@@ -153,6 +153,10 @@ std::string lammps_deck_text(const LammpsDeck& k) {
     << "restart        0\n"
     << "reset_timestep 0                   # vibration starts at step 0 (fix move must come after this)\n"
     << "label          vibrate\n\n";
+  // The base_force measurement's samples (fig 6.5); with no such measurement the file is still
+  // written at its default rate (it costs LAMMPS nothing that matters).
+  const std::int64_t base_samples = k.base_samples_per_period > 0 ? k.base_samples_per_period : 32;
+  const std::int64_t base_every = std::max<std::int64_t>(1, k.steps_per_period / base_samples);
   o << "# ---------------------------------------------------------------- vibration (§4.2, §5.2)\n"
     << "# excitation = " << k.excitation_name << "; dt = " << num(k.vibration_dt) << " sqrt(d/g): " << k.steps_per_period
     << " steps per period, <= t_col/vibration_resolution\n"
@@ -164,8 +168,8 @@ std::string lammps_deck_text(const LammpsDeck& k) {
     << " c_base_force v_power file period_means.${session}.txt format \" %.17g\"   # means over each period\n"
     << "fix            period_ends all ave/time " << k.steps_per_period << " 1 " << k.steps_per_period
     << " v_potential v_energy v_grains v_mass file period_ends.${session}.txt format \" %.17g\"\n"
-    << "fix            base_samples all ave/time " << std::max<std::int64_t>(1, k.steps_per_period / 32) << " 1 "
-    << std::max<std::int64_t>(1, k.steps_per_period / 32) << " c_base_force file base_force.${session}.txt format \" %.17g\"   # 32 a period (fig 6.5)\n"
+    << "fix            base_samples all ave/time " << base_every << " 1 " << base_every
+    << " c_base_force file base_force.${session}.txt format \" %.17g\"   # " << base_samples << " a period (fig 6.5)\n"
     << "dump           profiles all custom " << k.profile_steps << " profiles.${session}.dump id type x y" << (two ? "" : " z")
     << " radius vx vy" << (two ? "" : " vz") << "   # every profile_interval: h(r, t) (4.12), depth profiles\n"
     << "dump_modify    profiles format float %.10g\n"

@@ -17,12 +17,12 @@
 namespace vibroheap {
 
 enum class PluginKind {
-  kContactLaw, kExcitation, kInitialProfile, kTransportLaw, kAnalysis, kFittingModel, kStudy
+  kContactLaw, kExcitation, kInitialProfile, kTransportLaw, kAnalysis, kFittingModel, kMeasurement, kStudy
 };
 inline constexpr PluginKind kAllPluginKinds[] = {PluginKind::kContactLaw,    PluginKind::kExcitation,
                                                  PluginKind::kInitialProfile, PluginKind::kTransportLaw,
                                                  PluginKind::kAnalysis,       PluginKind::kFittingModel,
-                                                 PluginKind::kStudy};
+                                                 PluginKind::kMeasurement,    PluginKind::kStudy};
 std::string kind_name(PluginKind kind);  // "contact_law", ...
 std::optional<PluginKind> parse_kind(const std::string& name);
 
@@ -60,6 +60,7 @@ struct ParameterSpec {
   std::vector<std::string> choices;  // kChoice
   PluginKind plugin_kind = PluginKind::kStudy;  // kPlugin, kPluginList: the kind of nested plugin
   std::string default_plugin;                   // used when the table (or array of tables) is absent
+  std::vector<std::string> default_plugins;     // kPluginList: the tables an absent array stands for
   // Derived values (docs/architecture.md, "Derived values"): a parameter that `follows` a quantity
   // takes it from the study when the study provides it (a fit's v_vib from the study's excitation);
   // a strict follower refuses a typed value that contradicts it. A study parameter that `shares`
@@ -69,7 +70,7 @@ struct ParameterSpec {
 
   bool required() const {
     const bool is_plugin = type == ParamType::kPlugin || type == ParamType::kPluginList;
-    return is_plugin ? default_plugin.empty() && !optional : !default_value && !optional;
+    return is_plugin ? default_plugin.empty() && default_plugins.empty() && !optional : !default_value && !optional;
   }
   std::string constraint_str() const;  // range or choices, "" when unconstrained
   std::string default_str() const;     // "required", "unset", or the default value

@@ -16,6 +16,7 @@ void register_initial_profiles(Registry& registry);
 void register_transport_laws(Registry& registry);
 void register_analyses(Registry& registry);
 void register_fitting_models(Registry& registry);
+void register_measurements(Registry& registry);
 void register_studies(Registry& registry);
 }  // namespace vibroheap
 

@@ -45,6 +45,27 @@ struct DemState {
 template <int D>
 DemState<D> read_dem_state(const InputFile& in, const std::string& group);
 
+// Named fields of a StudyState under a prefix, one function for both directions: a part of the
+// run (the driver, a measurement) lists its accumulators once, in a function that calls field()
+// for each; writing a checkpoint stores them, resuming reads them back into the same variables
+// (a missing one, or one of the wrong size, is a damaged checkpoint).
+class NamedState {
+ public:
+  NamedState(StudyState& state, std::string prefix, bool restoring)
+      : state_(state), prefix_(std::move(prefix)), restoring_(restoring) {}
+  bool restoring() const { return restoring_; }
+  void field(const std::string& name, double& value);
+  void field(const std::string& name, std::int64_t& value);
+  void field(const std::string& name, std::size_t& value);
+  void field(const std::string& name, std::vector<double>& values);
+  void field(const std::string& name, std::string& text);
+
+ private:
+  StudyState& state_;
+  std::string prefix_;
+  bool restoring_;
+};
+
 void write_study_state(OutputFile& out, const StudyState& state);
 StudyState read_study_state(const InputFile& in);
 

@@ -34,6 +34,7 @@ struct LammpsDeck {
   double settle_dt = 0, settle_time = 400, settle_energy = 1e-7;
   double vibration_dt = 0;
   std::int64_t vibration_steps = 0, steps_per_period = 1, profile_steps = 1, snapshot_steps = 1, restart_steps = 0;
+  int base_samples_per_period = 32;  // samples of the base force a period (the base_force measurement's; 0: none)
   double outflow_depth = 3;         // [d] below the base
 };
 
