@@ -63,6 +63,14 @@ TEST(Sweep, AValueReadsBackToTheSameBits) {
   }
 }
 
+TEST(Sweep, PointNamesWriteNumbersAsAPhysicistWould) {
+  // Was: the shortest %g that read back, so radius = 40.0 named its point "radius=4e+01".
+  EXPECT_EQ(names("type = \"x\"\n[sweep]\nmode = \"zip\"\nradius = [40.0, 80.0, 0.5]\nk = [2e5, 1e-7, 0.1]\n"),
+            (std::vector<std::string>{"000-radius=40.0,k=2e+05", "001-radius=80.0,k=1e-07", "002-radius=0.5,k=0.1"}));
+  EXPECT_EQ(exact_number_str(0.1 + 0.2), "0.30000000000000004");
+  EXPECT_EQ(exact_number_str(200.0), "200");
+}
+
 TEST(Sweep, MalformedSweepsAreRefusedWithTheirPlace) {
   EXPECT_EQ(error_of("type = \"x\"\n[sweep]\nmode = \"zip\"\na = [1, 2]\nb = [1, 2, 3]\n"),
             "error: s.toml:5:1: zip sweep: 'b' has 3 values but 'a' has 2\n"

@@ -2,6 +2,7 @@
 #include "vibroheap/core/json.hpp"
 #include "vibroheap/core/units.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <cstdio>
@@ -279,12 +280,11 @@ const Location& ParameterSet::where(const std::string& name) const {
 std::string exact_number_str(double x) {
   if (std::isnan(x)) return "nan";
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  // The shortest decimal that reads back exactly, fixed or scientific, whichever is shorter: 40,
+  // not the 4e+01 of %.1g (a sweep point's directory name is made of these).
   char text[40];
-  for (int precision = 1; precision <= 17; ++precision) {  // the shortest decimal that reads back exactly
-    std::snprintf(text, sizeof text, "%.*g", precision, x);
-    if (std::strtod(text, nullptr) == x) break;
-  }
-  return text;
+  const auto end = std::to_chars(text, text + sizeof text, x).ptr;
+  return std::string(text, end);
 }
 
 bool ParameterSet::given(const std::string& name) const {

@@ -288,7 +288,7 @@ class Driver {
   // Every measurement learns the engine, the heap's geometry and the sampling before any event.
   void start_measurements(const MeasurementSource& source) {
     const MeasurementSetup setup{.dimension = D, .units = s_.units, .radius = s_.shape.radius, .positions = s_.positions,
-                                 .depth_bins = s_.depth_bins, .window = s_.window, .period = period_, .excitation = &excitation_,
+                                 .depth_bins = s_.depth_bins, .window = s_.window, .period = period_,
                                  .source = source};
     for (Measurement* m : measurements_) m->start(setup, frames_);
   }

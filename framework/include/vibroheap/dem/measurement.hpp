@@ -33,7 +33,6 @@ namespace vibroheap {
 struct RunContext;
 struct Figure;
 class OutputFile;
-class Excitation;
 
 namespace dem {
 class NamedState;
@@ -58,7 +57,6 @@ struct MeasurementSetup {
   std::size_t depth_bins = 40;      // depth bins of 1 d below the local surface
   double window = 2.5;              // half width of a depth-profile column [d]
   double period = 1;                // of the excitation's highest frequency [√(d/g)]
-  const Excitation* excitation = nullptr;
   MeasurementSource source;
 };
 
