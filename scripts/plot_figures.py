@@ -34,7 +34,8 @@ def draw(h5, fig_spec, out_dir):
     height = 2.6 * len(panels) + 0.6 if len(panels) > 1 else 4.2
     fig, axes = plt.subplots(len(panels), 1, figsize=(9.5 if crowded else 7.0, height),
                              sharex=fig_spec.get("share_x", False), squeeze=False)
-    for ax, panel in zip(axes[:, 0], panels):
+    shared = fig_spec.get("share_x", False)
+    for k, (ax, panel) in enumerate(zip(axes[:, 0], panels)):
         for s in panel["series"]:
             x = np.asarray(h5[s["x"]][()], dtype=float)
             y = np.asarray(h5[s["y"]][()], dtype=float)
@@ -66,7 +67,8 @@ def draw(h5, fig_spec, out_dir):
         if panel["logy"]:
             ax.set_yscale("log")
         ax.set_title(panel["title"], fontsize=10)
-        ax.set_xlabel(panel["xlabel"])
+        if not shared or k == len(panels) - 1:  # a shared axis is labelled once, under the last panel
+            ax.set_xlabel(panel["xlabel"])
         ax.set_ylabel(panel["ylabel"])
         ax.grid(alpha=0.3)
         if any(s["label"] for s in panel["series"]):

@@ -33,11 +33,10 @@ class Outflow final : public Measurement {
       o.ctx.summarize("heap/outflow_fraction", fraction, std::nan(""), "1", std::nan(""),
                       "fraction of the settled grains that left over the edge while vibrating");
     }
-    Figure& power = o.figure("dem_heap_power", "Vibration power (5.2) and energies");
-    power.share_x = true;
-    power.panels.push_back({.xlabel = "t [s]", .ylabel = "grains",
-                            .series = {{.x = "/observables/grains/time", .y = "/observables/grains/value", .label = "on the plate"},
-                                       {.x = "/observables/outflow/time", .y = "/observables/outflow/value", .label = "left over the edge"}}});
+    const Panel grains{.xlabel = "t [s]", .ylabel = "grains",
+                       .series = {{.x = "/observables/grains/time", .y = "/observables/grains/value", .label = "on the plate"},
+                                  {.x = "/observables/outflow/time", .y = "/observables/outflow/value", .label = "left over the edge"}}};
+    o.figure("dem_heap_power", "Vibration power (5.2) and energies", true).panels.push_back(grains);
   }
 
  private:

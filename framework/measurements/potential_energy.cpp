@@ -47,11 +47,10 @@ class PotentialEnergy final : public Measurement {
     o.out.set_attribute("/heap", "potential_rate_ratio_after_ramp", mean, "1");
     o.ctx.summarize("heap/potential_rate_ratio_after_ramp", mean, std::nan(""), "1", std::nan(""),
                     "−U̇_g/(M g v_vib) after the ramp: the potential energy released against the vibration's power (fig 5.4 inset)");
-    Figure& power = o.figure("dem_heap_power", "Vibration power (5.2) and energies");
-    power.share_x = true;
-    power.panels.push_back({.xlabel = "t [s]", .ylabel = "−U̇_g / (M g v_vib)",
-                            .series = {{.x = "/observables/potential_rate_ratio/time", .y = "/observables/potential_rate_ratio/value",
-                                        .label = "potential energy released (fig 5.4 inset)"}}});
+    const Panel released{.xlabel = "t [s]", .ylabel = "−U̇_g / (M g v_vib)",
+                         .series = {{.x = "/observables/potential_rate_ratio/time", .y = "/observables/potential_rate_ratio/value",
+                                     .label = "potential energy released (fig 5.4 inset)"}}};
+    o.figure("dem_heap_power", "Vibration power (5.2) and energies", true).panels.push_back(released);
   }
 
  private:

@@ -65,12 +65,11 @@ class VibrationPower final : public Measurement {
     char line[96];
     std::snprintf(line, sizeof line, "W'_vib/(M g v_vib) = %.3f after the ramp (2/π = 0.637)", mean);
     o.report.push_back(line);
-    Figure& power = o.figure("dem_heap_power", "Vibration power (5.2) and energies");
-    power.share_x = true;
-    power.panels.push_back({.xlabel = "t [s]", .ylabel = "W'_vib / (M g v_vib)",
-                            .series = {{.x = "/observables/power_ratio/time", .y = "/observables/power_ratio/value", .label = "DEM"},
-                                       {.x = "/observables/power_ratio_two_over_pi/time", .y = "/observables/power_ratio_two_over_pi/value",
-                                        .label = "2/π (thesis 5.3)", .style = "dashed", .color = "red"}}});
+    const Panel ratio{.xlabel = "t [s]", .ylabel = "W'_vib / (M g v_vib)",
+                      .series = {{.x = "/observables/power_ratio/time", .y = "/observables/power_ratio/value", .label = "DEM"},
+                                 {.x = "/observables/power_ratio_two_over_pi/time", .y = "/observables/power_ratio_two_over_pi/value",
+                                  .label = "2/π (thesis 5.3)", .style = "dashed", .color = "red"}}};
+    o.figure("dem_heap_power", "Vibration power (5.2) and energies", true).panels.push_back(ratio);
   }
 
  private:

@@ -6,10 +6,10 @@
 
 namespace vibroheap {
 
-Figure& MeasurementOutput::figure(const std::string& name, const std::string& title) {
+Figure& MeasurementOutput::figure(const std::string& name, const std::string& title, bool share_x) {
   auto found = std::find_if(ctx.figures.begin(), ctx.figures.end(), [&](const Figure& f) { return f.name == name; });
   if (found != ctx.figures.end()) return *found;
-  ctx.figures.push_back(Figure{.name = name, .title = title});
+  ctx.figures.push_back(Figure{.name = name, .title = title, .share_x = share_x});
   return ctx.figures.back();
 }
 

@@ -120,7 +120,7 @@ struct MeasurementOutput {
   std::vector<std::string>& report;     // parts of the run's closing line ("W'_vib/(M g v_vib) = 0.72 ...")
   // The figure of that name, added if it is not there yet: measurements share one figure by
   // adding panels to it (the power figure holds W'_vib, U̇_g and the grain count).
-  Figure& figure(const std::string& name, const std::string& title);
+  Figure& figure(const std::string& name, const std::string& title, bool share_x = false);
 };
 
 // The mean of v's finite values at t > 0 (the periods after the excitation's ramp); NaN if none.
