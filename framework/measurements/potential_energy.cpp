@@ -47,7 +47,7 @@ class PotentialEnergy final : public Measurement {
     o.out.set_attribute("/heap", "potential_rate_ratio_after_ramp", mean, "1");
     o.ctx.summarize("heap/potential_rate_ratio_after_ramp", mean, std::nan(""), "1", std::nan(""),
                     "−U̇_g/(M g v_vib) after the ramp: the potential energy released against the vibration's power (fig 5.4 inset)");
-    const Panel released{.xlabel = "t [s]", .ylabel = "−U̇_g / (M g v_vib)",
+    const Panel released{.xlabel = "t [s]", .ylabel = "−(dU_g/dt) / (M g v_vib)",  // matplotlib drops the combining dot of U̇
                          .series = {{.x = "/observables/potential_rate_ratio/time", .y = "/observables/potential_rate_ratio/value",
                                      .label = "potential energy released (fig 5.4 inset)"}}};
     o.figure("dem_heap_power", "Vibration power (5.2) and energies", true).panels.push_back(released);
