@@ -516,7 +516,7 @@ class Driver {
 
   void run_on_lammps() {
     lammps_ = true;
-    start_measurements(MeasurementSource{.engine = "lammps", .steps = false, .period_means = true});
+    start_measurements(MeasurementSource{.steps = false, .period_means = true});
     if (!s_.vibrate)
       throw Error(ErrorCategory::kUsage, "LAMMPS engine: vibrate = false (settle only) runs on vibroheap's own engine; leave out --engine lammps");
     if (!ctx_.engine.export_only) lammps_executable();  // a missing lmp is said before the heap is built
@@ -737,8 +737,7 @@ class Driver {
     });
     if (!timed && !(ctx_.engine.import_dt > 0))
       throw Error(ErrorCategory::kUsage, "import lammps: the dumps carry no ITEM: TIME (dump_modify time yes); give the time step with --dt (in sqrt(d/g))");
-    start_measurements(MeasurementSource{.engine = "lammps (imported dumps)", .steps = false, .period_means = false, .periodic = false,
-                                         .velocities = velocities});
+    start_measurements(MeasurementSource{.steps = false, .period_means = false, .periodic = false, .velocities = velocities});
     std::printf("dem_heap: importing %zu frames of %zu files (%zu base grains of type %lld)%s\n", frames, files.size(), base_grains,
                 static_cast<long long>(base_type), velocities ? "" : "; the dumps hold no velocities: no velocity profiles or kinetic energy");
     bool first = true;

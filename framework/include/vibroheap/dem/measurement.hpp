@@ -40,7 +40,6 @@ class NamedState;
 
 // What the engine running the heap can give its measurements.
 struct MeasurementSource {
-  std::string engine = "vibroheap";  // "vibroheap", "lammps", "lammps (imported dumps)"
   bool steps = true;          // on_step() every step (vibroheap's own engine only)
   bool period_means = false;  // the engine's own means over each period (LAMMPS's period tables)
   bool periodic = true;       // summaries come once per period (false: once per imported frame)
