@@ -143,10 +143,10 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
                  .doc = "Fills a triangle (2D) or cone (3D) of polydisperse grains above a base of d = 1 grains, settles it at\n"
                         "dt = t_col/5 until its kinetic energy is below settle_energy (angle of repose from the settled\n"
                         "profile over r in [0.25R, 0.75R]), then moves the base with the excitation at dt ≤ t_col/20 (a whole\n"
-                        "number of steps per period). Grains falling 3 d below the base leave. Writes /profiles/h (4.12),\n"
-                        "/observables (base force, vibration power (5.2) and its ratio to M g v_vib, U_g (5.4), its rate,\n"
-                        "kinetic energy, grains, outflow, velocity and packing-fraction profiles), /particles (H5MD) and\n"
-                        "run.xdmf. Checkpoints in DIR/checkpoint.h5; `vibroheap resume DIR` continues bitwise, and\n"
+                        "number of steps per period). Grains falling 3 d below the base leave. Its [[measurements]] (by\n"
+                        "default all: `vibroheap list measurement`) write /profiles/h (4.12), /observables (base force,\n"
+                        "vibration power (5.2) and its ratio to M g v_vib, U_g (5.4), its rate, kinetic energy, grains, outflow,\n"
+                        "velocity and packing-fraction profiles), /particles (H5MD) and run.xdmf. Checkpoints in DIR/checkpoint.h5; `vibroheap resume DIR` continues bitwise, and\n"
                         "`vibroheap resume DIR --until T` lengthens a finished run to vibration_time = T. With initial_state\n"
                         "the heap of an earlier run (or a LAMMPS dump) is settled again on the base instead of filled.",
                  .source_file = __FILE__,
