@@ -215,6 +215,17 @@ TEST_F(Cli, DamagedCheckpointsAreRefusedNotTrusted) {
     EXPECT_TRUE(contains(r.err, "is damaged: ")) << r.err;
     expect_no_output("bad");
   }
+  // A checkpoint of the vibroheap before named state (its time steps as one array "dt") is said to
+  // be older, not damaged.
+  fs::remove_all(dir_ / "old");
+  fs::copy(dir_ / "dem", dir_ / "old", fs::copy_options::recursive);
+  write("age.py", "import h5py\nf = h5py.File('old/checkpoint.h5', 'r+')\nn = f['study/numbers']\n"
+                  "n['dt'] = [n['dt_settle'][0], n['dt_vibration'][0], n['dt_now'][0]]\ndel n['dt_settle']\n"
+                  "f['study'].attrs['numbers'] = f['study'].attrs['numbers'].replace('dt_settle\\n', 'dt\\n')\n");
+  ASSERT_EQ(shell(dir_, "'" VIBROHEAP_TEST_PYTHON "' age.py"), 0);
+  const Result old = run("resume old --quiet --no-plot --threads 1");
+  EXPECT_EQ(old.code, 5) << old.err;
+  EXPECT_TRUE(contains(old.err, "was written by an older vibroheap")) << old.err;
 }
 
 TEST_F(Cli, AnUnfinishedRunIsNeverOverwrittenSilently) {

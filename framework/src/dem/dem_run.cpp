@@ -373,6 +373,11 @@ class Driver {
   // The driver's numbers and every measurement's accumulators, by name: written into a checkpoint
   // (restoring = false) or read back from one.
   void run_state(StudyState& st, bool restoring) {
+    // A checkpoint of the vibroheap before named state kept these numbers as positions in arrays.
+    if (restoring && !st.numbers.count("dt_settle") && st.numbers.count("dt"))
+      throw Error(ErrorCategory::kIo, "checkpoint " + checkpoint_path_.string() + " was written by an older vibroheap (before the DEM's "
+                                      "measurements became plugins), whose state this one cannot read\n  finish it with the vibroheap "
+                                      "that started it, or start the run again: vibroheap run ... --overwrite");
     NamedState s(st, "", restoring);
     s.field("segments", segments_);
     s.field("dt_settle", settle_dt_);
