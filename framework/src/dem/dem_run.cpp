@@ -127,6 +127,7 @@ class Driver {
     const double wanted = s_.vibration_dt > 0 ? s_.vibration_dt : shortest_collision(g, law_).collision_time / s_.vibration_resolution;
     vibration_dt_ = period_ / (s_.vibration_dt > 0 ? std::max(1.0, std::round(period_ / wanted)) : std::ceil(period_ / wanted));
     check_time_step(g, law_, vibration_dt_, s_.vibration_resolution, "vibration_dt", s_.allow_large_timestep);
+    steps_per_period_ = static_cast<std::int64_t>(std::llround(period_ / vibration_dt_));
     if (s_.initial_state.empty())
       std::printf("dem_heap: %dD, R = %g d, %zu grains filled (packing fraction %.3f at lattice spacing %.3f d, %zu sites left empty)\n",
                   D, s_.shape.radius, fill_.grains, fill_.packing_fraction, fill_.lattice_spacing, fill_.skipped_sites);
@@ -231,7 +232,6 @@ class Driver {
     sim.restart_clock(0.0);
     removed_before_ = sim.clock().removed;
     phase_ = "vibrate";
-    steps_per_period_ = static_cast<std::int64_t>(std::llround(period_ / vibration_dt_));
     begin_vibration(VibrationStart{steps_per_period_, sim.potential_energy(), base_sample(sim), sim.grains().free_count()});
     profile_frame(frame_of(sim));
     snapshot(frame_of(sim));
@@ -489,7 +489,7 @@ class Driver {
     k.settle_energy = s_.settle_energy;
     k.vibration_dt = vibration_dt_;
     k.vibration_steps = total_steps();
-    k.steps_per_period = std::llround(period_ / vibration_dt_);
+    k.steps_per_period = steps_per_period_;
     k.base_samples_per_period = base_samples_per_period();
     const double tau = s_.units.time();
     k.profile_steps = std::max<std::int64_t>(1, std::llround(s_.profile_interval / (vibration_dt_ * tau)));
@@ -646,7 +646,6 @@ class Driver {
   void import_lammps_run(const LammpsLaunch& launch) {
     const fs::path ldir = lammps_dir();
     const double tau = s_.units.time(), L = s_.units.length;
-    steps_per_period_ = std::llround(period_ / vibration_dt_);
     if (s_.lammps_settle) {
       const auto rows = read_lammps_table({ldir / "settled.txt"});
       if (rows.empty() || rows[0].size() < 6) throw Error(ErrorCategory::kIo, "LAMMPS wrote no settled state in " + (ldir / "settled.txt").string());
