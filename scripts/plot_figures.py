@@ -5,9 +5,13 @@ The one plotting path of vibroheap: each study stores its figures as data (panel
 name datasets of the same run file) in the `spec` attribute of /figures; this script draws them as
 PNG and SVG. Studies carry no plotting code of their own.
 
-usage: plot_figures.py RUN.h5 OUT_DIR [--quiet]
+usage: plot_figures.py RUN.h5 OUT_DIR [--quiet] [--jobs N]
+
+Figures are drawn by up to N processes at once (default: every core this process may use); a
+study's dozen figures take ~10 s of matplotlib on one core.
 """
 import json
+import multiprocessing
 import os
 import sys
 
@@ -87,32 +91,63 @@ def draw(h5, fig_spec, out_dir):
     return paths
 
 
+_worker_file = None
+
+
+def _open_in_worker(run_file):
+    global _worker_file
+    _worker_file = h5py.File(run_file, "r")
+
+
+def _draw_in_worker(fig_spec_and_dir):
+    return draw(_worker_file, *fig_spec_and_dir)
+
+
+def draw_all(run_file, specs, out_dir, jobs):
+    """Draws every figure, by `jobs` processes forked once matplotlib is imported."""
+    if jobs <= 1 or len(specs) <= 1:
+        with h5py.File(run_file, "r") as h5:
+            for fig_spec in specs:
+                draw(h5, fig_spec, out_dir)
+        return
+    with multiprocessing.get_context("fork").Pool(jobs, _open_in_worker, (run_file,)) as pool:
+        for _ in pool.imap_unordered(_draw_in_worker, [(f, out_dir) for f in specs]):
+            pass
+
+
 def main(argv):
-    if len(argv) < 3:
+    args = [a for a in argv[1:] if a != "--quiet"]
+    jobs = len(os.sched_getaffinity(0))
+    if "--jobs" in args:
+        k = args.index("--jobs")
+        jobs = int(args[k + 1]) if k + 1 < len(args) and args[k + 1].isdigit() else 0
+        del args[k:k + 2]
+        if jobs < 1:
+            print("plot_figures.py: --jobs needs a whole number of at least 1", file=sys.stderr)
+            return 2
+    if len(args) != 2:
         print(__doc__, file=sys.stderr)
         return 2
-    run_file, out_dir = argv[1], argv[2]
+    run_file, out_dir = args
     os.makedirs(out_dir, exist_ok=True)
     try:
-        h5 = h5py.File(run_file, "r")
+        with h5py.File(run_file, "r") as h5:
+            if "figures" not in h5 or "spec" not in h5["figures"].attrs:
+                print(f"{run_file}: this run describes no figures", file=sys.stderr)
+                return 0
+            spec = h5["figures"].attrs["spec"]
     except OSError as e:
         print(f"{run_file} cannot be read: {e}", file=sys.stderr)
         return 4
-    with h5:
-        if "figures" not in h5 or "spec" not in h5["figures"].attrs:
-            print(f"{run_file}: this run describes no figures", file=sys.stderr)
-            return 0
-        try:
-            spec = h5["figures"].attrs["spec"]
-            spec = json.loads(spec.decode() if isinstance(spec, bytes) else spec)
-            for fig_spec in spec:
-                draw(h5, fig_spec, out_dir)
-        except KeyError as e:
-            print(f"{run_file}: a figure names data the file does not hold ({e})", file=sys.stderr)
-            return 5
-        except (OSError, ValueError) as e:
-            print(f"{run_file}: its data cannot be read ({e})", file=sys.stderr)
-            return 4
+    specs = json.loads(spec.decode() if isinstance(spec, bytes) else spec)
+    try:
+        draw_all(run_file, specs, out_dir, min(jobs, len(specs)))
+    except KeyError as e:
+        print(f"{run_file}: a figure names data the file does not hold ({e})", file=sys.stderr)
+        return 5
+    except (OSError, ValueError) as e:
+        print(f"{run_file}: its data cannot be read ({e})", file=sys.stderr)
+        return 4
     return 0
 
 

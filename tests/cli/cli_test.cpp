@@ -241,6 +241,36 @@ TEST_F(Cli, ContinuumStudyReducedRunWritesProfilesForEachLaw) {
       << slurp(dir_ / "py.txt");
 }
 
+TEST_F(Cli, FiguresDrawnSideBySideAreTheFiguresDrawnOneByOne) {
+  // plot_figures.py draws a run's figures by several processes; each must come out as one process
+  // draws it, and data a figure names but the file lacks must still fail the plot (exit 5 inside).
+  const std::string study = std::string(VIBROHEAP_SOURCE_DIR) + "/studies/continuum_relaxation/study.toml";
+  const Result r = run("run '" + study + "' --out out --quiet --no-plot --set 'output_times=[0.0, 0.1, 0.2]' "
+                       "--set cell_size=1.0 --set frame_interval=0.05");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string script = std::string(VIBROHEAP_SOURCE_DIR) + "/scripts/plot_figures.py";
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && " VIBROHEAP_TEST_PYTHON " '" + script +
+                         "' out/run.h5 two --jobs 2 && " VIBROHEAP_TEST_PYTHON " '" + script + "' out/run.h5 one --jobs 1")
+                            .c_str()),
+            0);
+  std::size_t figures = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "one")) {
+    if (e.path().extension() != ".png") continue;
+    ++figures;
+    EXPECT_EQ(slurp(e.path()), slurp(dir_ / "two" / e.path().filename())) << e.path().filename();
+  }
+  EXPECT_GE(figures, 3u);
+  write("damage.py",
+        "import h5py, json\n"
+        "f = h5py.File('out/run.h5', 'a')\n"
+        "spec = json.loads(f['figures'].attrs['spec'])\n"
+        "del f[spec[-1]['panels'][0]['series'][0]['y']]\n");
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && " VIBROHEAP_TEST_PYTHON " damage.py").c_str()), 0);
+  const Result plot = run("plot out");
+  EXPECT_NE(plot.code, 0);
+  EXPECT_NE(plot.err.find("a figure names data the file does not hold"), std::string::npos) << plot.err;
+}
+
 TEST_F(Cli, ARunFileCanStartTheNextRun) {
   // profile_file reads /profiles/h of an earlier run: relaxing 0.2 s, then 0.2 s more, equals 0.4 s.
   write("a.toml", "type = \"continuum_relaxation\"\ncell_size = 1.0\noutput_times = [0.0, 0.2, 0.4]\nrtol = 1e-9\n");

@@ -620,7 +620,7 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
   write_csv(dir / "ensemble.csv", table);
   written.push_back(dir / "ensemble.csv");
   if (plot && !figures.empty())
-    for (const auto& f : plot_run(dir, quiet, "ensemble.h5")) written.push_back(f);
+    for (const auto& f : plot_run(dir, quiet, 0, "ensemble.h5")) written.push_back(f);
   return written;
 }
 

@@ -317,7 +317,7 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     if (!ctx.figures.empty()) out.set_attribute("/figures", "spec", figures_to_json(ctx.figures));
     out.commit();
   }
-  if (options.plot) result.figures = plot_run(options.out_dir, options.quiet);
+  if (options.plot) result.figures = plot_run(options.out_dir, options.quiet, options.threads);
   return result;
 }
 
@@ -343,7 +343,7 @@ RunResult analyze_file(const std::filesystem::path& file, const std::string& gro
     out.set_attribute("/figures", "spec", figures_to_json(figures));
     out.commit();
   }
-  if (options.plot) result.figures = plot_run(options.out_dir, options.quiet);
+  if (options.plot) result.figures = plot_run(options.out_dir, options.quiet, options.threads);
   return result;
 }
 
@@ -385,11 +385,11 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
     out.set_attribute("/figures", "spec", figures_to_json(figures));
     out.commit();
   }
-  if (options.plot) result.figures = plot_run(options.out_dir, options.quiet);
+  if (options.plot) result.figures = plot_run(options.out_dir, options.quiet, options.threads);
   return result;
 }
 
-std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet, const std::string& file_name) {
+std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet, int jobs, const std::string& file_name) {
   const auto data_file = dir / file_name;
   if (!std::filesystem::exists(data_file))
     throw Error(ErrorCategory::kIo, "no run file '" + data_file.string() + "'; run a study with --out " + dir.string() + " first");
@@ -404,7 +404,7 @@ std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bo
   };
   const auto fig_dir = dir / "figures";
   const std::string cmd = quote(py) + " " + quote(sc) + " " + quote(data_file.string()) + " " + quote(fig_dir.string()) +
-                          (quiet ? " --quiet" : "");
+                          (quiet ? " --quiet" : "") + (jobs > 0 ? " --jobs " + std::to_string(jobs) : "");
   // A truncated or damaged file is told before Python is started, in vibroheap's own words.
   try {
     InputFile check(data_file);

@@ -120,8 +120,10 @@ RunResult analyze_file(const std::filesystem::path& file, const std::string& gro
 RunResult fit_file(const std::filesystem::path& file, const std::string& label, const std::vector<ParameterSet>& models,
                    const Registry& registry, const RunOptions& options);
 
-// Draws the figures described in `<dir>/<file_name>` into `<dir>/figures/`; returns the PNG paths.
-std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet, const std::string& file_name = "run.h5");
+// Draws the figures described in `<dir>/<file_name>` into `<dir>/figures/` by up to `jobs` processes
+// (0: every core this process may use); returns the PNG paths.
+std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bool quiet, int jobs = 0,
+                                            const std::string& file_name = "run.h5");
 
 // `vibroheap export csv`: one group of a run file (a fit, a profile sequence, a time series, an
 // analysis, or any group of 1-D datasets) as CSV with a `# units:` line; returns the rows written.
