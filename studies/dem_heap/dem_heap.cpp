@@ -58,10 +58,11 @@ double estimated_memory(const DemRunSettings& h) {
 }
 
 // The thesis's time steps (§4.1), checked when the study is validated, before any grain exists:
-// the smallest grain the study may draw sets the shortest collision.
+// the smallest grain the study may draw sets the shortest collision, d = 1 the largest grains'.
 void check_time_steps(const ParameterSet& p, const DemRunSettings& h, const ContactLaw& law) {
-  const double smallest = 0.5 * h.shape.min_diameter, base = 0.5;
-  const CollisionTimeCheck c = h.dimension == 2 ? shortest_collision<2>(law, smallest, base) : shortest_collision<3>(law, smallest, base);
+  const double smallest = 0.5 * h.shape.min_diameter, largest = 0.5, base = 0.5;
+  const CollisionTimeCheck c = h.dimension == 2 ? time_step_collision<2>(law, smallest, largest, base, true, h.time_step_pair)
+                                                : time_step_collision<3>(law, smallest, largest, base, true, h.time_step_pair);
   Diagnostics problems;
   if (!c.problem.empty()) {
     problems.add(value_problem(p, "contact", "no time step can be derived for " + c.problem, ErrorCategory::kPhysics));
@@ -112,6 +113,11 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
   s.real("vibration_resolution", "1", "vibration time step dt ≤ t_col/vibration_resolution (thesis §4.1: 20; below 20 only with allow_large_timestep)").defaults(20.0).greater_than(0);
   s.real("vibration_dt", "sqrt(d/g)", "vibration time step (unset: the largest dt ≤ t_col/vibration_resolution with whole steps per period)")
       .unset_by_default().greater_than(0);
+  s.choice("time_step_pair", {"shortest_collision", "largest_grains"},
+           "whose collision time t_col sets the time steps: shortest_collision (the fastest pair present: two of "
+           "the smallest grains, or one on a base grain) or largest_grains (two grains of diameter d, the thesis's "
+           "t_col of (4.10)-(4.11) with its unit mass m, and the LAMMPS decks'; 1.41x fewer steps in the thesis's heaps)")
+      .defaults(std::string("shortest_collision"));
   s.flag("allow_large_timestep", "run with time steps above the thesis's t_col/5 (settling) and t_col/20 (vibration)").defaults(false);
   s.real("vibration_time", "s", "vibration after the ramp (thesis: 5 s)").defaults(5.0).greater_than(0);
   s.real("profile_interval", "s", "surface and depth profiles every this long (the lab profiler's 50 Hz: 0.02 s)").defaults(0.02).greater_than(0);
@@ -166,6 +172,7 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
         h.settle_time = p.real("settle_time");
         h.vibration_resolution = p.real("vibration_resolution");
         h.allow_large_timestep = p.flag("allow_large_timestep");
+        if (p.text("time_step_pair") == "largest_grains") h.time_step_pair = TimeStepPair::kLargestGrains;
         if (p.has("vibration_dt")) h.vibration_dt = p.real("vibration_dt");
         h.vibration_time = p.real("vibration_time");
         h.profile_interval = p.real("profile_interval");

@@ -22,8 +22,10 @@ namespace fs = std::filesystem;
 
 // The thesis's 2D study at R = 8 mm and 0.1 s of vibration after a 0.05 s ramp: about a second.
 // One thread: ctest runs two tests at once, and OpenMP threads on busy cores wait for each other.
+// The reduced run keeps the time step its stored reference and expectations were made with
+// (the study itself uses the thesis's largest_grains t_col).
 const std::string kReduced = "'" VIBROHEAP_SOURCE_DIR
-                             "/studies/dem_heap_2d/study.toml' --set radius=8 --set settle_time=40 "
+                             "/studies/dem_heap_2d/study.toml' --set time_step_pair=shortest_collision --set radius=8 --set settle_time=40 "
                              "--set vibration_time=0.1 --set excitation.ramp_time=0.05 --set snapshot_interval=0.02 "
                              "--set positions=[2.0,4.0,6.0] "
                              "--set analysis.slope_window=3.0 --set checkpoint_steps=2500 --set threads=1 --no-plot --quiet";

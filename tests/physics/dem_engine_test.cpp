@@ -264,9 +264,30 @@ TEST(DemChecks, TooLargeTimeStepIsRefusedWithBothNumbers) {
     EXPECT_NE(text.find("two free grains of d = 0.707"), std::string::npos) << text;
     EXPECT_NE(text.find("allow_large_timestep"), std::string::npos) << text;
   }
-  EXPECT_NEAR(shortest_collision(g, kernel).collision_time, t_col, 1e-12);
+  EXPECT_NEAR(time_step_collision(g, kernel).collision_time, t_col, 1e-12);
   EXPECT_NO_THROW(check_time_step(g, kernel, 1e-3, 20, "dt", true));
   EXPECT_NO_THROW(check_time_step(g, kernel, 7e-4, 20, "dt", false));
+}
+
+TEST(DemChecks, TheThesisTimeStepPairIsTwoGrainsOfTheLargestDiameter) {
+  // (4.11) with the thesis's unit mass m: t_col = π/√(2k/m − η²/m²) = 0.02227 √(d/g), and (4.10)
+  // gives e = exp(−η t_col/m) = 0.80 (table 4.1), whatever smaller grains are present.
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  Grains<2> g;
+  g.add_prescribed(at<2>(0, 0), 0.5, 0);
+  g.add_free(at<2>(0, 1.2), 0.5 / std::sqrt(2.0));
+  g.add_free(at<2>(2, 1.2), 0.5);
+  const CollisionTimeCheck c = time_step_collision(g, kernel, TimeStepPair::kLargestGrains);
+  const double t_col = std::numbers::pi / std::sqrt(2 * 1e4 - 10.0 * 10.0);
+  EXPECT_NEAR(c.collision_time, t_col, 1e-12);
+  EXPECT_NEAR(c.collision_time, 0.02227, 1e-5);
+  EXPECT_NEAR(std::exp(-10 * c.collision_time), 0.800, 5e-4);
+  EXPECT_NE(c.pair.find("two grains of the largest d = 1"), std::string::npos) << c.pair;
+  // The shortest collision of the same grains is two d = 1/√2 grains: √2 faster and a little more.
+  EXPECT_NEAR(c.collision_time / time_step_collision(g, kernel).collision_time, 1.4107, 1e-3);
+  // 1e-3 is within t_col/20 of the largest pair but not of the smallest.
+  EXPECT_NO_THROW(check_time_step(g, kernel, 1e-3, 20, "dt", false, TimeStepPair::kLargestGrains));
+  EXPECT_THROW(check_time_step(g, kernel, 1e-3, 20, "dt", false), Error);
 }
 
 TEST(DemChecks, DeepOverlapStopsTheRunNamingTheGrains) {

@@ -45,7 +45,7 @@ class Driver {
     threads_ = ctx.threads > 0 ? ctx.threads : s.threads > 0 ? s.threads : omp_get_max_threads();
     const double tau = s.units.time();
     // Vibration step: a whole number of steps per period of the excitation's highest frequency, and
-    // dt ≤ t_col/resolution for the smallest grain pair (checked once grains exist).
+    // dt ≤ t_col/resolution for the pair of time_step_pair (checked once grains exist).
     period_ = 1.0 / (excitation.max_frequency() * tau);
     vibration_start_ = excitation.start_time();
     wall_start_ = std::chrono::steady_clock::now();
@@ -121,12 +121,13 @@ class Driver {
       load_initial_state(g);
     }
     g.sort_spatially(kSortCell);
-    settle_dt_ = shortest_collision(g, law_).collision_time / s_.settle_resolution;
+    const double t_col = time_step_collision(g, law_, s_.time_step_pair).collision_time;
+    settle_dt_ = t_col / s_.settle_resolution;
     // dt ≤ t_col/vibration_resolution with a whole number of steps per period, or the user's dt
     // (rounded to whole steps per period) which is then checked against the same bound.
-    const double wanted = s_.vibration_dt > 0 ? s_.vibration_dt : shortest_collision(g, law_).collision_time / s_.vibration_resolution;
+    const double wanted = s_.vibration_dt > 0 ? s_.vibration_dt : t_col / s_.vibration_resolution;
     vibration_dt_ = period_ / (s_.vibration_dt > 0 ? std::max(1.0, std::round(period_ / wanted)) : std::ceil(period_ / wanted));
-    check_time_step(g, law_, vibration_dt_, s_.vibration_resolution, "vibration_dt", s_.allow_large_timestep);
+    check_time_step(g, law_, vibration_dt_, s_.vibration_resolution, "vibration_dt", s_.allow_large_timestep, s_.time_step_pair);
     steps_per_period_ = static_cast<std::int64_t>(std::llround(period_ / vibration_dt_));
     if (s_.initial_state.empty())
       std::printf("dem_heap: %dD, R = %g d, %zu grains filled (packing fraction %.3f at lattice spacing %.3f d, %zu sites left empty)\n",
@@ -821,6 +822,10 @@ class Driver {
     out.set_attribute("/heap", "settle_time", settled_.time * s_.units.time(), "s");
     out.set_attribute("/heap", "settle_kinetic_energy_per_grain", settled_.ke, "m g d");
     out.set_attribute("/heap", "dt_settle", settle_dt_, "sqrt(d/g)");
+    // The t_col both steps were drawn from (settle_dt = t_col/settle_resolution exactly).
+    out.set_attribute("/heap", "time_step_pair", std::string(s_.time_step_pair == dem::TimeStepPair::kLargestGrains ? "largest_grains"
+                                                                                                                 : "shortest_collision"));
+    out.set_attribute("/heap", "collision_time", settle_dt_ * s_.settle_resolution, "sqrt(d/g)");
     if (vibrated) {
       out.set_attribute("/heap", "dt_vibration", vibration_dt_, "sqrt(d/g)");
       out.set_attribute("/heap", "steps_per_period", static_cast<std::int64_t>(steps_per_period_));

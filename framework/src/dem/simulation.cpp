@@ -252,7 +252,8 @@ Vec<D> DemSimulation<D>::momentum() const {
 }
 
 template <int D>
-CollisionTimeCheck shortest_collision(const ContactLaw& law, double r_free, double r_fixed, bool several_free) {
+CollisionTimeCheck time_step_collision(const ContactLaw& law, double r_free, double r_largest, double r_fixed, bool several_free,
+                                       TimeStepPair pair) {
   CollisionTimeCheck best{std::numeric_limits<double>::infinity(), 0, 0, "", ""};
   auto consider = [&](double m_eff, double r_eff, std::string what) {
     if (const std::string problem = law.collision_problem(m_eff, r_eff); !problem.empty()) {
@@ -264,6 +265,16 @@ CollisionTimeCheck shortest_collision(const ContactLaw& law, double r_free, doub
   };
   std::ostringstream d;
   d.precision(3);
+  if (pair == TimeStepPair::kLargestGrains) {
+    // Every pair present must still collide (not be overdamped), or no step is safe for it.
+    const CollisionTimeCheck fastest =
+        time_step_collision<D>(law, r_free, r_largest, r_fixed, several_free, TimeStepPair::kShortestCollision);
+    if (!fastest.problem.empty()) return fastest;
+    d << 2 * r_largest;
+    if (std::isfinite(r_largest) && r_largest > 0)
+      consider(grain_mass<D>(r_largest) / 2, r_largest / 2, "two grains of the largest d = " + d.str());
+    return best;
+  }
   d << 2 * r_free;
   if (std::isfinite(r_free) && r_free > 0) {
     const double m = grain_mass<D>(r_free);
@@ -275,19 +286,20 @@ CollisionTimeCheck shortest_collision(const ContactLaw& law, double r_free, doub
 }
 
 template <int D>
-CollisionTimeCheck shortest_collision(const Grains<D>& g, const ContactLaw& law) {
-  double r_free = std::numeric_limits<double>::infinity(), r_fixed = r_free;
+CollisionTimeCheck time_step_collision(const Grains<D>& g, const ContactLaw& law, TimeStepPair pair) {
+  double r_free = std::numeric_limits<double>::infinity(), r_fixed = r_free, r_largest = 0;
   for (std::size_t k = 0; k < g.size(); ++k) {
     double& smallest = k < g.prescribed ? r_fixed : r_free;
     smallest = std::min(smallest, g.radius[k]);
+    if (k >= g.prescribed) r_largest = std::max(r_largest, g.radius[k]);
   }
-  return shortest_collision<D>(law, r_free, r_fixed, g.free_count() > 1);
+  return time_step_collision<D>(law, r_free, r_largest, r_fixed, g.free_count() > 1, pair);
 }
 
 template <int D>
 void check_time_step(const Grains<D>& grains, const ContactLaw& law, double dt, double resolution,
-                     const std::string& setting_name, bool allow) {
-  const CollisionTimeCheck c = shortest_collision(grains, law);
+                     const std::string& setting_name, bool allow, TimeStepPair pair) {
+  const CollisionTimeCheck c = time_step_collision(grains, law, pair);
   if (!c.problem.empty()) throw Error(ErrorCategory::kPhysics, "no time step can be derived for " + c.problem);
   if (!std::isfinite(c.collision_time) || dt <= c.collision_time / resolution || allow) return;
   std::ostringstream msg;
@@ -301,11 +313,11 @@ void check_time_step(const Grains<D>& grains, const ContactLaw& law, double dt, 
 
 template class DemSimulation<2>;
 template class DemSimulation<3>;
-template CollisionTimeCheck shortest_collision<2>(const Grains<2>&, const ContactLaw&);
-template CollisionTimeCheck shortest_collision<2>(const ContactLaw&, double, double, bool);
-template CollisionTimeCheck shortest_collision<3>(const ContactLaw&, double, double, bool);
-template CollisionTimeCheck shortest_collision<3>(const Grains<3>&, const ContactLaw&);
-template void check_time_step<2>(const Grains<2>&, const ContactLaw&, double, double, const std::string&, bool);
-template void check_time_step<3>(const Grains<3>&, const ContactLaw&, double, double, const std::string&, bool);
+template CollisionTimeCheck time_step_collision<2>(const Grains<2>&, const ContactLaw&, TimeStepPair);
+template CollisionTimeCheck time_step_collision<2>(const ContactLaw&, double, double, double, bool, TimeStepPair);
+template CollisionTimeCheck time_step_collision<3>(const ContactLaw&, double, double, double, bool, TimeStepPair);
+template CollisionTimeCheck time_step_collision<3>(const Grains<3>&, const ContactLaw&, TimeStepPair);
+template void check_time_step<2>(const Grains<2>&, const ContactLaw&, double, double, const std::string&, bool, TimeStepPair);
+template void check_time_step<3>(const Grains<3>&, const ContactLaw&, double, double, const std::string&, bool, TimeStepPair);
 
 }  // namespace vibroheap::dem

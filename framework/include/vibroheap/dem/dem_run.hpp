@@ -14,6 +14,7 @@
 
 #include "vibroheap/dem/heap.hpp"
 #include "vibroheap/dem/measurement.hpp"
+#include "vibroheap/dem/simulation.hpp"
 #include "vibroheap/dem/units.hpp"
 
 namespace vibroheap {
@@ -32,6 +33,7 @@ struct DemRunSettings {
   double vibration_resolution = 20;
   double vibration_dt = 0;                 // 0: from vibration_resolution [√(d/g)]
   bool allow_large_timestep = false;
+  dem::TimeStepPair time_step_pair = dem::TimeStepPair::kShortestCollision;
   double vibration_time = 5;               // [s] after the ramp
   double profile_interval = 0.02;          // [s]
   double snapshot_interval = 0.25;         // [s]

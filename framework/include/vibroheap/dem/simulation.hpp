@@ -118,8 +118,14 @@ class DemSimulation {
   double base_power_ = 0;
 };
 
-// Smallest collision time among pairs of grains present (two smallest free grains; a free grain
-// against a prescribed one), and its pair description for messages.
+// The pair whose collision time t_col sets the time steps dt = t_col/resolution.
+enum class TimeStepPair {
+  kShortestCollision,  // the shortest collision present (two smallest free grains, or one on a base grain)
+  kLargestGrains,      // two grains of the largest diameter: the thesis's t_col ((4.10)–(4.11) with its unit
+                       // mass m, e = 0.8) and that of the LAMMPS decks; smaller pairs get t_col,min/dt ≈ 14 in 2D
+};
+
+// The collision time that sets the time steps, and its pair's description for messages.
 struct CollisionTimeCheck {
   double collision_time = 0;
   double effective_mass = 0;
@@ -128,17 +134,19 @@ struct CollisionTimeCheck {
   std::string problem;  // why some pair has no collision time (overdamped), "" when all have one
 };
 template <int D>
-CollisionTimeCheck shortest_collision(const Grains<D>& grains, const ContactLaw& law);
-// The same before any grain exists, for the smallest free grain a study may draw and its base
-// grains (radius 0 when there are none): what `validate` checks.
+CollisionTimeCheck time_step_collision(const Grains<D>& grains, const ContactLaw& law,
+                                       TimeStepPair pair = TimeStepPair::kShortestCollision);
+// The same before any grain exists, for the smallest and largest free grains a study may draw and
+// its base grains (radius 0 when there are none): what `validate` checks.
 template <int D>
-CollisionTimeCheck shortest_collision(const ContactLaw& law, double smallest_free_radius, double base_radius,
-                                      bool several_free = true);
+CollisionTimeCheck time_step_collision(const ContactLaw& law, double smallest_free_radius, double largest_free_radius,
+                                       double base_radius, bool several_free = true,
+                                       TimeStepPair pair = TimeStepPair::kShortestCollision);
 
 // Refuses dt > t_col/resolution (thesis §4.1: t_col/20 while vibrating, t_col/5 while building),
 // unless `allow` is set. Throws a physics Error naming both numbers and the fix.
 template <int D>
 void check_time_step(const Grains<D>& grains, const ContactLaw& law, double dt, double resolution,
-                     const std::string& setting_name, bool allow);
+                     const std::string& setting_name, bool allow, TimeStepPair pair = TimeStepPair::kShortestCollision);
 
 }  // namespace vibroheap::dem
