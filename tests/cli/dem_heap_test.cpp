@@ -22,10 +22,8 @@ namespace fs = std::filesystem;
 
 // The thesis's 2D study at R = 8 mm and 0.1 s of vibration after a 0.05 s ramp: about a second.
 // One thread: ctest runs two tests at once, and OpenMP threads on busy cores wait for each other.
-// The reduced run keeps the time step its stored reference and expectations were made with
-// (the study itself uses the thesis's largest_grains t_col).
 const std::string kReduced = "'" VIBROHEAP_SOURCE_DIR
-                             "/studies/dem_heap_2d/study.toml' --set time_step_pair=shortest_collision --set radius=8 --set settle_time=40 "
+                             "/studies/dem_heap_2d/study.toml' --set radius=8 --set settle_time=40 "
                              "--set vibration_time=0.1 --set excitation.ramp_time=0.05 --set snapshot_interval=0.02 "
                              "--set positions=[2.0,4.0,6.0] "
                              "--set analysis.slope_window=3.0 --set checkpoint_steps=2500 --set threads=1 --no-plot --quiet";
@@ -207,6 +205,22 @@ TEST_F(DemHeap, SameSeedGivesTheStoredReferenceRun) {
     GTEST_SKIP() << "the reference was made by another compiler or instruction set (" << stored.str() << " vs "
                  << build_signature() << "); its bits do not carry over: regenerate it (see the comment above)";
   EXPECT_EQ(python("h5_compare.py", "'" + (reference / "run.h5").string() + "' '" + (dir_ / "now/run.h5").string() + "' --ignore /summary"), 0);
+}
+
+TEST_F(DemHeap, TheThesisTimeStepPairGivesItsStepsAndRecordsThem) {
+  // time_step_pair = largest_grains: t_col of two d = 1 grains (0.02227 √(d/g)), so 5 ms periods of
+  // 0.7 √(d/g) take 629 steps (887 from the shortest collision) and settling t_col/5.
+  const Result r = run("run " + kReduced + " --set time_step_pair=largest_grains --out out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  write("check.py",
+        "import h5py, math\n"
+        "a = h5py.File('out/run.h5', 'r')['heap'].attrs\n"
+        "t = math.pi / math.sqrt(2e4 - 100)\n"
+        "assert a['time_step_pair'] == 'largest_grains', a['time_step_pair']\n"
+        "assert abs(a['collision_time'] - t) < 1e-12 * t, a['collision_time']\n"
+        "assert a['steps_per_period'] == 629, a['steps_per_period']\n"
+        "assert abs(a['dt_settle'] - t / 5) < 1e-15, a['dt_settle']\n");
+  EXPECT_EQ(std::system(("cd '" + dir_.string() + "' && " VIBROHEAP_TEST_PYTHON " check.py").c_str()), 0);
 }
 
 TEST_F(DemHeap, TooLargeTimeStepIsRefusedWithTheFix) {

@@ -14,8 +14,7 @@ namespace {
 
 const std::string kStudy = "'" VIBROHEAP_SOURCE_DIR "/studies/dem_heap_2d/study.toml'";
 const std::string kReduced = kStudy +
-                             " --set time_step_pair=shortest_collision --set radius=8 --set settle_time=40 --set vibration_time=0.1 "
-                             "--set excitation.ramp_time=0.05 "
+                             " --set radius=8 --set settle_time=40 --set vibration_time=0.1 --set excitation.ramp_time=0.05 "
                              "--set snapshot_interval=0.02 --set positions=[2.0,4.0,6.0] --set analysis.slope_window=3.0 "
                              "--set threads=1 --no-plot --quiet";
 

@@ -287,13 +287,14 @@ CollisionTimeCheck time_step_collision(const ContactLaw& law, double r_free, dou
 
 template <int D>
 CollisionTimeCheck time_step_collision(const Grains<D>& g, const ContactLaw& law, TimeStepPair pair) {
-  double r_free = std::numeric_limits<double>::infinity(), r_fixed = r_free, r_largest = 0;
+  double r_free = std::numeric_limits<double>::infinity(), r_fixed = r_free;
   for (std::size_t k = 0; k < g.size(); ++k) {
     double& smallest = k < g.prescribed ? r_fixed : r_free;
     smallest = std::min(smallest, g.radius[k]);
-    if (k >= g.prescribed) r_largest = std::max(r_largest, g.radius[k]);
   }
-  return time_step_collision<D>(law, r_free, r_largest, r_fixed, g.free_count() > 1, pair);
+  // The largest grains are those of the units, d = 1 and m = 1 (the fill draws diameters up to d),
+  // not the largest one drawn: the thesis's t_col is a property of the model, not of the sample.
+  return time_step_collision<D>(law, r_free, 0.5, r_fixed, g.free_count() > 1, pair);
 }
 
 template <int D>

@@ -121,8 +121,8 @@ class DemSimulation {
 // The pair whose collision time t_col sets the time steps dt = t_col/resolution.
 enum class TimeStepPair {
   kShortestCollision,  // the shortest collision present (two smallest free grains, or one on a base grain)
-  kLargestGrains,      // two grains of the largest diameter: the thesis's t_col ((4.10)–(4.11) with its unit
-                       // mass m, e = 0.8) and that of the LAMMPS decks; smaller pairs get t_col,min/dt ≈ 14 in 2D
+  kLargestGrains,      // two grains of the unit diameter d (mass m), the largest the fill draws: the thesis's
+                       // t_col ((4.10)–(4.11), e = 0.8) and the LAMMPS decks'; smaller pairs get t_col,min/dt ≈ 14 in 2D
 };
 
 // The collision time that sets the time steps, and its pair's description for messages.
@@ -136,8 +136,8 @@ struct CollisionTimeCheck {
 template <int D>
 CollisionTimeCheck time_step_collision(const Grains<D>& grains, const ContactLaw& law,
                                        TimeStepPair pair = TimeStepPair::kShortestCollision);
-// The same before any grain exists, for the smallest and largest free grains a study may draw and
-// its base grains (radius 0 when there are none): what `validate` checks.
+// The same before any grain exists, for the smallest and largest (d = 1) free grains a study may draw
+// and its base grains (radius 0 when there are none): what `validate` checks.
 template <int D>
 CollisionTimeCheck time_step_collision(const ContactLaw& law, double smallest_free_radius, double largest_free_radius,
                                        double base_radius, bool several_free = true,
