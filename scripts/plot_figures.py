@@ -139,8 +139,8 @@ def main(argv):
     except OSError as e:
         print(f"{run_file} cannot be read: {e}", file=sys.stderr)
         return 4
-    specs = json.loads(spec.decode() if isinstance(spec, bytes) else spec)
     try:
+        specs = json.loads(spec.decode() if isinstance(spec, bytes) else spec)
         draw_all(run_file, specs, out_dir, min(jobs, len(specs)))
     except KeyError as e:
         print(f"{run_file}: a figure names data the file does not hold ({e})", file=sys.stderr)
