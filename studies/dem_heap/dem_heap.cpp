@@ -58,11 +58,11 @@ double estimated_memory(const DemRunSettings& h) {
 }
 
 // The thesis's time steps (§4.1), checked when the study is validated, before any grain exists:
-// the smallest grain the study may draw sets the shortest collision, d = 1 the largest grains'.
+// the smallest grain the study may draw sets the shortest collision.
 void check_time_steps(const ParameterSet& p, const DemRunSettings& h, const ContactLaw& law) {
-  const double smallest = 0.5 * h.shape.min_diameter, largest = 0.5, base = 0.5;
-  const CollisionTimeCheck c = h.dimension == 2 ? time_step_collision<2>(law, smallest, largest, base, true, h.time_step_pair)
-                                                : time_step_collision<3>(law, smallest, largest, base, true, h.time_step_pair);
+  const double smallest = 0.5 * h.shape.min_diameter, base = 0.5;
+  const CollisionTimeCheck c = h.dimension == 2 ? time_step_collision<2>(law, smallest, base, true, h.time_step_pair)
+                                                : time_step_collision<3>(law, smallest, base, true, h.time_step_pair);
   Diagnostics problems;
   if (!c.problem.empty()) {
     problems.add(value_problem(p, "contact", "no time step can be derived for " + c.problem, ErrorCategory::kPhysics));

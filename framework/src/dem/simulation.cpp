@@ -252,8 +252,7 @@ Vec<D> DemSimulation<D>::momentum() const {
 }
 
 template <int D>
-CollisionTimeCheck time_step_collision(const ContactLaw& law, double r_free, double r_largest, double r_fixed, bool several_free,
-                                       TimeStepPair pair) {
+CollisionTimeCheck time_step_collision(const ContactLaw& law, double r_free, double r_fixed, bool several_free, TimeStepPair pair) {
   CollisionTimeCheck best{std::numeric_limits<double>::infinity(), 0, 0, "", ""};
   auto consider = [&](double m_eff, double r_eff, std::string what) {
     if (const std::string problem = law.collision_problem(m_eff, r_eff); !problem.empty()) {
@@ -263,18 +262,17 @@ CollisionTimeCheck time_step_collision(const ContactLaw& law, double r_free, dou
     const double t = law.collision_time(m_eff, r_eff);
     if (t < best.collision_time) best = {t, m_eff, r_eff, std::move(what), best.problem};
   };
-  std::ostringstream d;
-  d.precision(3);
   if (pair == TimeStepPair::kLargestGrains) {
     // Every pair present must still collide (not be overdamped), or no step is safe for it.
-    const CollisionTimeCheck fastest =
-        time_step_collision<D>(law, r_free, r_largest, r_fixed, several_free, TimeStepPair::kShortestCollision);
+    const CollisionTimeCheck fastest = time_step_collision<D>(law, r_free, r_fixed, several_free, TimeStepPair::kShortestCollision);
     if (!fastest.problem.empty()) return fastest;
-    d << 2 * r_largest;
-    if (std::isfinite(r_largest) && r_largest > 0)
-      consider(grain_mass<D>(r_largest) / 2, r_largest / 2, "two grains of the largest d = " + d.str());
+    // The largest grains are those of the units, d = 1 and m = 1 (the fill draws diameters up to d),
+    // not the largest one drawn: the thesis's t_col is a property of the model, not of the sample.
+    consider(grain_mass<D>(0.5) / 2, 0.25, "two grains of the largest d = 1");
     return best;
   }
+  std::ostringstream d;
+  d.precision(3);
   d << 2 * r_free;
   if (std::isfinite(r_free) && r_free > 0) {
     const double m = grain_mass<D>(r_free);
@@ -292,9 +290,7 @@ CollisionTimeCheck time_step_collision(const Grains<D>& g, const ContactLaw& law
     double& smallest = k < g.prescribed ? r_fixed : r_free;
     smallest = std::min(smallest, g.radius[k]);
   }
-  // The largest grains are those of the units, d = 1 and m = 1 (the fill draws diameters up to d),
-  // not the largest one drawn: the thesis's t_col is a property of the model, not of the sample.
-  return time_step_collision<D>(law, r_free, 0.5, r_fixed, g.free_count() > 1, pair);
+  return time_step_collision<D>(law, r_free, r_fixed, g.free_count() > 1, pair);
 }
 
 template <int D>
@@ -315,8 +311,8 @@ void check_time_step(const Grains<D>& grains, const ContactLaw& law, double dt, 
 template class DemSimulation<2>;
 template class DemSimulation<3>;
 template CollisionTimeCheck time_step_collision<2>(const Grains<2>&, const ContactLaw&, TimeStepPair);
-template CollisionTimeCheck time_step_collision<2>(const ContactLaw&, double, double, double, bool, TimeStepPair);
-template CollisionTimeCheck time_step_collision<3>(const ContactLaw&, double, double, double, bool, TimeStepPair);
+template CollisionTimeCheck time_step_collision<2>(const ContactLaw&, double, double, bool, TimeStepPair);
+template CollisionTimeCheck time_step_collision<3>(const ContactLaw&, double, double, bool, TimeStepPair);
 template CollisionTimeCheck time_step_collision<3>(const Grains<3>&, const ContactLaw&, TimeStepPair);
 template void check_time_step<2>(const Grains<2>&, const ContactLaw&, double, double, const std::string&, bool, TimeStepPair);
 template void check_time_step<3>(const Grains<3>&, const ContactLaw&, double, double, const std::string&, bool, TimeStepPair);

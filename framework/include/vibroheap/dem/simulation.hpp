@@ -136,12 +136,11 @@ struct CollisionTimeCheck {
 template <int D>
 CollisionTimeCheck time_step_collision(const Grains<D>& grains, const ContactLaw& law,
                                        TimeStepPair pair = TimeStepPair::kShortestCollision);
-// The same before any grain exists, for the smallest and largest (d = 1) free grains a study may draw
-// and its base grains (radius 0 when there are none): what `validate` checks.
+// The same before any grain exists, for the smallest free grain a study may draw and its base
+// grains (radius 0 when there are none): what `validate` checks.
 template <int D>
-CollisionTimeCheck time_step_collision(const ContactLaw& law, double smallest_free_radius, double largest_free_radius,
-                                       double base_radius, bool several_free = true,
-                                       TimeStepPair pair = TimeStepPair::kShortestCollision);
+CollisionTimeCheck time_step_collision(const ContactLaw& law, double smallest_free_radius, double base_radius,
+                                       bool several_free = true, TimeStepPair pair = TimeStepPair::kShortestCollision);
 
 // Refuses dt > t_col/resolution (thesis §4.1: t_col/20 while vibrating, t_col/5 while building),
 // unless `allow` is set. Throws a physics Error naming both numbers and the fix.
