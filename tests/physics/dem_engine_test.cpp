@@ -156,6 +156,43 @@ TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
   }
 }
 
+// The list is rebuilt only when some grain moved further than its budget (half its clearance to
+// the grains it is not listed with) and grains that leave are dropped without a new search: at
+// every step, every pair that touches, found by testing all pairs, must be in the list.
+TEST(DemNeighbours, NoTouchingPairIsMissingFromTheList) {
+  const Registry registry = make_registry();
+  const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  // The small heap's triangle on half its base: its flanks slide off the edges and are removed.
+  std::mt19937_64 rng(4711);
+  std::uniform_real_distribution<double> size(0.5 / std::sqrt(2.0), 0.5);
+  Grains<2> grains;
+  for (int i = -10; i <= 10; ++i) grains.add_prescribed(at<2>(i, 0), 0.5, i + 10);
+  for (int row = 0; row < 30; ++row)
+    for (int col = 0; col < 40 - row; ++col) grains.add_free(at<2>(-19.5 + col + 0.5 * row, 1.05 + 0.9 * row), size(rng));
+  DemSettings s = settings(1e-3);
+  s.outflow_level = -3;
+  DemSimulation<2> sim(std::move(grains), kernel, s, excitation_drive(*excitation, DemUnits{}, excitation->start_time()));
+  std::size_t checked = 0, removed_seen = 0;
+  for (int k = 0; k < 4000; ++k) {
+    sim.step();
+    const Grains<2>& g = sim.grains();
+    const ContactList<2>& c = sim.contacts();
+    for (std::size_t i = 0; i < g.size(); ++i)
+      for (std::size_t j = std::max(i + 1, i < g.prescribed ? g.prescribed : 0); j < g.size(); ++j) {
+        const double reach = g.radius[i] + g.radius[j];
+        if (norm2(g.position[i] - g.position[j]) >= reach * reach) continue;
+        ++checked;
+        bool listed = false;
+        for (std::uint32_t p = c.first[i]; p < c.first[i + 1]; ++p) listed = listed || c.partner[p] == j;
+        ASSERT_TRUE(listed) << "grains " << g.id[i] << " and " << g.id[j] << " touch at step " << k << " but are not listed";
+      }
+    removed_seen = static_cast<std::size_t>(sim.clock().removed);
+  }
+  EXPECT_GT(checked, 100000u);
+  EXPECT_GT(removed_seen, 0u);  // the drop path ran
+}
+
 // Issue 18: large heaps are put back in cell order at every few neighbour builds, so grains move
 // in memory and their contact histories must move with them, also when a pair's order flips
 // (u_ji = −u_ij). Compared over a few steps, before round-off (a different summation order) is
@@ -231,14 +268,18 @@ TEST(DemHistory, StickingContactSurvivesNeighbourRebuilds) {
     const double big = 1e3, r = 0.5, slope = std::atan(0.5);
     Grains<2> g;
     g.add_prescribed(at<2>(0, 0), big, 0);
+    // A grain beside the block but out of its reach keeps the block's rebuild budget at half the
+    // skin (ContactList::budget2): alone with the base, no displacement could miss a pair and the
+    // list would never be rebuilt.
+    g.add_prescribed(at<2>((big + r) * std::sin(slope) + 1.5, (big + r) * std::cos(slope) + 1.5), r, 2);
     g.add_free(at<2>((big + r) * std::sin(slope), (big + r - 1e-4) * std::cos(slope)), r, {}, 1);
-    g.inv_inertia[1] = 0;  // a block: a free ball would roll down any slope
+    g.inv_inertia[2] = 0;  // a block: a free ball would roll down any slope
     DemSettings s = settings(1e-3);
     s.skin = skin;
     DemSimulation<2> sim(std::move(g), kernel, s);
-    const Vec<2> start = sim.grains().position[1];
+    const Vec<2> start = sim.grains().position[2];
     sim.run(20000);
-    return std::pair{norm(sim.grains().position[1] - start), sim.contacts().builds};
+    return std::pair{norm(sim.grains().position[2] - start), sim.contacts().builds};
   };
   const auto [coarse, coarse_builds] = rest_on_slope(0.3);
   const auto [fine, fine_builds] = rest_on_slope(2e-6);
