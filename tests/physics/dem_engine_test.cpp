@@ -111,13 +111,14 @@ TEST(DemVibratedBase, LiftOffPhaseIsArcsinOfOneOverGamma) {
   for (double gamma : {1.5, 2.0, 6.0}) EXPECT_NEAR(first_lift_off_phase(gamma), std::asin(1 / gamma), tolerance) << "Γ = " << gamma;
 }
 
-// A small 2D heap on a vibrated base, for the determinism tests.
+// A small 2D heap on a vibrated base, for the determinism tests: a triangle 40 grains wide on a
+// base of 2 base_half_width + 1 grains.
 DemSimulation<2> small_heap(const ContactLaw& law, const Excitation& excitation, int threads, std::int64_t resort_every = 0,
-                            double skin = 0.3) {
+                            double skin = 0.3, int base_half_width = 20) {
   std::mt19937_64 rng(4711);
   std::uniform_real_distribution<double> size(0.5 / std::sqrt(2.0), 0.5);
   Grains<2> g;
-  for (int i = -20; i <= 20; ++i) g.add_prescribed(at<2>(i, 0), 0.5, i + 20);
+  for (int i = -base_half_width; i <= base_half_width; ++i) g.add_prescribed(at<2>(i, 0), 0.5, i + base_half_width);
   for (int row = 0; row < 30; ++row)
     for (int col = 0; col < 40 - row; ++col) g.add_free(at<2>(-19.5 + col + 0.5 * row, 1.05 + 0.9 * row), size(rng));
   DemSettings s = settings(1e-3);
@@ -164,15 +165,7 @@ TEST(DemNeighbours, NoTouchingPairIsMissingFromTheList) {
   const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
   const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
   // The small heap's triangle on half its base: its flanks slide off the edges and are removed.
-  std::mt19937_64 rng(4711);
-  std::uniform_real_distribution<double> size(0.5 / std::sqrt(2.0), 0.5);
-  Grains<2> grains;
-  for (int i = -10; i <= 10; ++i) grains.add_prescribed(at<2>(i, 0), 0.5, i + 10);
-  for (int row = 0; row < 30; ++row)
-    for (int col = 0; col < 40 - row; ++col) grains.add_free(at<2>(-19.5 + col + 0.5 * row, 1.05 + 0.9 * row), size(rng));
-  DemSettings s = settings(1e-3);
-  s.outflow_level = -3;
-  DemSimulation<2> sim(std::move(grains), kernel, s, excitation_drive(*excitation, DemUnits{}, excitation->start_time()));
+  auto sim = small_heap(kernel, *excitation, 1, 0, 0.3, 10);
   std::size_t checked = 0, removed_seen = 0;
   for (int k = 0; k < 4000; ++k) {
     sim.step();
