@@ -59,8 +59,9 @@ target_link_libraries(vibroheap_framework PRIVATE ${HDF5_C_LIBRARIES} toml11::to
 target_link_libraries(vibroheap_framework PUBLIC OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 # The DEM's kicks and drift are loops over each thread's range of grains that the compiler
 # vectorises, with a scalar remainder; where it fuses a multiply and an add differs between the
-# two, so a grain's bits would depend on where its thread's range ends (1 ulp in v after a range
-# border moved, DemDeterminism.OneTwoAndThreeThreadsAreBitwiseEqual). No contraction there; the
+# two, so a grain's bits would depend on where its thread's range ends, and the borders follow
+# the threads' measured speed (1 ulp in v once a trial rebuild schedule moved a border onto such a
+# grain, DemDeterminism.OneTwoAndThreeThreadsAreBitwiseEqual). No contraction there; the
 # contact loop (contact_loop.hpp, compiled in the law plugins) keeps its FMAs.
 set_source_files_properties(src/dem/simulation.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 

@@ -129,8 +129,8 @@ TEST_F(DemHeap, ReducedHeapSettlesNearTheAngleOfReposeAndRelaxes) {
   ASSERT_EQ(r.code, 0) << r.err;
   // tanθ_c of a 16 d heap: the thesis's 0.36 with a wide band (small heaps scatter, LAMMPS 0.31–0.36 at 80 d).
   // The base carries the heap's weight to 0.1: settle_time = 40 stops a heap that still rings, because
-  // the thesis's tangential springs are undamped (seeds 1–6 gave 0.91–1.04 before and after the
-  // rebuild budgets; the bare column of tests/physics holds the balance to 1e-6).
+  // the thesis's tangential springs are undamped (seeds 1–6 gave 0.93–1.004, and 0.91–1.04 with
+  // another rebuild schedule; the bare column of tests/physics holds the balance to 1e-6).
   const std::string check =
       "import h5py, sys; f = h5py.File('" + (dir_ / "out/run.h5").string() +
       "'); h = f['/heap'].attrs; t = float(h['tan_repose']); w = float(h['settled_base_force_ratio']); "
@@ -265,12 +265,14 @@ TEST_F(DemHeap, ThreadsOptionReachesTheEngine) {
 
 TEST_F(DemHeap, ResumeUntilLengthensAFinishedRunToTheBitsOfTheLongerRun) {
   // Issue 14: `resume DIR --until T` continues a finished run; the result is the run made with
-  // vibration_time = T from the start.
-  ASSERT_EQ(run("run " + kReduced + " --out short").code, 0);
+  // vibration_time = T from the start. μ is fixed (above every slope) because the free NDT fit of
+  // so short a run converges for some trajectories only; the bits of the runs are what is tested.
+  const std::string fixed_fit = " --set fits.0.fix_friction=true --set fits.0.friction=1.0";
+  ASSERT_EQ(run("run " + kReduced + fixed_fit + " --out short").code, 0);
   const Result r = run("resume short --until 0.15 --no-plot --quiet");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("lengthening the finished run"), std::string::npos) << r.err;
-  ASSERT_EQ(run("run " + kReduced + " --set vibration_time=0.15 --out long").code, 0);
+  ASSERT_EQ(run("run " + kReduced + fixed_fit + " --set vibration_time=0.15 --out long").code, 0);
   const vibroheap::InputFile a(dir_ / "short/run.h5"), b(dir_ / "long/run.h5");
   for (const char* path : {"/profiles/h/time", "/profiles/h/value", "/observables/base_force/value", "/particles/grains/position/value"}) {
     const auto x = a.read_reals(path), y = b.read_reals(path);
@@ -292,7 +294,7 @@ TEST_F(DemHeap, InitialStateShakesTheSettledHeapOfAnEarlierRun) {
   const vibroheap::InputFile source(dir_ / "source/run.h5"), shaken(dir_ / "shaken/run.h5");
   EXPECT_EQ(shaken.string_attribute("/heap", "initial_state"), "source/run.h5");
   // The source heap stopped at settle_time = 40 still rings, so a few edge grains may roll off
-  // while it settles again (4 of 196 with seed 1 since the rebuilds follow the grains' budgets).
+  // while it settles again (4 of 196 with seed 1 in one build of the engine).
   const double before = source.read_reals("/particles/grains/count/value").front();
   const double after = shaken.read_reals("/particles/grains/count/value").front();
   EXPECT_LE(after, before);

@@ -112,7 +112,10 @@ TEST_F(LammpsEngine, ImportOfAKnownConfigurationGivesItsProfile) {
 // vibroheap settles, LAMMPS vibrates what it left (lammps_settle = false).
 TEST_F(LammpsEngine, AHeapSettledByVibroheapIsVibratedByLammps) {
   REQUIRE_LAMMPS();
-  const Result r = run("run " + kReduced + " --set lammps_settle=false --engine lammps --out handed");
+  // μ fixed (above every slope), as in the interruption test: the free two-parameter NDT fit of so
+  // short a run converges for some trajectories only, and the hand-over is what is tested here.
+  const Result r = run("run " + kReduced + " --set lammps_settle=false --set fits.0.fix_friction=true --set fits.0.friction=1.0 "
+                       "--engine lammps --out handed");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("dem_heap: settled after"), std::string::npos) << "vibroheap's engine settles";
   const std::string deck = slurp(dir_ / "handed/lammps/in.vibroheap");

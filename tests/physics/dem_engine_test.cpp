@@ -144,9 +144,10 @@ TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
   for (auto* sim : {&one, &two, &three, &again}) sim->run(6000);
   ASSERT_GT(one.contacts().builds, 3);
   // The grains are stacked row by row, so each thread's range borders the next: pairs across the
-  // border go through the lists of owed forces, which this test must exercise.
-  EXPECT_GT(two.contacts().threads[0].owed.size(), 10u);
-  EXPECT_GT(three.contacts().threads[1].owed.size(), 10u);
+  // border go through the lists of owed forces, which this test must exercise (how many cross at
+  // the last step depends on the trajectory: 9 in one build of the engine, more in others).
+  EXPECT_GT(two.contacts().threads[0].owed.size(), 0u);
+  EXPECT_GT(three.contacts().threads[1].owed.size(), 0u);
   for (const auto* other : {&two, &three, &again}) {
     ASSERT_EQ(one.grains().size(), other->grains().size());
     EXPECT_TRUE(one.grains().position == other->grains().position);
@@ -157,9 +158,8 @@ TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
   }
 }
 
-// The list is rebuilt only when some grain moved further than its budget (half its clearance to
-// the grains it is not listed with) and grains that leave are dropped without a new search: at
-// every step, every pair that touches, found by testing all pairs, must be in the list.
+// The list is rebuilt only when some grain moved half the skin, and after grains leave: at every
+// step, every pair that touches, found by testing all pairs, must be in the list.
 TEST(DemNeighbours, NoTouchingPairIsMissingFromTheList) {
   const Registry registry = make_registry();
   const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
@@ -261,18 +261,14 @@ TEST(DemHistory, StickingContactSurvivesNeighbourRebuilds) {
     const double big = 1e3, r = 0.5, slope = std::atan(0.5);
     Grains<2> g;
     g.add_prescribed(at<2>(0, 0), big, 0);
-    // A grain beside the block but out of its reach keeps the block's rebuild budget at half the
-    // skin (ContactList::budget2): alone with the base, no displacement could miss a pair and the
-    // list would never be rebuilt.
-    g.add_prescribed(at<2>((big + r) * std::sin(slope) + 1.5, (big + r) * std::cos(slope) + 1.5), r, 2);
     g.add_free(at<2>((big + r) * std::sin(slope), (big + r - 1e-4) * std::cos(slope)), r, {}, 1);
-    g.inv_inertia[2] = 0;  // a block: a free ball would roll down any slope
+    g.inv_inertia[1] = 0;  // a block: a free ball would roll down any slope
     DemSettings s = settings(1e-3);
     s.skin = skin;
     DemSimulation<2> sim(std::move(g), kernel, s);
-    const Vec<2> start = sim.grains().position[2];
+    const Vec<2> start = sim.grains().position[1];
     sim.run(20000);
-    return std::pair{norm(sim.grains().position[2] - start), sim.contacts().builds};
+    return std::pair{norm(sim.grains().position[1] - start), sim.contacts().builds};
   };
   const auto [coarse, coarse_builds] = rest_on_slope(0.3);
   const auto [fine, fine_builds] = rest_on_slope(2e-6);

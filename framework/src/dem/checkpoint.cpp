@@ -144,7 +144,6 @@ void write_dem_state(OutputFile& out, const std::string& group, const DemSimulat
   put(out, group + "/contacts/partner", as_doubles(c.partner));
   put(out, group + "/contacts/history", flat(c.history));
   put(out, group + "/contacts/built_at", flat(c.built_at));
-  put(out, group + "/contacts/budget2", c.budget2);
   put(out, group + "/contacts/builds", {static_cast<double>(c.builds)});
   put(out, group + "/clock", {static_cast<double>(k.step), k.start_time, static_cast<double>(k.removed), k.removed_mass});
 }
@@ -218,14 +217,6 @@ DemState<D> read_dem_state(const InputFile& in, const std::string& group) {
   from_doubles(partner, c.partner);
   unflat(history, c.history);
   unflat(built_at, c.built_at);
-  // Checkpoints written before the per-grain budgets have none: DemSimulation then gives every
-  // grain half the skin (the rule they were made with).
-  if (in.exists(group + "/contacts/budget2")) {
-    c.budget2 = read("contacts/budget2");
-    require_size(c.budget2, n, group, "contacts/budget2");
-    for (std::size_t k = 0; k < n; ++k)
-      if (!(c.budget2[k] >= 0)) damaged(group, "contacts/budget2[" + std::to_string(k) + "] = " + num(c.budget2[k]) + " is negative");
-  }
   c.builds = static_cast<std::int64_t>(builds[0]);
   c.mark_touching();
   s.clock = DemClock{static_cast<std::int64_t>(clock[0]), clock[1], static_cast<std::int64_t>(clock[2]), clock[3]};

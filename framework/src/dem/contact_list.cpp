@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 #include <omp.h>
@@ -31,12 +30,11 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
   const auto me = static_cast<std::size_t>(omp_get_thread_num());
 #pragma omp single
   {
-    r_max_ = 0;
-    for (double r : g.radius) r_max_ = std::max(r_max_, r);
-    if (n > 0) grid_.build(g, 2 * r_max_ + skin);
+    double r_max = 0;
+    for (double r : g.radius) r_max = std::max(r_max, r);
+    if (n > 0) grid_.build(g, 2 * r_max + skin);
     next_first_.resize(n + 1);
     built_at.resize(n);
-    budget2.resize(n);
     chunks_.resize(threads);
     // The grains each thread lists: the last partition while it fits these grains.
     if (thread_first.size() != threads + 1 || thread_first.back() != n) {
@@ -45,24 +43,14 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
     }
   }
   // Writes to `found` each partner j > i of grain i within r_i + r_j + skin, in stencil order, and
-  // returns how many; sets budget2[i]. Cells along the last axis are adjacent in the grid's order,
-  // so each run of three is one contiguous member range. The tests are written without branches:
-  // which members pass is close to random, and mispredicted jumps cost more than the arithmetic.
-  //
-  // The budget: a pair left out of the list has a gap g_ij = |x_i − x_j| − r_i − r_j ≥ skin, and
-  // it cannot have closed while the two displacements since the build sum to less than g_ij. With
-  // c_i ≤ the smallest gap of grain i to a grain it is not listed with, every such pair has
-  // g_ij ≥ max(c_i, c_j) ≥ (c_i + c_j)/2, so a displacement of up to c_i/2 for each grain is safe:
-  // the skin's half (LAMMPS's "check yes") for most grains of a heap, more for one with room
-  // around it. c_i is the nearest left-out grain's distance in the 3^D searched cells, or the
-  // distance to their outer edge for the grains beyond, less r_i + r_max; pairs of two base
-  // grains never change and do not count.
+  // returns how many. Cells along the last axis are adjacent in the grid's order, so each run of
+  // three is one contiguous member range. The test is written without branches: which members
+  // pass is close to random, and mispredicted jumps cost more than the arithmetic.
   auto find_partners = [&](std::size_t i, std::vector<std::uint32_t>& found) {
     const Vec<D> x_i = g.position[i];
     const double r_i = g.radius[i];
     const std::uint32_t self = static_cast<std::uint32_t>(i);
-    const bool base = i < g.prescribed;
-    const std::uint32_t fixed_below = base ? static_cast<std::uint32_t>(g.prescribed) : 0;
+    const std::uint32_t fixed_below = i < g.prescribed ? static_cast<std::uint32_t>(g.prescribed) : 0;
     const auto home = grid_.coords(x_i);
     const std::int64_t last = grid_.dims[D - 1] - 1;
     std::array<std::int64_t, D> c = home;
@@ -70,7 +58,6 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
     std::array<std::int64_t, D - 1> offset{};
     for (int a = 0; a < D - 1; ++a) offset[a] = -1;
     std::size_t count = 0;
-    double nearest_left_out2 = std::numeric_limits<double>::infinity();
     for (;;) {
       bool inside = true;
       for (int a = 0; a < D - 1; ++a) {
@@ -85,13 +72,9 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
         for (std::uint32_t q = begin; q < end; ++q) {
           const std::uint32_t j = grid_.members[q];
           const double reach = r_i + grid_.at[q].r + skin;
-          const double d2 = norm2(x_i - grid_.at[q].x);
-          const bool near = d2 < reach * reach;
+          const bool near = norm2(x_i - grid_.at[q].x) < reach * reach;
           found[count] = j;
           count += static_cast<std::size_t>(near & (j > self) & (j >= fixed_below));
-          // A sum, not a select, which would compile to a jump here.
-          const bool left_out = !near & (j != self) & !(base & (j < g.prescribed));
-          nearest_left_out2 = std::min(nearest_left_out2, d2 + static_cast<double>(!left_out) * kFar2);
         }
       }
       int a = D - 2;
@@ -99,15 +82,6 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
       if (a < 0) break;
       ++offset[a];
     }
-    // Grains beyond the searched cells are at least as far as their outer edge (on the sides where
-    // the grid goes on: there are no grains past it).
-    double edge = kFar2;
-    for (int a = 0; a < D; ++a) {
-      if (home[a] > 1) edge = std::min(edge, x_i[a] - (grid_.low[a] + static_cast<double>(home[a] - 1) * grid_.cell));
-      if (home[a] + 1 < grid_.dims[a] - 1) edge = std::min(edge, grid_.low[a] + static_cast<double>(home[a] + 2) * grid_.cell - x_i[a]);
-    }
-    const double budget = 0.5 * std::max(skin, std::min(std::sqrt(nearest_left_out2), edge) - r_i - r_max_);
-    budget2[i] = budget * budget;
     return count;
   };
   const std::size_t lo = thread_first[me], hi = thread_first[me + 1];
@@ -219,39 +193,6 @@ void ContactList<D>::partition(std::size_t team) {
   }
   threads[t].work = total - last_border_work;
   for (ThreadShare& s : threads) s.seconds = 0;
-}
-
-template <int D>
-void ContactList<D>::drop_grains(const std::vector<std::int64_t>& new_to_old, std::size_t team) {
-  const std::size_t n = new_to_old.size();
-  old_to_new_.assign(first.size() - 1, -1);
-  for (std::size_t k = 0; k < n; ++k) old_to_new_[static_cast<std::size_t>(new_to_old[k])] = static_cast<std::int64_t>(k);
-  // In place: grain k's entries come from grain new_to_old[k] ≥ k, so nothing is overwritten
-  // before it is read, and the compaction keeps the grains' order, so partners stay later grains.
-  std::size_t out = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const auto old = static_cast<std::size_t>(new_to_old[k]);
-    const std::uint32_t begin = first[old], end = first[old + 1];
-    first[k] = static_cast<std::uint32_t>(out);
-    for (std::uint32_t p = begin; p < end; ++p) {
-      const std::int64_t j = old_to_new_[partner[p]];
-      if (j < 0) continue;
-      partner[out] = static_cast<std::uint32_t>(j);
-      history[out] = history[p];
-      in_contact[out] = in_contact[p];
-      ++out;
-    }
-    built_at[k] = built_at[old];
-    budget2[k] = budget2[old];
-  }
-  first[n] = static_cast<std::uint32_t>(out);
-  first.resize(n + 1);
-  partner.resize(out);
-  history.resize(out);
-  in_contact.resize(out);
-  built_at.resize(n);
-  budget2.resize(n);
-  partition(team);
 }
 
 template <int D>

@@ -40,7 +40,6 @@ DemSimulation<D>::DemSimulation(Grains<D> grains, ContactList<D> contacts, const
       team_(settings_.threads, settings_.adapt_team, grains_.size()) {
   contacts_.skin = settings_.skin;
   contacts_.balance_on_speed = settings_.balance_on_speed;
-  if (contacts_.budget2.size() != grains_.size()) contacts_.budget2.assign(grains_.size(), 0.25 * settings_.skin * settings_.skin);
   if (drive_) base_ = drive_(time());
   sum_base_force();
 }
@@ -139,11 +138,6 @@ void DemSimulation<D>::step() {
   if (drive_) base_ = drive_(time());
   const Vec<D> lift = vertical<D>(base_.position), base_velocity = vertical<D>(base_.velocity);
   const bool driven = static_cast<bool>(drive_);
-  // Displacements are measured from the base's since the last build (any common vector would do,
-  // see ContactList::budget2): its grains then count as not moving, and a heap that rides the
-  // plate is not rebuilt for moving with it.
-  const Vec<D> base_shift =
-      g.prescribed == 0 || contacts_.built_at.empty() ? Vec<D>{} : (driven ? g.anchor[0] + lift : g.position[0]) - contacts_.built_at[0];
   ForceContext<D> ctx{grains_, contacts_, dt};
   std::exception_ptr failure;
   // The partition of the last build, unless the team size or the grains changed since (a restored
@@ -166,25 +160,28 @@ void DemSimulation<D>::step() {
     const int me = omp_get_thread_num();
     // Kick and drift the free grains, move the base, and check displacements and outflow at once.
     // The flags are or-ed without branches so that the loops vectorise: `far` asks for a rebuild
-    // (a grain moved further than its budget since the last build, or its position is not finite),
-    // `broken` for the error (not finite). The base moves rigidly, by base_shift.
+    // (a grain moved more than half the skin since the last build, LAMMPS's "check yes", or its
+    // position is not finite), `broken` for the error (not finite).
     {
       const auto [lo, hi] = contacts_.my_grains(me);
+      const double quarter_skin2 = 0.25 * contacts_.skin * contacts_.skin;
       const std::vector<Vec<D>>& built_at = contacts_.built_at;
-      const std::vector<double>& budget2 = contacts_.budget2;
       int far = 0, broken = 0, below = 0;
-      if (driven)
-        for (std::size_t k = lo; k < std::min(hi, nb); ++k) {
+      for (std::size_t k = lo; k < std::min(hi, nb); ++k) {
+        if (driven) {
           g.position[k] = g.anchor[k] + lift;
           g.velocity[k] = base_velocity;
         }
+        const double d2 = norm2(g.position[k] - built_at[k]);
+        far |= !(d2 <= quarter_skin2);
+      }
       for (std::size_t k = std::max(lo, nb); k < hi; ++k) {
         g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
         g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
         g.position[k] += dt * g.velocity[k];
         below |= g.position[k][D - 1] < outflow;
-        const double d2 = norm2(g.position[k] - built_at[k] - base_shift);
-        far |= !(d2 <= budget2[k]);
+        const double d2 = norm2(g.position[k] - built_at[k]);
+        far |= !(d2 <= quarter_skin2);
         broken |= !(d2 - d2 == 0);
       }
       moved_by[static_cast<std::size_t>(me)] = broken ? 2 : far;
@@ -194,8 +191,7 @@ void DemSimulation<D>::step() {
     // Every thread combines the same flags, so all take the same branch.
     const int moved = *std::max_element(moved_by.begin(), moved_by.end());
     const int below = *std::max_element(below_by.begin(), below_by.end());
-    // Grains that left need no new search: the list drops them (the rest of it stays valid).
-    const bool rebuild = moved == 1;
+    const bool rebuild = below || moved == 1;
     const bool resort = rebuild && g.size() >= settings_.resort_min_grains && settings_.resort_every_builds > 0 &&
                         (contacts_.builds + 1) % settings_.resort_every_builds == 0;
     if (moved == 2 || below || resort) {
@@ -203,7 +199,6 @@ void DemSimulation<D>::step() {
       try {
         if (moved == 2) contacts_.throw_non_finite(g, clock_.step, time());
         if (below) removal_map_ = remove_grains([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
-        if (below && !rebuild) contacts_.drop_grains(removal_map_, static_cast<std::size_t>(threads));
         if (resort) {
           // new index → index before the sort → index before the removal
           std::vector<std::int64_t> order = g.sort_spatially(kSortCell);

@@ -103,9 +103,6 @@ struct ContactList {
   std::vector<Vec<D>> history;          // u_ij, zero while the pair does not touch
   std::vector<std::uint8_t> in_contact;             // the pair touched at the last evaluation (history ≠ 0)
   std::vector<Vec<D>> built_at;      // positions at the last build (displacement check)
-  // Per grain, the square of how far it may move from built_at (relative to the base) before the
-  // list may miss a pair: half its clearance to the grains it is not listed with (build()).
-  std::vector<double> budget2;
   double skin = 0.3;
   std::int64_t builds = 0;
 
@@ -131,13 +128,10 @@ struct ContactList {
   }
 
   // Scratch of build(), kept to reuse its memory.
-  static constexpr double kFar2 = 1e300;  // beyond any (squared) distance in a heap
-  double r_max_ = 0;
   detail::CellGrid<D> grid_;
   std::vector<std::uint32_t> next_first_, next_partner_;
   std::vector<Vec<D>> next_history_;
   std::vector<std::uint8_t> next_in_contact_;
-  std::vector<std::int64_t> old_to_new_;
   struct alignas(64) BuildChunk {  // one thread's grains' new pairs, before they are joined
     std::vector<std::uint32_t> found;  // one grain's partners
     std::vector<std::uint32_t> partner;
@@ -151,11 +145,6 @@ struct ContactList {
   // Rebuilds from the current positions. `new_to_old[k]` is grain k's index in the previous list
   // (after a compaction; null: unchanged); the history of pairs that survive is copied over.
   void build(const Grains<D>& grains, const std::vector<std::int64_t>* new_to_old = nullptr);
-  // Takes removed grains out of the list without a new search (`new_to_old[k]`: grain k's index
-  // before the removal; DemSimulation::remove_grains): the remaining pairs keep their order and
-  // history, built_at and the budgets (a removal only widens clearances), then the thread ranges
-  // are drawn again for `team` threads. Called by one thread.
-  void drop_grains(const std::vector<std::int64_t>& new_to_old, std::size_t team);
   // Sets in_contact from the histories (after a checkpoint).
   void mark_touching();
   // Throws a runtime Error naming the first grain whose position is not finite.
