@@ -183,7 +183,7 @@ TEST(DemNeighbours, NoTouchingPairIsMissingFromTheList) {
     removed_seen = static_cast<std::size_t>(sim.clock().removed);
   }
   EXPECT_GT(checked, 100000u);
-  EXPECT_GT(removed_seen, 0u);  // the drop path ran
+  EXPECT_GT(removed_seen, 0u);  // grains left, and the list was rebuilt without them
 }
 
 // Issue 18: large heaps are put back in cell order at every few neighbour builds, so grains move
