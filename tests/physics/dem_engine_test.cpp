@@ -277,12 +277,18 @@ TEST(DemHistory, StickingContactSurvivesNeighbourRebuilds) {
   EXPECT_NEAR(fine, coarse, 1e-9);
 }
 
-TEST(DemChecks, TooLargeTimeStepIsRefusedWithBothNumbers) {
-  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+// A free grain of the smallest and one of the largest diameter the fill draws, on a base grain.
+Grains<2> smallest_and_largest_on_a_base() {
   Grains<2> g;
   g.add_prescribed(at<2>(0, 0), 0.5, 0);
   g.add_free(at<2>(0, 1.2), 0.5 / std::sqrt(2.0));
   g.add_free(at<2>(2, 1.2), 0.5);
+  return g;
+}
+
+TEST(DemChecks, TooLargeTimeStepIsRefusedWithBothNumbers) {
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  const Grains<2> g = smallest_and_largest_on_a_base();
   const double t_col = std::numbers::pi / std::sqrt(1e4 / 0.25 - std::pow(10 / 0.5, 2));  // two d = 1/√2 grains
   try {
     check_time_step(g, kernel, 1e-3, 20, "dt", false);
@@ -303,10 +309,7 @@ TEST(DemChecks, TheThesisTimeStepPairIsTwoGrainsOfTheLargestDiameter) {
   // (4.11) with the thesis's unit mass m: t_col = π/√(2k/m − η²/m²) = 0.02227 √(d/g), and (4.10)
   // gives e = exp(−η t_col/m) = 0.80 (table 4.1), whatever smaller grains are present.
   const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
-  Grains<2> g;
-  g.add_prescribed(at<2>(0, 0), 0.5, 0);
-  g.add_free(at<2>(0, 1.2), 0.5 / std::sqrt(2.0));
-  g.add_free(at<2>(2, 1.2), 0.5);
+  const Grains<2> g = smallest_and_largest_on_a_base();
   const CollisionTimeCheck c = time_step_collision(g, kernel, TimeStepPair::kLargestGrains);
   const double t_col = std::numbers::pi / std::sqrt(2 * 1e4 - 10.0 * 10.0);
   EXPECT_NEAR(c.collision_time, t_col, 1e-12);

@@ -303,7 +303,9 @@ void check_time_step(const Grains<D>& grains, const ContactLaw& law, double dt, 
   msg.precision(4);
   msg << "time step " << setting_name << " = " << dt << " √(d/g) is larger than t_col/" << resolution << " = "
       << c.collision_time / resolution << " √(d/g)\n  t_col = " << c.collision_time
-      << " √(d/g) (thesis (4.11)) for the shortest collision here, " << c.pair << "\n  use " << setting_name
+      << " √(d/g) (thesis (4.11)) for "
+      << (pair == TimeStepPair::kShortestCollision ? "the shortest collision here, " : "time_step_pair = largest_grains, ") << c.pair
+      << "\n  use " << setting_name
       << " <= " << c.collision_time / resolution << ", or set allow_large_timestep = true to run anyway";
   throw Error(ErrorCategory::kPhysics, msg.str());
 }
