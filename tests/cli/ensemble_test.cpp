@@ -176,6 +176,21 @@ TEST_F(Cli, AFailedFitKeepsTheRunsMeasurementsAndItsSweepPointIsRunAgain) {
   EXPECT_NE(again.err.find("2 of 2 sweep points failed"), std::string::npos) << again.err;  // both ran again
 }
 
+// The same for a fit that fails while it runs (exit 4): it was not caught, so the run's file was
+// never committed and a DEM run's measurements were left only in its checkpoint.
+TEST_F(Cli, AFitThatDoesNotConvergeKeepsTheRunsMeasurements) {
+  const Result r = run("run " + kStudy + " --set 'fits.0={type = \"relaxation_sequence\", max_iterations = 1, rtol = 1e-6}' "
+                       "--set frame_interval=0.05 --out one --no-plot -q");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("relaxation_sequence: the fit did not converge"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("note: the run's measurements are saved in one/run.h5"), std::string::npos) << r.err;
+  ASSERT_TRUE(fs::exists(dir_ / "one/run.h5"));
+  const vibroheap::InputFile in(dir_ / "one/run.h5");
+  EXPECT_TRUE(in.exists("/profiles/h_ndt/value"));
+  EXPECT_TRUE(in.exists("/analysis/h_ndt"));
+  EXPECT_NE(in.string_attribute("/fits", "failed").find("did not converge"), std::string::npos);
+}
+
 // Rebuilding vibroheap while a sweep runs replaced the executable file; every point started after
 // that failed with exit 127 (the sweep exec'd the path of a deleted file). Points run the sweep's
 // own image now, whatever happens to the file.

@@ -290,8 +290,9 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     out.set_attribute("/parameters", "overrides", Json(file.overrides).dump());
     const std::vector<DerivedValue> derived = derived_values(config, registry);
     write_derived_values(out, derived);
-    // A fit that cannot be made (too few points, data beyond a fixed μ) must not cost the run: its
-    // file is committed with what was measured, and the error still fails the command.
+    // A fit that cannot be made (too few points, data beyond a fixed μ, no convergence) must not
+    // cost the run: its file is committed with what was measured, and the error still fails the
+    // command. An interruption is not a failed fit: it leaves no run file, as anywhere else.
     try {
       if (config.has("analysis")) {
         const ParameterSet& analysis_options = config.plugin("analysis");
@@ -305,7 +306,8 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
               shear_band_if_asked(analysis_options, table, depth, derived, registry, out, ctx.figures, ctx.summary);
         }
       }
-    } catch (const ConfigError& e) {
+    } catch (const Error& e) {
+      if (e.category() == ErrorCategory::kInterrupted || e.category() == ErrorCategory::kTerminated) throw;
       out.set_attribute("/fits", "failed", std::string(e.what()));
       write_summary(out, ctx.summary);
       out.commit();
