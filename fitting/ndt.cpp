@@ -44,7 +44,16 @@ class NdtFit final : public FittingModel {
     }
     check_problem(pr, options_);
     bound_critical_slope(pr, 1, options_, "friction", "μ", "fix_friction");
-    if (fix_mu) pr.parameters[0].initial = linear_start(pr, [&](double s) { return Ndt::mean_velocity(s, 1.0, mu, v); });
+    // c starts from the data, a free μ from their curvature (which must be there to determine it).
+    std::optional<double> mu_start = mu;
+    if (!fix_mu)
+      mu_start = critical_slope_from_curvature(pr, "μ", [&](double a) {
+        return "the law's linear limit v̄ = (c v_vib/μ²)·S, with c/μ² = " + value_str(Value{a / v}) + ", not c and μ apart";
+      }, "fix μ (fix_friction = true with friction = tan θ_c, as the thesis does in §3.3.1), or fit data that reach slopes closer to μ");
+    if (mu_start) {
+      pr.parameters[1].initial = *mu_start;
+      pr.parameters[0].initial = linear_start(pr, [&](double s) { return Ndt::mean_velocity(s, 1.0, *mu_start, v); });
+    }
     FitResult r = solve<2>(pr, NdtCurve{v});
     r.extras.emplace_back("vibration_velocity_m_per_s", v);
     if (steep) r.extras.emplace_back("rows_at_or_above_friction_left_out", double(steep));
@@ -61,8 +70,8 @@ using fitting::kStandardVibrationVelocity;
 
 VIBROHEAP_PLUGIN(fitting_model, ndt) {
   Schema s;
-  s.real("efficiency", "1", "c: start value (the thesis's 0.068)").defaults(0.068).greater_than(0);
-  s.real("friction", "1", "μ: the fixed value, or the start value when free (tan θ_c = 0.45 for material 1)").defaults(0.45).greater_than(0);
+  s.real("efficiency", "1", "c (the thesis's 0.068; the fit starts from the data)").defaults(0.068).greater_than(0);
+  s.real("friction", "1", "μ: the fixed value (tan θ_c = 0.45 for material 1); free, the fit starts from the data's curvature").defaults(0.45).greater_than(0);
   s.flag("fix_friction", "keep μ fixed (as the thesis does with μ = tan θ_c) or fit it with c").defaults(true);
   s.real("vibration_velocity", "mm/s", "v_vib = A·2πf of the data (A = 0.04 mm, f = 200 Hz: 50.27); follows the study's excitation, typed only for data without one (a lab CSV)").defaults(kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
   s.choice("steep", {"error", "drop"}, "with μ fixed, rows whose slope reaches μ (where the law diverges): an error, or "

@@ -27,8 +27,14 @@ class RoeringFit final : public FittingModel {
                      schema_parameter(options_, "critical_slope", fix_sc)};
     check_problem(pr, options_);
     bound_critical_slope(pr, 1, options_, "critical_slope", "S_c", "fix_critical_slope");
-    const double sc = pr.parameters[1].initial;
     const RoeringCurve curve{*unit_si_factor(pr.parameters[0].unit)};
+    if (!fix_sc)
+      if (const auto start = critical_slope_from_curvature(pr, "S_c", [&](double a) {
+            return "the linear limit q = K_d·S (linear diffusion), with K_d = " + value_str(Value{a / curve.diffusivity_si}) +
+                   " mm^2/s, not S_c";
+          }, "fix S_c (fix_critical_slope = true), or fit data that reach slopes closer to S_c"))
+        pr.parameters[1].initial = *start;
+    const double sc = pr.parameters[1].initial;
     pr.parameters[0].initial = linear_start(pr, [&](double s) { return Roering1999::flux(s, curve.diffusivity_si, sc); });
     return solve<2>(pr, curve);
   }
@@ -41,8 +47,8 @@ class RoeringFit final : public FittingModel {
 
 VIBROHEAP_PLUGIN(fitting_model, roering1999) {
   Schema s;
-  s.real("diffusivity", "mm^2/s", "K_d: start value (fig 6.4: 1.0e3)").defaults(1.0e3).greater_than(0);
-  s.real("critical_slope", "1", "S_c: start value, or the fixed value (fig 6.4: 0.38)").defaults(0.38).greater_than(0);
+  s.real("diffusivity", "mm^2/s", "K_d (fig 6.4: 1.0e3 mm²/s; the fit starts from the data)").defaults(1.0e3).greater_than(0);
+  s.real("critical_slope", "1", "S_c: the fixed value (fig 6.4: 0.38); free, the fit starts from the data's curvature").defaults(0.38).greater_than(0);
   s.flag("fix_critical_slope", "keep S_c fixed").defaults(false);
   s.text("x", "data column of (global or local) slopes").defaults(std::string("slope"));
   s.text("y", "data column of fluxes [m²/s]").defaults(std::string("flux"));

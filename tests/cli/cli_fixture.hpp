@@ -15,6 +15,15 @@ namespace vibroheap::testing {
 
 namespace fs = std::filesystem;
 
+// The reduced 2D heap (R = 8 d, ~200 grains, 0.1 s of vibration after a 0.05 s ramp): about a
+// second on one thread, the run the DEM command-line tests share. Its NDT fit keeps μ fixed above
+// every slope: three points after 0.1 s seldom curve enough to determine μ (the free fit refuses
+// them, exit 4), and these tests are about the run, not the fit.
+inline const std::string kReducedDemHeap2d =
+    "'" VIBROHEAP_SOURCE_DIR "/studies/dem_heap_2d/study.toml' --set radius=8 --set settle_time=40 --set vibration_time=0.1 "
+    "--set excitation.ramp_time=0.05 --set snapshot_interval=0.02 --set positions=[2.0,4.0,6.0] "
+    "--set analysis.slope_window=3.0 --set threads=1 --set fits.0.fix_friction=true --set fits.0.friction=1.0";
+
 struct Result {
   int code = -1;
   std::string out, err;

@@ -18,15 +18,12 @@ namespace {
 
 using vibroheap::testing::Cli;
 using vibroheap::testing::Result;
+using vibroheap::testing::kReducedDemHeap2d;
 namespace fs = std::filesystem;
 
 // The thesis's 2D study at R = 8 mm and 0.1 s of vibration after a 0.05 s ramp: about a second.
 // One thread: ctest runs two tests at once, and OpenMP threads on busy cores wait for each other.
-const std::string kReduced = "'" VIBROHEAP_SOURCE_DIR
-                             "/studies/dem_heap_2d/study.toml' --set radius=8 --set settle_time=40 "
-                             "--set vibration_time=0.1 --set excitation.ramp_time=0.05 --set snapshot_interval=0.02 "
-                             "--set positions=[2.0,4.0,6.0] "
-                             "--set analysis.slope_window=3.0 --set checkpoint_steps=2500 --set threads=1 --no-plot --quiet";
+const std::string kReduced = kReducedDemHeap2d + " --set checkpoint_steps=2500 --no-plot --quiet";
 
 int python(const std::string& script, const std::string& args) {
   const std::string cmd = "'" VIBROHEAP_TEST_PYTHON "' '" VIBROHEAP_SOURCE_DIR "/tests/cli/" + script + "' " + args;
@@ -265,14 +262,12 @@ TEST_F(DemHeap, ThreadsOptionReachesTheEngine) {
 
 TEST_F(DemHeap, ResumeUntilLengthensAFinishedRunToTheBitsOfTheLongerRun) {
   // Issue 14: `resume DIR --until T` continues a finished run; the result is the run made with
-  // vibration_time = T from the start. μ is fixed (above every slope) because the free NDT fit of
-  // so short a run converges for some trajectories only; the bits of the runs are what is tested.
-  const std::string fixed_fit = " --set fits.0.fix_friction=true --set fits.0.friction=1.0";
-  ASSERT_EQ(run("run " + kReduced + fixed_fit + " --out short").code, 0);
+  // vibration_time = T from the start.
+  ASSERT_EQ(run("run " + kReduced + " --out short").code, 0);
   const Result r = run("resume short --until 0.15 --no-plot --quiet");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("lengthening the finished run"), std::string::npos) << r.err;
-  ASSERT_EQ(run("run " + kReduced + fixed_fit + " --set vibration_time=0.15 --out long").code, 0);
+  ASSERT_EQ(run("run " + kReduced + " --set vibration_time=0.15 --out long").code, 0);
   const vibroheap::InputFile a(dir_ / "short/run.h5"), b(dir_ / "long/run.h5");
   for (const char* path : {"/profiles/h/time", "/profiles/h/value", "/observables/base_force/value", "/particles/grains/position/value"}) {
     const auto x = a.read_reals(path), y = b.read_reals(path);

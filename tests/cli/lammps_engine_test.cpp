@@ -13,10 +13,7 @@ namespace vibroheap::testing {
 namespace {
 
 const std::string kStudy = "'" VIBROHEAP_SOURCE_DIR "/studies/dem_heap_2d/study.toml'";
-const std::string kReduced = kStudy +
-                             " --set radius=8 --set settle_time=40 --set vibration_time=0.1 --set excitation.ramp_time=0.05 "
-                             "--set snapshot_interval=0.02 --set positions=[2.0,4.0,6.0] --set analysis.slope_window=3.0 "
-                             "--set threads=1 --no-plot --quiet";
+const std::string kReduced = kReducedDemHeap2d + " --no-plot --quiet";
 
 bool have_lammps() { return std::system("command -v lmp >/dev/null 2>&1") == 0; }
 #define REQUIRE_LAMMPS() \
@@ -56,7 +53,7 @@ TEST_F(LammpsEngine, InterruptWritesARestartAndResumeFinishes) {
   if (pid == 0) {
     ::setpgid(0, 0);
     const std::string cmd = "cd '" + dir_.string() + "' && exec '" VIBROHEAP_BINARY "' run " + kReduced +
-                            " --set vibration_time=0.5 --set fits.0.fix_friction=true --set fits.0.friction=1.0 --engine lammps --out stopped >stopped.out 2>stopped.err";
+                            " --set vibration_time=0.5 --engine lammps --out stopped >stopped.out 2>stopped.err";
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -112,10 +109,7 @@ TEST_F(LammpsEngine, ImportOfAKnownConfigurationGivesItsProfile) {
 // vibroheap settles, LAMMPS vibrates what it left (lammps_settle = false).
 TEST_F(LammpsEngine, AHeapSettledByVibroheapIsVibratedByLammps) {
   REQUIRE_LAMMPS();
-  // μ fixed (above every slope), as in the interruption test: the free two-parameter NDT fit of so
-  // short a run converges for some trajectories only, and the hand-over is what is tested here.
-  const Result r = run("run " + kReduced + " --set lammps_settle=false --set fits.0.fix_friction=true --set fits.0.friction=1.0 "
-                       "--engine lammps --out handed");
+  const Result r = run("run " + kReduced + " --set lammps_settle=false --engine lammps --out handed");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("dem_heap: settled after"), std::string::npos) << "vibroheap's engine settles";
   const std::string deck = slurp(dir_ / "handed/lammps/in.vibroheap");

@@ -12,16 +12,13 @@ namespace {
 
 using vibroheap::testing::Cli;
 using vibroheap::testing::Result;
+using vibroheap::testing::kReducedDemHeap2d;
 using vibroheap::testing::slurp;
 namespace fs = std::filesystem;
 
 const std::string kStudies = VIBROHEAP_SOURCE_DIR "/studies/";
 const std::string kDem2d = "'" + kStudies + "dem_heap_2d/study.toml'";
-// The reduced 2D heap of dem_heap_test.cpp: about a second on one thread.
-const std::string kReducedDem = kDem2d +
-                                " --set radius=8 --set settle_time=40 --set vibration_time=0.1 --set excitation.ramp_time=0.05 "
-                                "--set snapshot_interval=0.02 --set positions=[2.0,4.0,6.0] --set analysis.positions=[2.0,4.0,6.0] "
-                                "--set analysis.slope_window=3.0 --set threads=1";
+const std::string kReducedDem = kReducedDemHeap2d + " --set analysis.positions=[2.0,4.0,6.0]";
 const std::string kSmallRelax = "'" + kStudies + "continuum_relaxation/study.toml' --set cell_size=2.0 --set 'output_times=[0.0, 0.5, 1.0]'";
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }

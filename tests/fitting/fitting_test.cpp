@@ -216,6 +216,39 @@ TEST(Fitting, BadDataIsAClearError) {
             "error: ndt: the data has no column 'mean_velocity'\n  columns: slope\n");
 }
 
+// A free critical slope (NDT's μ, Roering's S_c) is known only from the data's upward curvature:
+// on slopes far below it the laws are their linear limit, and μ = ∞ fits as well as any value.
+// Was: no convergence after 500 iterations, or exit 0 with c = 10.9 ± 337, μ = 3.4 ± 53 (short DEM
+// runs). Now a runtime error (exit 4) that names what the data do fix and the way out; curved data
+// fit as before (the cases above).
+TEST(Fitting, AFreeCriticalSlopeNeedsCurvedData) {
+  auto runtime_error_of = [](const std::string& toml, const DataTable& t) {
+    try {
+      fit(toml, t);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.category(), ErrorCategory::kRuntime) << e.what();
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const double k = 0.9;  // c/μ² of the data: v̄ = k v_vib S
+  const Case straight{"straight", "", "slope", "mean_velocity", {}, [=](double S) { return k * kV * S; }, 0.02, 0.2, 2e-4};
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const std::string e = runtime_error_of("type = \"ndt\"\nfix_friction = false\n", synthetic(straight, 20, straight.noise, seed));
+    EXPECT_EQ(e.rfind("ndt: the data do not determine μ: over slopes up to 0.2, mean_velocity(slope) has no upward curvature", 0), 0u) << e;
+    EXPECT_NE(e.find("fix μ (fix_friction = true with friction = tan θ_c"), std::string::npos) << e;
+    // With μ fixed the same data are an ordinary fit of c.
+    EXPECT_NO_THROW(fit("type = \"ndt\"\nfriction = 0.45\n", synthetic(straight, 20, straight.noise, seed)));
+  }
+  const Case diffusive{"diffusive", "", "slope", "flux", {}, [](double S) { return 1e-3 * S; }, 0.02, 0.2, 1e-6};
+  const std::string e = runtime_error_of("type = \"roering1999\"\n", synthetic(diffusive, 20, diffusive.noise, 3));
+  EXPECT_EQ(e.rfind("roering1999: the data do not determine S_c", 0), 0u) << e;
+  const std::string said = "the linear limit q = K_d·S (linear diffusion), with K_d = ";
+  ASSERT_NE(e.find(said), std::string::npos) << e;
+  EXPECT_NEAR(std::stod(e.substr(e.find(said) + said.size())), 1000.0, 10.0) << e;  // the data's 1000 mm²/s
+  EXPECT_NE(e.find("fix S_c (fix_critical_slope = true)"), std::string::npos) << e;
+}
+
 TEST(Fitting, RobustLossResistsAnOutlier) {
   const Case c = cases()[0];
   DataTable t = synthetic(c, 40, c.noise, 5);
