@@ -40,7 +40,7 @@ struct HertzMindlin {
     const double cap = friction * std::fabs(fn);
     const double ft2 = norm2(ft);
     if (ft2 > cap * cap) {
-      ft *= cap / std::sqrt(ft2);
+      ft *= (cap / ft2) * std::sqrt(ft2);  // root and divide side by side (contact_loop.hpp)
       // The spring takes what the cap leaves after damping (LAMMPS granular's rule).
       u = st > 0 ? (-1.0 / st) * (ft + gt * c.tangential_velocity) : Vec<D>{};
     }

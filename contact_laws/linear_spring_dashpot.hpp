@@ -27,7 +27,7 @@ struct LinearSpringDashpot {
     const double cap = friction * std::fabs(fn);
     const double ft2 = norm2(ft);
     if (ft2 > cap * cap) {
-      const double scale = cap / std::sqrt(ft2);
+      const double scale = (cap / ft2) * std::sqrt(ft2);  // root and divide side by side (contact_loop.hpp)
       ft *= scale;
       u *= scale;
     }

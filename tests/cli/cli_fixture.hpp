@@ -15,7 +15,7 @@ namespace vibroheap::testing {
 
 namespace fs = std::filesystem;
 
-// The reduced 2D heap (R = 8 d, ~200 grains, 0.1 s of vibration after a 0.05 s ramp): about a
+// The reduced 2D heap (R = 8 mm, ~200 grains, 0.1 s of vibration after a 0.05 s ramp): about a
 // second on one thread, the run the DEM command-line tests share. Its NDT fit keeps μ fixed above
 // every slope: three points after 0.1 s seldom curve enough to determine μ (the free fit refuses
 // them, exit 4), and these tests are about the run, not the fit.

@@ -113,7 +113,11 @@ struct ContactList {
   std::vector<std::size_t> thread_first{0, 0};
   struct alignas(64) ThreadShare {  // one cache line apart, so that threads do not share one
     std::vector<Crossing<D>> owed;  // forces on later threads' grains, in evaluation order (contact_loop.hpp)
-    std::vector<std::uint32_t> hits;  // scratch: one grain's touching pairs
+    struct Hit {
+      std::uint32_t pair;
+      double dist2;  // |r_ij|² from the touch test: the force's root starts from it without reloading x_j
+    };
+    std::vector<Hit> hits;          // scratch: one grain's touching pairs
     double seconds = 0;             // time in the pair loop since the last partition
     double work = 0;                // estimated work of its grains at the last partition
     double share = 1;               // fraction of the work it was given

@@ -30,9 +30,11 @@ template <int D, class Law>
 [[gnu::always_inline]] inline void touching_pair(const Law& law, const Home<D>& a, const Grains<D>& g, std::size_t j,
                                                  const Vec<D>& r_ij, double dist2, double reach, Vec<D>& u, double dt,
                                                  Vec<D>& force, Spin<D>& moment, double& overlap, double& smaller) {
-  const double dist = std::sqrt(dist2);
+  // 1/|r| as |r|·(1/|r|²): the divide starts with the root instead of waiting for it. A contact's
+  // force is one long chain of dependent operations, and its length is what the loop waits on.
+  const double dist = std::sqrt(dist2), inv_dist2 = 1.0 / dist2;
   ContactGeometry<D> geo;
-  geo.normal = r_ij * (1.0 / dist);
+  geo.normal = r_ij * (dist * inv_dist2);
   geo.overlap = reach - dist;
   const Vec<D> v_ij = a.v - g.velocity[j];
   geo.normal_velocity = dot(v_ij, geo.normal);
@@ -56,7 +58,8 @@ template <int D, class Law>
 // arithmetic); `hits` is the calling thread's scratch.
 template <int D, class Law, class Body>
 [[gnu::always_inline]] inline void for_each_contact(const Law& law, const Grains<D>& g, ContactList<D>& c, std::size_t i,
-                                                    double dt, OverlapRecord& worst, std::vector<std::uint32_t>& hits,
+                                                    double dt, OverlapRecord& worst,
+                                                    std::vector<typename ContactList<D>::ThreadShare::Hit>& hits,
                                                     Body&& body) {
   const Home<D> a{g.position[i], g.velocity[i], g.omega[i], g.radius[i], g.inv_mass[i]};
   const std::uint32_t begin = c.first[i], end = c.first[i + 1];
@@ -64,9 +67,9 @@ template <int D, class Law, class Body>
   std::size_t count = 0;
   for (std::uint32_t p = begin; p < end; ++p) {
     const std::size_t j = c.partner[p];
-    const double reach = a.r + g.radius[j];
-    const bool touches = norm2(a.x - g.position[j]) < reach * reach;
-    hits[count] = p;
+    const double reach = a.r + g.radius[j], dist2 = norm2(a.x - g.position[j]);
+    const bool touches = dist2 < reach * reach;
+    hits[count] = {p, dist2};
     count += touches;
     // A contact that just opened loses its spring; the flag keeps the other pairs' histories out
     // of the cache (the loop is bound by memory traffic).
@@ -74,14 +77,14 @@ template <int D, class Law, class Body>
     c.in_contact[p] = touches;
   }
   for (std::size_t k = 0; k < count; ++k) {
-    const std::uint32_t p = hits[k];
+    const std::uint32_t p = hits[k].pair;
     const std::size_t j = c.partner[p];
     const Vec<D> r_ij = a.x - g.position[j];
     const double reach = a.r + g.radius[j];
     Vec<D> f;
     Spin<D> m;
     double overlap, smaller;
-    touching_pair(law, a, g, j, r_ij, norm2(r_ij), reach, c.history[p], dt, f, m, overlap, smaller);
+    touching_pair(law, a, g, j, r_ij, hits[k].dist2, reach, c.history[p], dt, f, m, overlap, smaller);
     if (worst.worse(overlap, smaller)) worst = {overlap, smaller, p};
     body(p, j, f, m);
   }
