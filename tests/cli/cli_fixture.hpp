@@ -16,8 +16,9 @@ namespace vibroheap::testing {
 namespace fs = std::filesystem;
 
 // The reduced 2D heap (R = 8 mm, ~200 grains, 0.1 s of vibration after a 0.05 s ramp): about a
-// second on one thread, the run the DEM command-line tests share. Its NDT fit keeps μ fixed above
-// every slope: three points after 0.1 s seldom curve enough to determine μ (the free fit refuses
+// second on one thread (ctest runs two tests at once, and OpenMP threads on busy cores wait for
+// each other), the run the DEM command-line tests share. Its NDT fit keeps μ fixed above
+// every slope: three points after 0.1 s often do not curve enough to determine μ (the free fit refuses
 // them, exit 4), and these tests are about the run, not the fit.
 inline const std::string kReducedDemHeap2d =
     "'" VIBROHEAP_SOURCE_DIR "/studies/dem_heap_2d/study.toml' --set radius=8 --set settle_time=40 --set vibration_time=0.1 "

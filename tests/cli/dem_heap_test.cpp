@@ -21,8 +21,7 @@ using vibroheap::testing::Result;
 using vibroheap::testing::kReducedDemHeap2d;
 namespace fs = std::filesystem;
 
-// The thesis's 2D study at R = 8 mm and 0.1 s of vibration after a 0.05 s ramp: about a second.
-// One thread: ctest runs two tests at once, and OpenMP threads on busy cores wait for each other.
+// The reduced heap of cli_fixture.hpp, checkpointed every 2500 steps for the kill/resume tests.
 const std::string kReduced = kReducedDemHeap2d + " --set checkpoint_steps=2500 --no-plot --quiet";
 
 int python(const std::string& script, const std::string& args) {

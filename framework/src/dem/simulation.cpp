@@ -162,12 +162,16 @@ void DemSimulation<D>::step() {
     // The flags are or-ed without branches so that the loops vectorise: `far` asks for a rebuild
     // (a grain moved more than half the skin since the last build, LAMMPS's "check yes", or its
     // position is not finite), `broken` for the error (not finite).
+    // This pass reads the forces of the last step, complete since its region ended, so it need not
+    // keep to the pair loop's ranges: the first of those holds every base grain, which takes no
+    // kick, and left the other threads more of this pass (and thread 0 waiting at the barrier).
+    // Each thread takes an equal share of the base grains and of the free grains instead.
     {
-      const auto [lo, hi] = contacts_.my_grains(me);
+      const std::size_t n = g.size(), team = static_cast<std::size_t>(threads), t = static_cast<std::size_t>(me);
       const double quarter_skin2 = 0.25 * contacts_.skin * contacts_.skin;
       const std::vector<Vec<D>>& built_at = contacts_.built_at;
       int far = 0, broken = 0, below = 0;
-      for (std::size_t k = lo; k < std::min(hi, nb); ++k) {
+      for (std::size_t k = nb * t / team; k < nb * (t + 1) / team; ++k) {
         if (driven) {
           g.position[k] = g.anchor[k] + lift;
           g.velocity[k] = base_velocity;
@@ -175,7 +179,7 @@ void DemSimulation<D>::step() {
         const double d2 = norm2(g.position[k] - built_at[k]);
         far |= !(d2 <= quarter_skin2);
       }
-      for (std::size_t k = std::max(lo, nb); k < hi; ++k) {
+      for (std::size_t k = nb + (n - nb) * t / team; k < nb + (n - nb) * (t + 1) / team; ++k) {
         g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
         g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
         g.position[k] += dt * g.velocity[k];
