@@ -106,8 +106,8 @@ struct ContactList {
   double skin = 0.3;
   std::int64_t builds = 0;
 
-  // Each thread's grains [thread_first[t], thread_first[t+1]): contiguous ranges, used by every
-  // per-grain loop of a step so that a grain's data stays with one core. Results do not depend on
+  // Each thread's grains [thread_first[t], thread_first[t+1]): contiguous ranges, used by the pair
+  // loop and the kick after it, so that a grain's forces stay with one core. Results do not depend on
   // them; partition() sizes them to the pair work and to how fast each thread got through its
   // share since the last partition.
   std::vector<std::size_t> thread_first{0, 0};

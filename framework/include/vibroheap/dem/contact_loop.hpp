@@ -72,7 +72,7 @@ template <int D, class Law, class Body>
     hits[count] = {p, dist2};
     count += touches;
     // A contact that just opened loses its spring; the flag keeps the other pairs' histories out
-    // of the cache (the loop is bound by memory traffic).
+    // of the cache.
     if (c.in_contact[p] > touches) c.history[p] = Vec<D>{};
     c.in_contact[p] = touches;
   }
