@@ -167,11 +167,13 @@ void DemSimulation<D>::step() {
     // kick, and left the other threads more of this pass (and thread 0 waiting at the barrier).
     // Each thread takes an equal share of the base grains and of the free grains instead.
     {
-      const std::size_t n = g.size(), team = static_cast<std::size_t>(threads), t = static_cast<std::size_t>(me);
+      const std::size_t team = static_cast<std::size_t>(threads), t = static_cast<std::size_t>(me), nf = g.size() - nb;
+      const std::size_t base_lo = nb * t / team, base_hi = nb * (t + 1) / team;
+      const std::size_t free_lo = nb + nf * t / team, free_hi = nb + nf * (t + 1) / team;
       const double quarter_skin2 = 0.25 * contacts_.skin * contacts_.skin;
       const std::vector<Vec<D>>& built_at = contacts_.built_at;
       int far = 0, broken = 0, below = 0;
-      for (std::size_t k = nb * t / team; k < nb * (t + 1) / team; ++k) {
+      for (std::size_t k = base_lo; k < base_hi; ++k) {
         if (driven) {
           g.position[k] = g.anchor[k] + lift;
           g.velocity[k] = base_velocity;
@@ -179,7 +181,7 @@ void DemSimulation<D>::step() {
         const double d2 = norm2(g.position[k] - built_at[k]);
         far |= !(d2 <= quarter_skin2);
       }
-      for (std::size_t k = nb + (n - nb) * t / team; k < nb + (n - nb) * (t + 1) / team; ++k) {
+      for (std::size_t k = free_lo; k < free_hi; ++k) {
         g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
         g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
         g.position[k] += dt * g.velocity[k];
