@@ -1,7 +1,8 @@
 // Times vibroheap's DEM on a heap from a LAMMPS data file (bench/lammps/dump_to_data.py: free
 // grains type 1, base grains type 2; the same file LAMMPS reads), vibrated with the thesis's drive
 // the way ../shared/bench/lammps/in.vib2d runs it: same dt (one period = 640 steps), same skin
-// (0.3 d), rebuild when a grain moved half the skin, grains removed below y (z) = −3 d.
+// (0.3 d), grains removed below y (z) = −3 d. The rebuild rule is vibroheap's own (docs/dem.md: the two
+// largest displacements against the skin; LAMMPS's deck rebuilds when one grain moved half of it).
 //
 //   dem_bench DATA [--steps N] [--threads T] [--fixed-team] [--shuffle] [--law linear_spring_dashpot|hertz_mindlin]
 //

@@ -158,8 +158,9 @@ TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
   }
 }
 
-// The list is rebuilt only when some grain moved half the skin, and after grains leave: at every
-// step, every pair that touches, found by testing all pairs, must be in the list.
+// The list is rebuilt only when the two largest displacements since the last build (measured
+// from the base's own) add up to the skin, and after grains leave: at every step, every pair that
+// touches, found by testing all pairs, must be in the list.
 TEST(DemNeighbours, NoTouchingPairIsMissingFromTheList) {
   const Registry registry = make_registry();
   const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
@@ -184,6 +185,63 @@ TEST(DemNeighbours, NoTouchingPairIsMissingFromTheList) {
   }
   EXPECT_GT(checked, 100000u);
   EXPECT_GT(removed_seen, 0u);  // grains left, and the list was rebuilt without them
+}
+
+// One grain flying at another at rest: a pair missing from the list can touch only once its two
+// grains have together moved by the skin, so with the other at rest the flying one travels the
+// whole skin between builds (LAMMPS's check, half the skin for each grain, rebuilds twice as
+// often), and the collision is the one a list rebuilt at every step gives, to the bit.
+TEST(DemNeighbours, AGrainFlyingAtOneAtRestTravelsTheWholeSkinBetweenBuilds) {
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  const double gap = 5;  // [d] between the surfaces, closed at speed 1
+  auto fly = [&](double skin) {
+    Grains<2> g;
+    g.add_free(at<2>(0, 0), 0.5, {}, 0);
+    g.add_free(at<2>(1 + gap, 0), 0.5, {{-1, 0}}, 1);
+    DemSettings s = settings(1e-3, 0.0);
+    s.skin = skin;
+    DemSimulation<2> sim(std::move(g), kernel, s);
+    sim.run(4990);  // the surfaces meet at t = 5
+    const std::int64_t builds_before_contact = sim.contacts().builds;
+    sim.run(1000);  // the contact lasts t_col = 0.03: long over
+    return std::pair{sim, builds_before_contact};
+  };
+  const auto [coarse, coarse_builds] = fly(0.3);
+  const auto [every_step, every_step_builds] = fly(1e-9);
+  EXPECT_LT(coarse.grains().velocity[0][0], -0.3);  // they did collide
+  EXPECT_TRUE(coarse.grains().velocity == every_step.grains().velocity);
+  EXPECT_TRUE(coarse.grains().position == every_step.grains().position);
+  EXPECT_GT(every_step_builds, 4900);
+  EXPECT_LE(coarse_builds, static_cast<std::int64_t>(gap / 0.3) + 1);  // LAMMPS's check: gap / 0.15
+}
+
+// A grain resting on a plate vibrated at Γ < 1 moves with it, by 2A = 2 d at 20 Hz, but not
+// relative to it: displacements are measured from the base's own, so the plate's motion alone
+// never rebuilds the list (LAMMPS's check rebuilds it at every 0.15 d of the plate's travel).
+TEST(DemNeighbours, AGrainRidingThePlateNeedsNoRebuild) {
+  const Registry registry = make_registry();
+  const DemUnits units;
+  const double f = 20, w = 2 * std::numbers::pi * f, gamma = 0.8;
+  const double amplitude_mm = gamma * kLabGravity / (w * w) * 1e3;
+  const auto excitation = testing::make_plugin<Excitation>(
+      registry, PluginKind::kExcitation,
+      "type = \"sinusoidal\"\namplitude = " + std::to_string(amplitude_mm) + "\nfrequency = 20\nramp_time = 0\n");
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  Grains<2> g;
+  g.add_prescribed(at<2>(0, 0), 0.5, 0);
+  const double v_base = amplitude_mm * 1e-3 * w / units.velocity();
+  g.add_free(at<2>(0, 1 - 1e-4), 0.5, {{0, v_base}});  // compressed by its weight, m g/k
+  DemSimulation<2> sim(std::move(g), kernel, settings(1e-3), excitation_drive(*excitation, units, 0.0));
+  const double period = 1 / (f * units.time());
+  double lowest = 0, highest = 0;
+  while (sim.time() < 2 * period) {
+    sim.step();
+    lowest = std::min(lowest, sim.grains().position[1][1]);
+    highest = std::max(highest, sim.grains().position[1][1]);
+  }
+  EXPECT_GT(highest - lowest, 1.9);            // it rode the plate up and down by 2A
+  EXPECT_LT(sim.base_force()[1], 0.0);         // still pressing on it: F_b = −m(g + z̈)
+  EXPECT_EQ(sim.contacts().builds, 1);         // the first build only
 }
 
 // Issue 18: large heaps are put back in cell order at every few neighbour builds, so grains move

@@ -150,7 +150,7 @@ void DemSimulation<D>::step() {
     since_partition_ = 0;
   }
   // Per-thread flags, combined after a barrier (each thread keeps to its own grains).
-  std::vector<int>& moved_by = moved_by_;
+  std::vector<Displacements>& moved_by = moved_by_;
   std::vector<int>& below_by = below_by_;
   moved_by.resize(static_cast<std::size_t>(threads));
   below_by.resize(static_cast<std::size_t>(threads));
@@ -159,9 +159,8 @@ void DemSimulation<D>::step() {
     const std::size_t nb = g.prescribed;
     const int me = omp_get_thread_num();
     // Kick and drift the free grains, move the base, and check displacements and outflow at once.
-    // The flags are or-ed without branches so that the loops vectorise: `far` asks for a rebuild
-    // (a grain moved more than half the skin since the last build, LAMMPS's "check yes", or its
-    // position is not finite), `broken` for the error (not finite).
+    // The flags are or-ed without branches so that the loops vectorise: `broken` asks for the
+    // error (a position that is not finite), `below` for a removal.
     // This pass reads the forces of the last step, complete since its region ended, so it need not
     // keep to the pair loop's ranges: the first of those holds every base grain, which takes no
     // kick, and left the other threads more of this pass (and thread 0 waiting at the barrier).
@@ -170,40 +169,56 @@ void DemSimulation<D>::step() {
       const std::size_t team = static_cast<std::size_t>(threads), t = static_cast<std::size_t>(me), nf = g.size() - nb;
       const std::size_t base_lo = nb * t / team, base_hi = nb * (t + 1) / team;
       const std::size_t free_lo = nb + nf * t / team, free_hi = nb + nf * (t + 1) / team;
-      const double quarter_skin2 = 0.25 * contacts_.skin * contacts_.skin;
       const std::vector<Vec<D>>& built_at = contacts_.built_at;
-      int far = 0, broken = 0, below = 0;
+      // Displacements since the build are measured from the base's own (the shift is the same for
+      // every grain, so it cancels in any pair's separation): a heap riding the plate up and down
+      // then moves by what it flows, not by the plate's 2A.
+      const Vec<D> shift = driven && nb > 0 ? g.anchor[0] + lift - built_at[0] : Vec<D>{};
+      double top = 0, second = 0;  // the two largest squared displacements of this thread's grains
+      auto rank = [&](double d2) {
+        second = std::max(second, std::min(top, d2));
+        top = std::max(top, d2);
+      };
+      int broken = 0, below = 0;
       for (std::size_t k = base_lo; k < base_hi; ++k) {
         if (driven) {
           g.position[k] = g.anchor[k] + lift;
           g.velocity[k] = base_velocity;
         }
-        const double d2 = norm2(g.position[k] - built_at[k]);
-        far |= !(d2 <= quarter_skin2);
+        rank(norm2(g.position[k] - built_at[k] - shift));
       }
       for (std::size_t k = free_lo; k < free_hi; ++k) {
         g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
         g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
         g.position[k] += dt * g.velocity[k];
         below |= g.position[k][D - 1] < outflow;
-        const double d2 = norm2(g.position[k] - built_at[k]);
-        far |= !(d2 <= quarter_skin2);
+        const double d2 = norm2(g.position[k] - built_at[k] - shift);
+        rank(d2);
         broken |= !(d2 - d2 == 0);
       }
-      moved_by[static_cast<std::size_t>(me)] = broken ? 2 : far;
-      below_by[static_cast<std::size_t>(me)] = below;
+      moved_by[t] = {top, second, broken};
+      below_by[t] = below;
     }
 #pragma omp barrier
-    // Every thread combines the same flags, so all take the same branch.
-    const int moved = *std::max_element(moved_by.begin(), moved_by.end());
+    // Every thread combines the same numbers, so all take the same branch. A pair missing from the
+    // list was farther apart than r_i + r_j + skin at the build; it can touch only once its two
+    // grains have moved by more than the skin together, which the two largest displacements bound
+    // (LAMMPS's "check yes" asks this of each grain alone, half the skin apiece).
+    double top = 0, second = 0;
+    bool broken = false;
+    for (const Displacements& m : moved_by) {
+      second = std::max({second, m.second, std::min(top, m.top)});
+      top = std::max(top, m.top);
+      broken = broken || m.broken;
+    }
     const int below = *std::max_element(below_by.begin(), below_by.end());
-    const bool rebuild = below || moved == 1;
+    const bool rebuild = below || broken || std::sqrt(top) + std::sqrt(second) > contacts_.skin;
     const bool resort = rebuild && g.size() >= settings_.resort_min_grains && settings_.resort_every_builds > 0 &&
                         (contacts_.builds + 1) % settings_.resort_every_builds == 0;
-    if (moved == 2 || below || resort) {
+    if (broken || below || resort) {
 #pragma omp single
       try {
-        if (moved == 2) contacts_.throw_non_finite(g, clock_.step, time());
+        if (broken) contacts_.throw_non_finite(g, clock_.step, time());
         if (below) removal_map_ = remove_grains([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
         if (resort) {
           // new index → index before the sort → index before the removal

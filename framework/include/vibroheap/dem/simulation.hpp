@@ -110,7 +110,12 @@ class DemSimulation {
   BaseState base_;
   Vec<D> base_force_;
   std::vector<std::int64_t> removal_map_;
-  std::vector<int> moved_by_, below_by_;  // per-thread flags of a step's first kick
+  struct Displacements {
+    double top = 0, second = 0;  // the two largest squared displacements since the last build
+    int broken = 0;              // a position is not finite
+  };
+  std::vector<Displacements> moved_by_;   // per thread, from a step's first kick
+  std::vector<int> below_by_;
   ThreadTeam team_;
   static constexpr std::int64_t kRebalanceSteps = 100;
   std::int64_t since_partition_ = 0;      // steps since the thread ranges were last drawn
