@@ -159,7 +159,7 @@ void DemSimulation<D>::step() {
     const std::size_t nb = g.prescribed;
     const int me = omp_get_thread_num();
     // Kick and drift the free grains, move the base, and check displacements and outflow at once.
-    // The flags are or-ed without branches so that the loops vectorise: `broken` asks for the
+    // The flags are or-ed without branches, so that the loops vectorise: `broken` asks for the
     // error (a position that is not finite), `below` for a removal.
     // This pass reads the forces of the last step, complete since its region ended, so it need not
     // keep to the pair loop's ranges: the first of those holds every base grain, which takes no
@@ -179,22 +179,59 @@ void DemSimulation<D>::step() {
         second = std::max(second, std::min(top, d2));
         top = std::max(top, d2);
       };
-      int broken = 0, below = 0;
-      for (std::size_t k = base_lo; k < base_hi; ++k) {
-        if (driven) {
-          g.position[k] = g.anchor[k] + lift;
-          g.velocity[k] = base_velocity;
+      // Each loop below vectorises over a block of grains and leaves the block's squared
+      // displacements in `moved2`, ranked after it in a short scalar pass (a running maximum inside
+      // the loop would keep the whole loop scalar). The loops go component by component: copies of
+      // a whole 2D vector keep the compiler from vectorising. The operations and their order are
+      // those of x = anchor + z(t), v += dt/2 (f/m + g), x += dt v and |x − x_built − s|².
+      constexpr std::size_t kBlock = 256;
+      double moved2[kBlock];
+      auto in_blocks = [&](std::size_t lo, std::size_t hi, auto&& block) {
+        for (std::size_t from = lo; from < hi; from += kBlock) {
+          const std::size_t to = std::min(from + kBlock, hi);
+          block(from, to);
+          for (std::size_t q = 0; q < to - from; ++q) rank(moved2[q]);
         }
-        rank(norm2(g.position[k] - built_at[k] - shift));
-      }
-      for (std::size_t k = free_lo; k < free_hi; ++k) {
-        g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
+      };
+      int broken = 0, below = 0;
+      in_blocks(base_lo, base_hi, [&](std::size_t from, std::size_t to) {
+#pragma GCC ivdep
+        for (std::size_t k = from; k < to; ++k) {
+          double d2 = 0;
+          for (int a = 0; a < D; ++a) {
+            const double x = driven ? g.anchor[k][a] + lift[a] : g.position[k][a];
+            g.position[k][a] = x;
+            g.velocity[k][a] = driven ? base_velocity[a] : g.velocity[k][a];
+            const double dx = x - built_at[k][a] - shift[a];
+            d2 += dx * dx;
+          }
+          moved2[k - from] = d2;
+        }
+      });
+      auto kick_and_drift = [&](std::size_t k) {
+        double d2 = 0;
+        for (int a = 0; a < D; ++a) {
+          const double v = g.velocity[k][a] + half * (g.inv_mass[k] * g.force[k][a] + gravity[a]);
+          const double x = g.position[k][a] + dt * v;
+          g.velocity[k][a] = v;
+          g.position[k][a] = x;
+          const double dx = x - built_at[k][a] - shift[a];
+          d2 += dx * dx;
+        }
         g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
-        g.position[k] += dt * g.velocity[k];
         below |= g.position[k][D - 1] < outflow;
-        const double d2 = norm2(g.position[k] - built_at[k] - shift);
-        rank(d2);
         broken |= !(d2 - d2 == 0);
+        return d2;
+      };
+      // Vectorised blocks are 11-15 % faster for a 3D heap and 8 % slower for a 2D one on two
+      // threads (bench/README.md), so 2D ranks as it goes.
+      if constexpr (D == 3) {
+        in_blocks(free_lo, free_hi, [&](std::size_t from, std::size_t to) {
+#pragma GCC ivdep
+          for (std::size_t k = from; k < to; ++k) moved2[k - from] = kick_and_drift(k);
+        });
+      } else {
+        for (std::size_t k = free_lo; k < free_hi; ++k) rank(kick_and_drift(k));
       }
       moved_by[t] = {top, second, broken};
       below_by[t] = below;
