@@ -233,7 +233,7 @@ TEST(DemNeighbours, AGrainRidingThePlateNeedsNoRebuild) {
   g.add_free(at<2>(0, 1 - 1e-4), 0.5, {{0, v_base}});  // compressed by its weight, m g/k
   DemSimulation<2> sim(std::move(g), kernel, settings(1e-3), excitation_drive(*excitation, units, 0.0));
   const double period = 1 / (f * units.time());
-  double lowest = 0, highest = 0;
+  double lowest = sim.grains().position[1][1], highest = lowest;
   while (sim.time() < 2 * period) {
     sim.step();
     lowest = std::min(lowest, sim.grains().position[1][1]);
