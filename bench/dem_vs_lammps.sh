@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# vibroheap's DEM against LAMMPS on the same heaps, same drive, same dt, skin and rebuild policy
+# vibroheap's DEM against LAMMPS on the same heaps, same drive, same dt and skin (each with its own rebuild rule: docs/dem.md)
 # (issue 6). Prints particle-steps per second for both codes, 1 and 2 cores, and the ratios.
 #
 #   bash bench/dem_vs_lammps.sh [STEPS_2D] [STEPS_3D]      (defaults 100000 and 20000)
