@@ -159,8 +159,8 @@ void DemSimulation<D>::step() {
     const std::size_t nb = g.prescribed;
     const int me = omp_get_thread_num();
     // Kick and drift the free grains, move the base, and check displacements and outflow at once.
-    // The flags are or-ed without branches, so that the loops vectorise: `broken` asks for the
-    // error (a position that is not finite), `below` for a removal.
+    // The flags are or-ed without branches, so that the loops can vectorise: `broken` asks for
+    // the error (a position that is not finite), `below` for a removal.
     // This pass reads the forces of the last step, complete since its region ended, so it need not
     // keep to the pair loop's ranges: the first of those holds every base grain, which takes no
     // kick, and left the other threads more of this pass (and thread 0 waiting at the barrier).
@@ -179,7 +179,7 @@ void DemSimulation<D>::step() {
         second = std::max(second, std::min(top, d2));
         top = std::max(top, d2);
       };
-      // Each loop below vectorises over a block of grains and leaves the block's squared
+      // A loop given to in_blocks vectorises over a block of grains and leaves the block's squared
       // displacements in `moved2`, ranked after it in a short scalar pass (a running maximum inside
       // the loop would keep the whole loop scalar). The loops go component by component: copies of
       // a whole 2D vector keep the compiler from vectorising. The operations and their order are
