@@ -5,6 +5,7 @@
 // largest displacements against the skin; LAMMPS's deck rebuilds when one grain moved half of it).
 //
 //   dem_bench DATA [--steps N] [--threads T] [--fixed-team] [--shuffle] [--law linear_spring_dashpot|hertz_mindlin]
+//   dem_bench DATA --builds K [--shuffle]
 //
 // --threads T is the most threads, as in `vibroheap run`: the engine runs fewer while they are
 // faster (thread_team.hpp). --fixed-team runs exactly T (what a speed-up is measured with).
@@ -12,6 +13,10 @@
 //
 // Prints particle-steps per second: the sum over steps of the grain count (base included, as
 // LAMMPS counts atoms) divided by the wall time of the stepping loop, and the peak resident memory.
+// --builds K times the neighbour-list build alone instead, K times on the settled heap by one
+// thread (the pair search and the history carried over): nanoseconds per grain per build, the
+// fastest and the median of the K, since a loaded machine can only make a build slower.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -81,7 +86,24 @@ DataAtoms read_data_file(const std::string& path) {
 }
 
 template <int D>
-int run(const DataAtoms& atoms, long steps, int threads, bool fixed_team, bool shuffle, const std::string& law_name) {
+int time_builds(Grains<D> g, long builds) {
+  ContactList<D> c;
+  c.skin = 0.3;
+  c.build(g);
+  std::vector<double> ns;
+  for (long k = 0; k < builds; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    c.build(g);
+    ns.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count() / static_cast<double>(g.size()));
+  }
+  std::sort(ns.begin(), ns.end());
+  std::printf("vibroheap %dD neighbour build: grains %zu, pairs/grain %.2f, builds %ld, %.0f ns per grain (fastest), %.0f (median)\n", D,
+              g.size(), c.pairs() / static_cast<double>(g.size()), builds, ns.front(), ns[ns.size() / 2]);
+  return 0;
+}
+
+template <int D>
+int run(const DataAtoms& atoms, long steps, long builds, int threads, bool fixed_team, bool shuffle, const std::string& law_name) {
   const Registry registry = make_registry();
   const auto law = make<ContactLaw>(registry, PluginKind::kContactLaw, "type = \"" + law_name + "\"\n");
   const auto shaker = make<Excitation>(registry, PluginKind::kExcitation,
@@ -108,6 +130,7 @@ int run(const DataAtoms& atoms, long steps, int threads, bool fixed_team, bool s
   } else {
     g.sort_spatially(kSortCell);
   }
+  if (builds > 0) return time_builds(std::move(g), builds);
   DemSettings s;
   s.dt = 1.0 / (640 * 200 * units.time());
   s.skin = 0.3;
@@ -141,10 +164,11 @@ int run(const DataAtoms& atoms, long steps, int threads, bool fixed_team, bool s
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: dem_bench DATA [--steps N] [--threads T] [--fixed-team] [--shuffle] [--law NAME]\n");
+    std::fprintf(stderr, "usage: dem_bench DATA [--steps N] [--threads T] [--fixed-team] [--shuffle] [--law NAME]\n"
+                         "       dem_bench DATA --builds K [--shuffle]\n");
     return 2;
   }
-  long steps = 100000;
+  long steps = 100000, builds = 0;
   int threads = 1;
   std::string law = "linear_spring_dashpot";
   bool fixed_team = false, shuffle = false;
@@ -159,6 +183,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "dem_bench: '%s' needs a value\n", argv[a]);
       return 2;
     } else if (!std::strcmp(argv[a], "--steps")) steps = std::stol(argv[a + 1]);
+    else if (!std::strcmp(argv[a], "--builds")) builds = std::stol(argv[a + 1]);
     else if (!std::strcmp(argv[a], "--threads")) threads = std::stoi(argv[a + 1]);
     else if (!std::strcmp(argv[a], "--law")) law = argv[a + 1];
     else {
@@ -168,7 +193,8 @@ int main(int argc, char** argv) {
   }
   try {
     const DataAtoms atoms = read_data_file(argv[1]);
-    return atoms.dimension == 2 ? run<2>(atoms, steps, threads, fixed_team, shuffle, law) : run<3>(atoms, steps, threads, fixed_team, shuffle, law);
+    return atoms.dimension == 2 ? run<2>(atoms, steps, builds, threads, fixed_team, shuffle, law)
+                                : run<3>(atoms, steps, builds, threads, fixed_team, shuffle, law);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 4;

@@ -158,6 +158,47 @@ TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
   }
 }
 
+// A build lists, for each grain i, exactly the grains j > i within r_i + r_j + skin (no pair of
+// two base grains), each once: checked against all pairs of a polydisperse cloud on a base, in
+// 2D and 3D, in a cloud sparse enough for empty cells and dense enough for full ones.
+template <int D>
+void expect_list_is_every_pair_within_the_skin() {
+  std::mt19937_64 rng(D);
+  std::uniform_real_distribution<double> u(0, 1), size(0.25, 0.5);
+  Grains<D> g;
+  for (int k = 0; k < 12; ++k) {
+    Vec<D> x;
+    x[0] = 0.9 * k;
+    g.add_prescribed(x, 0.5, k);
+  }
+  const int n = D == 2 ? 400 : 1500;
+  for (int k = 0; k < n; ++k) {
+    Vec<D> x;
+    for (int a = 0; a < D; ++a) x[a] = (a == D - 1 ? 6.0 : 10.0) * u(rng) * (k % 5 == 0 ? 2 : 1);
+    g.add_free(x, size(rng));
+  }
+  ContactList<D> c;
+  c.skin = 0.3;
+  c.build(g);
+  std::size_t listed = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    std::vector<std::uint32_t> expected, found(c.partner.begin() + c.first[i], c.partner.begin() + c.first[i + 1]);
+    for (std::size_t j = std::max(i + 1, i < g.prescribed ? g.prescribed : 0); j < g.size(); ++j) {
+      const double reach = g.radius[i] + g.radius[j] + c.skin;
+      if (norm2(g.position[i] - g.position[j]) < reach * reach) expected.push_back(static_cast<std::uint32_t>(j));
+    }
+    std::sort(found.begin(), found.end());
+    ASSERT_EQ(found, expected) << "grain " << i << " in " << D << "D";
+    listed += found.size();
+  }
+  EXPECT_GT(listed, static_cast<std::size_t>(n));
+}
+
+TEST(DemNeighbours, TheListHoldsEveryPairWithinTheSkinOnce) {
+  expect_list_is_every_pair_within_the_skin<2>();
+  expect_list_is_every_pair_within_the_skin<3>();
+}
+
 // The list is rebuilt only when the two largest displacements since the last build (measured
 // from the base's own) add up to the skin, and after grains leave: at every step, every pair that
 // touches, found by testing all pairs, must be in the list.

@@ -44,13 +44,16 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
   }
   // Writes to `found` each partner j > i of grain i within r_i + r_j + skin, in stencil order, and
   // returns how many. Cells along the last axis are adjacent in the grid's order, so each run of
-  // three is one contiguous member range. The test is written without branches: which members
-  // pass is close to random, and mispredicted jumps cost more than the arithmetic.
-  auto find_partners = [&](std::size_t i, std::vector<std::uint32_t>& found) {
+  // three is one contiguous member range. Its members are tested in one vectorised pass that
+  // leaves a flag per member, and the partners are then picked out without branches: which
+  // members pass is close to random, and mispredicted jumps cost more than the arithmetic.
+  auto find_partners = [&](std::size_t i, BuildChunk& chunk) {
+    std::vector<std::uint32_t>& found = chunk.found;
+    std::vector<std::uint32_t>& passes = chunk.passes;
     const Vec<D> x_i = g.position[i];
-    const double r_i = g.radius[i];
-    const std::uint32_t self = static_cast<std::uint32_t>(i);
-    const std::uint32_t fixed_below = i < g.prescribed ? static_cast<std::uint32_t>(g.prescribed) : 0;
+    const double reach_i = g.radius[i] + skin;
+    // Partners have j > i, and a base grain none among the base grains: one test, j >= smallest.
+    const std::uint32_t smallest = static_cast<std::uint32_t>(std::max(i + 1, i < g.prescribed ? g.prescribed : 0));
     const auto home = grid_.coords(x_i);
     const std::int64_t last = grid_.dims[D - 1] - 1;
     std::array<std::int64_t, D> c = home;
@@ -58,6 +61,14 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
     std::array<std::int64_t, D - 1> offset{};
     for (int a = 0; a < D - 1; ++a) offset[a] = -1;
     std::size_t count = 0;
+    const std::uint32_t* members = grid_.members.data();
+    const double* r = grid_.r.data();
+    // Written out per axis, with the grain's coordinates in scalars: a loop over the axes, or a
+    // read of x_i inside the member loop, keeps the compiler from vectorising it.
+    const double* x0 = grid_.x[0].data();
+    const double* x1 = grid_.x[1].data();
+    const double* x2 = grid_.x[D - 1].data();
+    const double xi0 = x_i[0], xi1 = x_i[1], xi2 = x_i[D - 1];
     for (;;) {
       bool inside = true;
       for (int a = 0; a < D - 1; ++a) {
@@ -67,14 +78,21 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
       if (inside) {
         const std::int64_t from = grid_.linear(c);
         const std::int64_t to = from + (std::min(home[D - 1] + 1, last) - c[D - 1]);
-        const std::uint32_t begin = grid_.start[from], end = grid_.start[to + 1];
-        if (found.size() < count + (end - begin)) found.resize(2 * (count + (end - begin)));
-        for (std::uint32_t q = begin; q < end; ++q) {
-          const std::uint32_t j = grid_.members[q];
-          const double reach = r_i + grid_.at[q].r + skin;
-          const bool near = norm2(x_i - grid_.at[q].x) < reach * reach;
-          found[count] = j;
-          count += static_cast<std::size_t>(near & (j > self) & (j >= fixed_below));
+        const std::uint32_t begin = grid_.start[from], end = grid_.start[to + 1], length = end - begin;
+        if (found.size() < count + length) found.resize(2 * (count + length));
+        if (passes.size() < length) passes.resize(2 * length);
+        std::uint32_t* pass = passes.data();
+        for (std::size_t k = 0; k < length; ++k) {
+          const std::size_t q = begin + k;
+          const double dx = xi0 - x0[q], dy = xi1 - x1[q], dz = xi2 - x2[q];
+          double d2 = dx * dx + dy * dy;
+          if constexpr (D == 3) d2 += dz * dz;
+          const double reach = reach_i + r[q];
+          pass[k] = static_cast<std::uint32_t>(d2 < reach * reach) & static_cast<std::uint32_t>(members[q] >= smallest);
+        }
+        for (std::uint32_t k = 0; k < length; ++k) {
+          found[count] = members[begin + k];
+          count += pass[k];
         }
       }
       int a = D - 2;
@@ -99,7 +117,7 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
   for (std::size_t i = lo; i < hi; ++i) {
     next_first_[i] = static_cast<std::uint32_t>(mine.partner.size());  // within the chunk for now
     const std::int64_t old_i = new_to_old ? (*new_to_old)[i] : static_cast<std::int64_t>(i);
-    const std::size_t count = find_partners(i, mine.found);
+    const std::size_t count = find_partners(i, mine);
     for (std::size_t k = 0; k < count; ++k) {
       const std::uint32_t j = mine.found[k];
       const std::int64_t old_j = new_to_old ? (*new_to_old)[j] : static_cast<std::int64_t>(j);

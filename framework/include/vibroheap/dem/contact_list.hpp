@@ -29,18 +29,16 @@ struct Crossing {
 namespace detail {
 // A uniform grid over the bounding box of all grains, cells at least one cutoff wide, grains
 // bucketed by a stable counting sort (so each cell lists its grains in increasing index). Each
-// member's position and radius are copied next to it, so that the search reads them in sequence.
+// member's coordinates and radius are copied in member order, one array each, so that the search
+// reads them in sequence and tests several members in one vector instruction.
 template <int D>
 struct CellGrid {
-  struct Member {
-    Vec<D> x;
-    double r;
-  };
   Vec<D> low;
   double cell = 1;
   std::array<std::int64_t, D> dims{};
   std::vector<std::uint32_t> start, members, cell_of;
-  std::vector<Member> at;  // at[q]: position and radius of grain members[q]
+  std::array<std::vector<double>, D> x;  // x[a][q]: coordinate a of grain members[q]
+  std::vector<double> r;                 // r[q]: its radius
 
   void build(const Grains<D>& g, double cutoff) {
     const std::size_t n = g.size();
@@ -74,11 +72,13 @@ struct CellGrid {
     for (std::size_t c = 0; c + 1 < start.size(); ++c) start[c + 1] += start[c];
     members.resize(n);
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    at.resize(n);
+    for (int a = 0; a < D; ++a) x[a].resize(n);
+    r.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
       const std::uint32_t q = fill[cell_of[k]]++;
       members[q] = static_cast<std::uint32_t>(k);
-      at[q] = {g.position[k], g.radius[k]};
+      for (int a = 0; a < D; ++a) x[a][q] = g.position[k][a];
+      r[q] = g.radius[k];
     }
   }
   std::array<std::int64_t, D> coords(const Vec<D>& x) const {
@@ -137,7 +137,8 @@ struct ContactList {
   std::vector<Vec<D>> next_history_;
   std::vector<std::uint8_t> next_in_contact_;
   struct alignas(64) BuildChunk {  // one thread's grains' new pairs, before they are joined
-    std::vector<std::uint32_t> found;  // one grain's partners
+    std::vector<std::uint32_t> found;   // one grain's partners
+    std::vector<std::uint32_t> passes;  // scratch: which members of one run of cells are partners
     std::vector<std::uint32_t> partner;
     std::vector<Vec<D>> history;
   };

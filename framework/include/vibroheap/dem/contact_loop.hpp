@@ -113,7 +113,17 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   owed.clear();
   OverlapRecord worst;
   const double start = omp_get_wtime();
+  // Only the touching pairs read their history, a few scattered lines that the hardware does not
+  // fetch ahead: the histories of the grain visited a few grains later are asked for now.
+  constexpr std::size_t kAhead = 4;
   for (std::size_t i = hi; i-- > lo;) {
+    if (i >= lo + kAhead) {
+      const std::uint32_t ahead = c.first[i - kAhead], ahead_end = c.first[i - kAhead + 1];
+      if (ahead_end > ahead) {
+        __builtin_prefetch(&c.history[ahead]);
+        __builtin_prefetch(&c.history[ahead_end - 1]);
+      }
+    }
     Vec<D> own_f{};
     Spin<D> own_t{};
     const double r_i = g.radius[i];
