@@ -128,7 +128,7 @@ int run(const DataAtoms& atoms, long steps, long builds, int threads, bool fixed
     std::shuffle(order.begin() + static_cast<std::ptrdiff_t>(g.prescribed), order.end(), rng);
     g.reorder(order);
   } else {
-    g.sort_spatially(kSortCell);
+    g.sort_spatially(neighbour_cell(g, 0.3));
   }
   if (builds > 0) return time_builds(std::move(g), builds);
   DemSettings s;
@@ -152,10 +152,10 @@ int run(const DataAtoms& atoms, long steps, long builds, int threads, bool fixed
   for (std::size_t t = 0; t < by_team.size(); ++t)
     if (by_team[t] > 0) used += (used.empty() ? "" : ", ") + std::to_string(t + 1) + ": " + std::to_string(std::lround(100 * by_team[t] / particle_steps)) + " %";
   std::printf("vibroheap %dD %s threads=%d%s (steps by team size %s): grains %zu -> %zu, steps %ld, loop %.2f s, rebuilds %lld, "
-              "pairs/grain %.2f, contacts/grain %.2f, %.3g particle-steps/s\n",
+              "pairs/grain %.2f, contacts/grain %.2f, %.3g particle-steps/s, %.1f %% of the loop in builds\n",
               D, law_name.c_str(), threads, fixed_team ? " fixed" : "", used.c_str(), n0, sim.grains().size(), steps, seconds,
               static_cast<long long>(sim.contacts().builds), sim.contacts().pairs() / n, sim.contacts().touching() / n,
-              particle_steps / seconds);
+              particle_steps / seconds, 100 * sim.contacts().build_seconds / seconds);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   std::printf("peak RSS %.1f MB, %.0f bytes per grain\n", usage.ru_maxrss / 1024.0, usage.ru_maxrss * 1024.0 / static_cast<double>(n0));

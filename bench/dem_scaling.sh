@@ -30,7 +30,7 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 mpi=(mpirun --allow-run-as-root -np 2 --bind-to core)
 rss() { sed -n 's/^peak RSS \([0-9.]*\) MB$/\1/p' "$1"; }
-rate() { sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s/\1/p' "$1"; }
+rate() { sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s.*/\1/p' "$1"; }
 
 csv="$out/dem_scaling.csv"
 echo "repeat,grains,steps,ours_1,lammps_1,ours_2,lammps_2,ours_rss_mb,lammps_rss_mb,copies_2" > "$csv"

@@ -26,7 +26,7 @@ ours() {  # ARGS... -> prints the run's line on stderr, its particle-steps/s on 
   local line
   line=$("$bench" "$@" | head -1)
   echo "$line" >&2
-  sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s/\1/p' <<< "$line"
+  sed -n 's/.*, \([0-9.e+]*\) particle-steps\/s.*/\1/p' <<< "$line"
 }
 
 row() {  # name ours1 ours2 lmp1 lmp2

@@ -196,7 +196,10 @@ def make_corpus(binary, work):
     subprocess.run([binary, "run", os.path.join(studies, "dem_heap_2d", "study.toml"), "--out", os.path.join(seed_dir, "dem"),
                     "--quiet", "--no-plot", "--set", "radius=8", "--set", "settle_time=40", "--set", "vibration_time=0.1",
                     "--set", "excitation.ramp_time=0.05", "--set", "snapshot_interval=0.02", "--set", "positions=[2.0,4.0,6.0]",
-                    "--set", "analysis.positions=[2.0,4.0,6.0]", "--set", "analysis.slope_window=3.0", "--set", "threads=1"],
+                    "--set", "analysis.positions=[2.0,4.0,6.0]", "--set", "analysis.slope_window=3.0", "--set", "threads=1",
+                    # μ fixed, as in the CLI tests' reduced heap (cli_fixture.hpp): three points after
+                    # 0.1 s often do not curve enough for a free fit, which then refuses them (exit 4).
+                    "--set", "fits.0.fix_friction=true", "--set", "fits.0.friction=1.0"],
                    check=True, stdout=subprocess.DEVNULL)
     corpus["checkpoint"].append(os.path.join(seed_dir, "dem"))
     return corpus

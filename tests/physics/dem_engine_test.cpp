@@ -160,9 +160,10 @@ TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
 
 // A build lists, for each grain i, exactly the grains j > i within r_i + r_j + skin (no pair of
 // two base grains), each once: checked against all pairs of a polydisperse cloud on a base, in
-// 2D and 3D, in a cloud sparse enough for empty cells and dense enough for full ones.
+// 2D and 3D, in a cloud sparse enough for empty cells and dense enough for full ones, in random
+// order and in the grid's order (where the search passes over the cells before a grain's own).
 template <int D>
-void expect_list_is_every_pair_within_the_skin() {
+void expect_list_is_every_pair_within_the_skin(bool in_cell_order) {
   std::mt19937_64 rng(D);
   std::uniform_real_distribution<double> u(0, 1), size(0.25, 0.5);
   Grains<D> g;
@@ -179,6 +180,7 @@ void expect_list_is_every_pair_within_the_skin() {
   }
   ContactList<D> c;
   c.skin = 0.3;
+  if (in_cell_order) g.sort_spatially(neighbour_cell(g, c.skin));
   c.build(g);
   std::size_t listed = 0;
   for (std::size_t i = 0; i < g.size(); ++i) {
@@ -195,8 +197,10 @@ void expect_list_is_every_pair_within_the_skin() {
 }
 
 TEST(DemNeighbours, TheListHoldsEveryPairWithinTheSkinOnce) {
-  expect_list_is_every_pair_within_the_skin<2>();
-  expect_list_is_every_pair_within_the_skin<3>();
+  for (bool in_cell_order : {false, true}) {
+    expect_list_is_every_pair_within_the_skin<2>(in_cell_order);
+    expect_list_is_every_pair_within_the_skin<3>(in_cell_order);
+  }
 }
 
 // The list is rebuilt only when the two largest displacements since the last build (measured

@@ -28,11 +28,10 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
   const std::size_t n = g.size();
   const auto threads = static_cast<std::size_t>(omp_get_num_threads());
   const auto me = static_cast<std::size_t>(omp_get_thread_num());
+  const double started = omp_get_wtime();
 #pragma omp single
   {
-    double r_max = 0;
-    for (double r : g.radius) r_max = std::max(r_max, r);
-    if (n > 0) grid_.build(g, 2 * r_max + skin);
+    if (n > 0) grid_.build(g, neighbour_cell(g, skin));
     next_first_.resize(n + 1);
     built_at.resize(n);
     chunks_.resize(threads);
@@ -78,7 +77,13 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
       if (inside) {
         const std::int64_t from = grid_.linear(c);
         const std::int64_t to = from + (std::min(home[D - 1] + 1, last) - c[D - 1]);
-        const std::uint32_t begin = grid_.start[from], end = grid_.start[to + 1], length = end - begin;
+        // Cells whose grains all come before `smallest` give no partner: in a heap kept in the
+        // grid's order (Grains::sort_spatially) those are the cells before the grain's own, about
+        // half of them. A cell lists its grains in increasing index, so its last one decides.
+        std::int64_t first_cell = from, last_cell = to;
+        while (first_cell <= last_cell && (grid_.start[first_cell + 1] == grid_.start[first_cell] || members[grid_.start[first_cell + 1] - 1] < smallest)) ++first_cell;
+        while (last_cell >= first_cell && (grid_.start[last_cell + 1] == grid_.start[last_cell] || members[grid_.start[last_cell + 1] - 1] < smallest)) --last_cell;
+        const std::uint32_t begin = grid_.start[first_cell], end = first_cell <= last_cell ? grid_.start[last_cell + 1] : begin, length = end - begin;
         if (found.size() < count + length) found.resize(2 * (count + length));
         if (passes.size() < length) passes.resize(2 * length);
         std::uint32_t* pass = passes.data();
@@ -158,6 +163,7 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
     in_contact.swap(next_in_contact_);
     partition(threads);
     ++builds;
+    build_seconds += omp_get_wtime() - started;
   }
 }
 

@@ -120,7 +120,7 @@ class Driver {
     } else {
       load_initial_state(g);
     }
-    g.sort_spatially(kSortCell);
+    g.sort_spatially(neighbour_cell(g, DemSettings{}.skin));
     const double t_col = time_step_collision(g, law_, s_.time_step_pair).collision_time;
     settle_dt_ = t_col / s_.settle_resolution;
     // dt ≤ t_col/vibration_resolution with a whole number of steps per period, or the user's dt

@@ -80,12 +80,9 @@ std::vector<std::int64_t> Grains<D>::sort_spatially(double cell) {
   std::vector<std::int64_t> order(n);
   std::iota(order.begin(), order.end(), std::int64_t{0});
   if (n == prescribed) return order;
-  Vec<D> low = position[prescribed];
-  for (std::size_t k = prescribed; k < n; ++k)
-    for (int a = 0; a < D; ++a) low[a] = std::min(low[a], position[k][a]);
   std::vector<std::array<std::int64_t, D>> key(n);
   for (std::size_t k = prescribed; k < n; ++k)
-    for (int a = 0; a < D; ++a) key[k][a] = static_cast<std::int64_t>(std::floor((position[k][a] - low[a]) / cell));
+    for (int a = 0; a < D; ++a) key[k][a] = static_cast<std::int64_t>(std::floor(position[k][a] / cell));
   std::stable_sort(order.begin() + static_cast<std::ptrdiff_t>(prescribed), order.end(),
                    [&](std::int64_t a, std::int64_t b) { return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)]; });
   reorder(order);

@@ -259,7 +259,7 @@ void DemSimulation<D>::step() {
         if (below) removal_map_ = remove_grains([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
         if (resort) {
           // new index → index before the sort → index before the removal
-          std::vector<std::int64_t> order = g.sort_spatially(kSortCell);
+          std::vector<std::int64_t> order = g.sort_spatially(neighbour_cell(g, contacts_.skin));
           if (below)
             for (std::int64_t& k : order) k = removal_map_[static_cast<std::size_t>(k)];
           removal_map_ = std::move(order);

@@ -58,8 +58,11 @@ struct CellGrid {
       if (total <= budget) break;
       cell *= 1.5;
     }
+    // Cell borders at whole multiples of the cell, wherever the grains are: the order
+    // Grains::sort_spatially puts them in, which a grain keeps until it changes cells.
     std::int64_t count = 1;
     for (int a = 0; a < D; ++a) {
+      low[a] = std::floor(low[a] / cell) * cell;
       dims[a] = static_cast<std::int64_t>(std::floor((high[a] - low[a]) / cell)) + 1;
       count *= dims[a];
     }
@@ -96,6 +99,14 @@ struct CellGrid {
 
 }  // namespace detail
 
+// The neighbour grid's cell: the cutoff of the two largest grains, 2 r_max + skin.
+template <int D>
+double neighbour_cell(const Grains<D>& g, double skin) {
+  double r_max = 0;
+  for (double r : g.radius) r_max = std::max(r_max, r);
+  return 2 * r_max + skin;
+}
+
 template <int D>
 struct ContactList {
   std::vector<std::uint32_t> first{0};  // size n + 1
@@ -105,6 +116,7 @@ struct ContactList {
   std::vector<Vec<D>> built_at;      // positions at the last build (displacement check)
   double skin = 0.3;
   std::int64_t builds = 0;
+  double build_seconds = 0;          // wall time spent in build() (a bench's breakdown)
 
   // Each thread's grains [thread_first[t], thread_first[t+1]): contiguous ranges, used by the pair
   // loop and the kick after it, so that a grain's forces stay with one core. Results do not depend on

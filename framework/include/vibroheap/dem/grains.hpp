@@ -25,9 +25,6 @@ constexpr double grain_inertia(double radius) {
   return (D == 2 ? 0.5 : 0.4) * grain_mass<D>(radius) * radius * radius;
 }
 
-// Cell of the memory order of grains [d]: a little more than the neighbour cutoff of two d = 1
-// grains (2 r + skin), so that one cell's grains and its neighbours' lie close together.
-inline constexpr double kSortCell = 2.3;
 
 template <int D>
 struct Grains {
@@ -51,9 +48,11 @@ struct Grains {
   // Removes the free grains for which keep[k] is false, preserving the order of the rest.
   // Returns, for each old index, its new index or -1.
   std::vector<std::int64_t> compact(const std::vector<char>& keep);
-  // Reorders the free grains along a cell grid (x-major, then y, then z) of spacing `cell`, so that
-  // neighbours sit near each other in memory. Returns, for each new index, the old one (a contact
-  // list carries its histories over with it: ContactList::build).
+  // Reorders the free grains along a cell grid (x-major, then y, then z) of spacing `cell`, with
+  // cell borders at whole multiples of it: the order of the neighbour grid (ContactList), whose
+  // cells lie on the same borders, so that a grain's partners j > i sit in the cells after its own.
+  // Returns, for each new index, the old one (a contact list carries its histories over with it:
+  // ContactList::build).
   std::vector<std::int64_t> sort_spatially(double cell);
   // Puts old grain new_to_old[k] at index k, every field with it; prescribed grains keep their
   // places (new_to_old[k] = k below `prescribed`).
