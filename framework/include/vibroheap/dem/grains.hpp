@@ -25,7 +25,6 @@ constexpr double grain_inertia(double radius) {
   return (D == 2 ? 0.5 : 0.4) * grain_mass<D>(radius) * radius * radius;
 }
 
-
 template <int D>
 struct Grains {
   std::vector<Vec<D>> position, velocity, force;
