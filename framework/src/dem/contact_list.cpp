@@ -80,10 +80,15 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
         // Cells whose grains all come before `smallest` give no partner: in a heap kept in the
         // grid's order (Grains::sort_spatially) those are the cells before the grain's own, about
         // half of them. A cell lists its grains in increasing index, so its last one decides.
+        auto gives_partners = [&](std::int64_t cell) {
+          const std::uint32_t cell_end = grid_.start[cell + 1];
+          return cell_end > grid_.start[cell] && members[cell_end - 1] >= smallest;
+        };
         std::int64_t first_cell = from, last_cell = to;
-        while (first_cell <= last_cell && (grid_.start[first_cell + 1] == grid_.start[first_cell] || members[grid_.start[first_cell + 1] - 1] < smallest)) ++first_cell;
-        while (last_cell >= first_cell && (grid_.start[last_cell + 1] == grid_.start[last_cell] || members[grid_.start[last_cell + 1] - 1] < smallest)) --last_cell;
-        const std::uint32_t begin = grid_.start[first_cell], end = first_cell <= last_cell ? grid_.start[last_cell + 1] : begin, length = end - begin;
+        while (first_cell <= last_cell && !gives_partners(first_cell)) ++first_cell;
+        while (last_cell >= first_cell && !gives_partners(last_cell)) --last_cell;
+        const std::uint32_t begin = grid_.start[first_cell], end = first_cell <= last_cell ? grid_.start[last_cell + 1] : begin;
+        const std::uint32_t length = end - begin;
         if (found.size() < count + length) found.resize(2 * (count + length));
         if (passes.size() < length) passes.resize(2 * length);
         std::uint32_t* pass = passes.data();
