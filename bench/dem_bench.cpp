@@ -85,10 +85,13 @@ DataAtoms read_data_file(const std::string& path) {
   return a;
 }
 
+// The LAMMPS decks' skin [d], which the drive's runs and the build timings use alike.
+constexpr double kSkin = 0.3;
+
 template <int D>
 int time_builds(Grains<D> g, long builds) {
   ContactList<D> c;
-  c.skin = 0.3;
+  c.skin = kSkin;
   c.build(g);
   std::vector<double> ns;
   for (long k = 0; k < builds; ++k) {
@@ -128,12 +131,12 @@ int run(const DataAtoms& atoms, long steps, long builds, int threads, bool fixed
     std::shuffle(order.begin() + static_cast<std::ptrdiff_t>(g.prescribed), order.end(), rng);
     g.reorder(order);
   } else {
-    g.sort_spatially(neighbour_cell(g, 0.3));
+    g.sort_spatially(neighbour_cell(g, kSkin));
   }
   if (builds > 0) return time_builds(std::move(g), builds);
   DemSettings s;
   s.dt = 1.0 / (640 * 200 * units.time());
-  s.skin = 0.3;
+  s.skin = kSkin;
   s.threads = threads;
   s.adapt_team = !fixed_team;
   s.outflow_level = -3;
