@@ -192,6 +192,7 @@ void ContactList<D>::partition(std::size_t team) {
     const std::vector<double> learnt = shares_by_team[team];
     threads.assign(team, ThreadShare{});
     for (std::size_t t = 0; t < team; ++t) threads[t].share = learnt.size() == team ? learnt[t] : 1.0 / static_cast<double>(team);
+    if (learnt.size() != team) timed_partitions = 0;
   } else {
     // Give more to the threads that got through their work faster (half-way each time, so that
     // noise in the timings does not make the borders swing).
@@ -201,8 +202,10 @@ void ContactList<D>::partition(std::size_t team) {
       timed = timed && t.seconds > 0 && t.work > 0;
       if (timed) speed_sum += t.work / t.seconds;
     }
-    if (timed)
+    if (timed) {
       for (ThreadShare& t : threads) t.share = 0.5 * t.share + 0.5 * (t.work / t.seconds) / speed_sum;
+      ++timed_partitions;
+    }
   }
   double total = 0;
   for (std::size_t i = 0; i < n; ++i) total += work(i);

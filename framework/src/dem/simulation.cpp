@@ -143,9 +143,12 @@ void DemSimulation<D>::step() {
   // The partition of the last build, unless the team size or the grains changed since (a restored
   // checkpoint has none yet), or the ranges have gone unbalanced for long: a settled heap is rebuilt
   // rarely, and the ranges then follow the threads' measured speed every kRebalanceSteps steps.
+  // A team still learning its shares rebalances ten times as often: the estimated pair work alone
+  // left the first thread 15 % more of the pair loop in a heap of 10⁶ grains, whose steps are slow.
   if (contacts_.builds != builds_seen_) builds_seen_ = contacts_.builds, since_partition_ = 0;  // a build partitions
+  const std::int64_t rebalance_steps = contacts_.timed_partitions < kLearningPartitions ? kRebalanceSteps / 10 : kRebalanceSteps;
   if (contacts_.thread_first.size() != static_cast<std::size_t>(threads) + 1 || contacts_.thread_first.back() != g.size() ||
-      (threads > 1 && settings_.balance_on_speed && ++since_partition_ >= kRebalanceSteps)) {
+      (threads > 1 && settings_.balance_on_speed && ++since_partition_ >= rebalance_steps)) {
     contacts_.partition(static_cast<std::size_t>(threads));
     since_partition_ = 0;
   }

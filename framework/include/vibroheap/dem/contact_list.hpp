@@ -137,6 +137,7 @@ struct ContactList {
   std::vector<ThreadShare> threads{1};
   std::vector<std::vector<double>> shares_by_team;  // the shares each team size had when it was left
   void partition(std::size_t threads);
+  int timed_partitions = 0;  // partitions that followed measured speeds since the team got equal shares
   bool balance_on_speed = true;  // DemSettings::balance_on_speed
   // Valid after partition(T) for the team size T of the calling region.
   std::pair<std::size_t, std::size_t> my_grains(int thread) const {

@@ -118,6 +118,7 @@ class DemSimulation {
   std::vector<int> below_by_;
   ThreadTeam team_;
   static constexpr std::int64_t kRebalanceSteps = 100;
+  static constexpr int kLearningPartitions = 4;
   std::int64_t since_partition_ = 0;      // steps since the thread ranges were last drawn
   std::int64_t builds_seen_ = -1;
   double base_power_ = 0;
