@@ -144,10 +144,7 @@ int run(const DataAtoms& atoms, long steps, long builds, int threads, bool fixed
   const std::size_t n0 = sim.grains().size();
   double particle_steps = 0;
   const auto start = std::chrono::steady_clock::now();
-  for (long k = 0; k < steps; ++k) {
-    sim.step();
-    particle_steps += static_cast<double>(sim.grains().size());
-  }
+  sim.run(steps, [&] { particle_steps += static_cast<double>(sim.grains().size()); });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double n = static_cast<double>(sim.grains().size());
   std::string used;

@@ -158,6 +158,57 @@ TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
   }
 }
 
+// Grains dropped on a square base in 3D from a jittered lattice: collisions, rebuilds and spins.
+DemSimulation<3> small_drop_3d(const ContactLaw& law, const Excitation& excitation, int threads) {
+  std::mt19937_64 rng(4711);
+  std::uniform_real_distribution<double> size(0.35, 0.5), jitter(-0.05, 0.05);
+  Grains<3> g;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) g.add_prescribed(at<3>(i, 0, j), 0.5, 10 * i + j);
+  for (int i = 0; i < 7; ++i)
+    for (int j = 0; j < 7; ++j)
+      for (int k = 0; k < 6; ++k) g.add_free(at<3>(1 + 1.1 * i + jitter(rng), 1.2 + 1.1 * k, 1 + 1.1 * j + jitter(rng)), size(rng));
+  DemSettings s = settings(1e-3);
+  s.threads = threads;
+  s.outflow_level = -3;
+  s.adapt_team = false;
+  s.balance_on_speed = false;
+  const DemUnits units;
+  return DemSimulation<3>(std::move(g), law, s, excitation_drive(excitation, units, excitation.start_time()));
+}
+
+// run(n) leaves each step's closing half-kick to the next step's first pass over the grains; it
+// must give the bits of n single steps, however the steps are split into runs, and call its
+// after_step once a step with the base force of that step.
+template <int D>
+void expect_runs_give_the_bits_of_single_steps(DemSimulation<D> stepped, DemSimulation<D> in_runs, std::int64_t steps) {
+  std::vector<double> stepped_force, run_force;
+  for (std::int64_t k = 0; k < steps; ++k) {
+    stepped.step();
+    stepped_force.push_back(stepped.base_force()[D - 1]);
+  }
+  const std::int64_t lengths[] = {1, 2, 7, 100, 1000, 3};
+  for (std::size_t r = 0; in_runs.step_count() < steps; ++r)
+    in_runs.run(std::min(lengths[r % 6], steps - in_runs.step_count()), [&] { run_force.push_back(in_runs.base_force()[D - 1]); });
+  ASSERT_GT(stepped.contacts().builds, 3);
+  EXPECT_EQ(stepped.contacts().builds, in_runs.contacts().builds);
+  EXPECT_TRUE(stepped_force == run_force) << D << "D";
+  EXPECT_TRUE(stepped.grains().position == in_runs.grains().position) << D << "D";
+  EXPECT_TRUE(stepped.grains().velocity == in_runs.grains().velocity) << D << "D";
+  EXPECT_TRUE(stepped.grains().omega == in_runs.grains().omega) << D << "D";
+  EXPECT_TRUE(stepped.contacts().history == in_runs.contacts().history) << D << "D";
+}
+
+TEST(DemDeterminism, RunsGiveTheBitsOfSingleSteps) {
+  const Registry registry = make_registry();
+  const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  for (int threads : {1, 2}) {
+    expect_runs_give_the_bits_of_single_steps(small_heap(kernel, *excitation, threads), small_heap(kernel, *excitation, threads), 3000);
+    expect_runs_give_the_bits_of_single_steps(small_drop_3d(kernel, *excitation, threads), small_drop_3d(kernel, *excitation, threads), 3000);
+  }
+}
+
 // A build lists, for each grain i, exactly the grains j > i within r_i + r_j + skin (no pair of
 // two base grains), each once: checked against all pairs of a polydisperse cloud on a base, in
 // 2D and 3D, in a cloud sparse enough for empty cells and dense enough for full ones, in random

@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -73,6 +75,8 @@ class Driver {
   }
 
  private:
+  // Progress, interruptions and the checkpoint clock are looked at every this many steps.
+  static constexpr std::int64_t kCheckEvery = 256;
   // ---------------------------------------------------------------- phases
   // What a run leaves for the summary, whichever engine ran it.
   struct EndState {
@@ -190,12 +194,25 @@ class Driver {
     if (fill_.grains == 0) refuse("holds no free grains");
   }
 
+  // The first step after k at which one of `every` (0: never) falls: the steps between go to
+  // DemSimulation::run in one piece, which closes each step's kick in the next step's first pass.
+  static std::int64_t next_multiple(std::int64_t k, std::initializer_list<std::int64_t> every) {
+    std::int64_t next = std::numeric_limits<std::int64_t>::max();
+    for (std::int64_t e : every)
+      if (e > 0) next = std::min(next, (k / e + 1) * e);
+    return next;
+  }
+
   void settle(DemSimulation<D>& sim) {
     const auto chunk = static_cast<std::int64_t>(std::ceil(1.0 / settle_dt_));  // one unit of √(d/g)
     ctx_.progress.start("settling the heap", s_.settle_time);
     double ke = sim.kinetic_energy() / std::max<std::size_t>(1, sim.grains().free_count());
     while (sim.time() < s_.settle_time) {
-      sim.step();
+      // Up to the next energy check or checkpoint test, stopping as a step-by-step loop would.
+      const std::int64_t k = sim.step_count(), next = next_multiple(k, {chunk, kCheckEvery, s_.checkpoint_steps});
+      std::int64_t steps = 1;
+      while (k + steps < next && sim.time_at(k + steps) < s_.settle_time) ++steps;
+      sim.run(steps);
       maybe_checkpoint(sim);
       if (sim.step_count() % chunk == 0) {
         ke = sim.kinetic_energy() / std::max<std::size_t>(1, sim.grains().free_count());
@@ -252,16 +269,26 @@ class Driver {
       if (const int n = m->base_samples_per_period(); n > 0) base_sampled.push_back({m, std::max<std::int64_t>(1, steps_per_period_ / n)});
       if (const int n = m->grain_samples_per_period(); n > 0) grain_sampled.push_back({m, std::max<std::int64_t>(1, steps_per_period_ / n)});
     }
-    ctx_.progress.start("vibrating", s_.vibration_time - vibration_start_);
-    const auto started = std::chrono::steady_clock::now();
-    while (sim.step_count() < total) {
-      sim.step();
+    // The steps between two events that read the grains (samples, periods, profiles, snapshots,
+    // checkpoints, progress) run in one piece; the base is measured after every step.
+    auto next_event = [&](std::int64_t k) {
+      std::int64_t next = std::min(total, next_multiple(k, {steps_per_period_, per_profile, per_snapshot, kCheckEvery, s_.checkpoint_steps}));
+      for (const auto& [m, every] : grain_sampled) next = std::min(next, next_multiple(k, {every}));
+      return next;
+    };
+    auto measure_base = [&] {
       const std::int64_t k = sim.step_count();
       const BaseSample base = base_sample(sim);
       for (Measurement* m : stepped) m->on_step(base);
-      const auto measuring = std::chrono::steady_clock::now();
       for (const auto& [m, every] : base_sampled)
         if (k % every == 0) m->on_base_sample(base);
+    };
+    ctx_.progress.start("vibrating", s_.vibration_time - vibration_start_);
+    const auto started = std::chrono::steady_clock::now();
+    while (sim.step_count() < total) {
+      sim.run(next_event(sim.step_count()) - sim.step_count(), measure_base);
+      const std::int64_t k = sim.step_count();
+      const auto measuring = std::chrono::steady_clock::now();
       for (const auto& [m, every] : grain_sampled)
         if (k % every == 0) m->on_grain_sample(frame_of(sim));
       if (k % steps_per_period_ == 0) period(period_summary(sim));
@@ -269,7 +296,7 @@ class Driver {
       if (k % per_snapshot == 0) snapshot(frame_of(sim));
       maybe_checkpoint(sim);
       output_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - measuring).count();
-      if (k % 256 == 0) {
+      if (k % kCheckEvery == 0) {
         ctx_.progress.set_detail(team_text(sim.team()));
         ctx_.progress.update(seconds(sim) - vibration_start_, static_cast<std::uint64_t>(k), sim.grains().size());
       }
@@ -345,7 +372,7 @@ class Driver {
   void maybe_checkpoint(const DemSimulation<D>& sim) {
     const std::int64_t k = sim.step_count();
     bool due = s_.checkpoint_steps > 0 && k % s_.checkpoint_steps == 0;
-    if (!due && k % 512 == 0 && s_.checkpoint_seconds > 0)
+    if (!due && k % kCheckEvery == 0 && s_.checkpoint_seconds > 0)
       due = std::chrono::steady_clock::now() - last_checkpoint_ > std::chrono::duration<double>(s_.checkpoint_seconds);
     const bool interrupted = interrupt_requested();
     if (!due && !interrupted) return;

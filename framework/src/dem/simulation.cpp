@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <type_traits>
 
 #include <omp.h>
 #include <limits>
@@ -20,7 +21,8 @@ DemSimulation<D>::DemSimulation(Grains<D> grains, const ContactLaw& law, DemSett
       settings_(settings),
       drive_(std::move(drive)),
       clock_(clock),
-      team_(settings_.threads, settings_.adapt_team, grains_.size()) {
+      team_(settings_.threads, settings_.adapt_team, grains_.size()),
+      gravity_(vertical<D>(-settings_.gravity)) {
   contacts_.skin = settings_.skin;
   contacts_.balance_on_speed = settings_.balance_on_speed;
   move_base();
@@ -37,7 +39,8 @@ DemSimulation<D>::DemSimulation(Grains<D> grains, ContactList<D> contacts, const
       settings_(settings),
       drive_(std::move(drive)),
       clock_(clock),
-      team_(settings_.threads, settings_.adapt_team, grains_.size()) {
+      team_(settings_.threads, settings_.adapt_team, grains_.size()),
+      gravity_(vertical<D>(-settings_.gravity)) {
   contacts_.skin = settings_.skin;
   contacts_.balance_on_speed = settings_.balance_on_speed;
   if (drive_) base_ = drive_(time());
@@ -128,10 +131,29 @@ std::vector<std::int64_t> DemSimulation<D>::remove_grains(const std::function<bo
 // started once, the serial pieces run in a `single` block or after the region, and an exception
 // thrown inside is carried out of the region and rethrown.
 template <int D>
-void DemSimulation<D>::step() {
+void DemSimulation<D>::run(std::int64_t steps, const std::function<void()>& after_step) {
+  for (std::int64_t s = 0; s < steps; ++s) {
+    advance(s + 1 < steps);
+    if (after_step) after_step();
+  }
+}
+
+// The closing half-kick, v += dt/2 (f/m + g) and ω += dt/2 T/I, of the free grains in [lo, hi).
+template <int D>
+void DemSimulation<D>::close_step(std::pair<std::size_t, std::size_t> range) {
+  Grains<D>& g = grains_;
+  const double half = 0.5 * settings_.dt;
+  for (std::size_t k = std::max(range.first, g.prescribed); k < range.second; ++k) {
+    g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity_);
+    g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
+  }
+}
+
+template <int D>
+void DemSimulation<D>::advance(bool leave_closing_kick) {
   Grains<D>& g = grains_;
   const double dt = settings_.dt, half = 0.5 * dt, outflow = settings_.outflow_level;
-  const Vec<D> gravity = vertical<D>(-settings_.gravity);
+  const Vec<D>& gravity = gravity_;
   const int threads = team_.size();
   const double started = omp_get_wtime();
   ++clock_.step;
@@ -211,31 +233,42 @@ void DemSimulation<D>::step() {
           moved2[k - from] = d2;
         }
       });
-      auto kick_and_drift = [&](std::size_t k) {
+      // `closing`: the last step's closing half-kick is still owed (run() leaves it to this pass)
+      // and is added first, as the same operations in the same order: (v + a) + a, not v + 2a.
+      auto kick_and_drift = [&](std::size_t k, auto closing) {
         double d2 = 0;
         for (int a = 0; a < D; ++a) {
-          const double v = g.velocity[k][a] + half * (g.inv_mass[k] * g.force[k][a] + gravity[a]);
+          const double kick = half * (g.inv_mass[k] * g.force[k][a] + gravity[a]);
+          const double v = (closing ? g.velocity[k][a] + kick : g.velocity[k][a]) + kick;
           const double x = g.position[k][a] + dt * v;
           g.velocity[k][a] = v;
           g.position[k][a] = x;
           const double dx = x - built_at[k][a] - shift[a];
           d2 += dx * dx;
         }
-        g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
+        const Spin<D> spin = (half * g.inv_inertia[k]) * g.torque[k];
+        if (closing) g.omega[k] += spin;
+        g.omega[k] += spin;
         below |= g.position[k][D - 1] < outflow;
         broken |= !(d2 - d2 == 0);
         return d2;
       };
-      // Vectorised blocks are 11-15 % faster for a 3D heap and 8 % slower for a 2D one on two
-      // threads (bench/README.md), so 2D ranks as it goes.
-      if constexpr (D == 3) {
-        in_blocks(free_lo, free_hi, [&](std::size_t from, std::size_t to) {
+      auto kick_free = [&](auto closing) {
+        // Vectorised blocks are 11-15 % faster for a 3D heap and 8 % slower for a 2D one on two
+        // threads (bench/README.md), so 2D ranks as it goes.
+        if constexpr (D == 3) {
+          in_blocks(free_lo, free_hi, [&](std::size_t from, std::size_t to) {
 #pragma GCC ivdep
-          for (std::size_t k = from; k < to; ++k) moved2[k - from] = kick_and_drift(k);
-        });
-      } else {
-        for (std::size_t k = free_lo; k < free_hi; ++k) rank(kick_and_drift(k));
-      }
+            for (std::size_t k = from; k < to; ++k) moved2[k - from] = kick_and_drift(k, closing);
+          });
+        } else {
+          for (std::size_t k = free_lo; k < free_hi; ++k) rank(kick_and_drift(k, closing));
+        }
+      };
+      if (closing_owed_)
+        kick_free(std::true_type{});
+      else
+        kick_free(std::false_type{});
       moved_by[t] = {top, second, broken};
       below_by[t] = below;
     }
@@ -272,16 +305,11 @@ void DemSimulation<D>::step() {
       }
     }
     if (!failure && rebuild) contacts_.build(g, below || resort ? &removal_map_ : nullptr);
-    if (!failure) {
-      law_->compute_forces(ctx);
-      // The kernel's partition: these grains' forces were gathered by this thread.
-      const auto [lo, hi] = contacts_.my_grains(me);
-      for (std::size_t k = std::max(lo, nb); k < hi; ++k) {
-        g.velocity[k] += half * (g.inv_mass[k] * g.force[k] + gravity);
-        g.omega[k] += (half * g.inv_inertia[k]) * g.torque[k];
-      }
-    }
+    if (!failure) law_->compute_forces(ctx);
+    // The kernel's partition: these grains' forces were gathered by this thread.
+    if (!failure && !leave_closing_kick) close_step(contacts_.my_grains(me));
   }
+  closing_owed_ = leave_closing_kick;
   if (failure) std::rethrow_exception(failure);
   finish_forces(ctx.worst_overlap);
   team_.record(omp_get_wtime() - started, g.size());

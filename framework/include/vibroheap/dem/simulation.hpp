@@ -7,11 +7,12 @@
 //   t += dt; base grains take x = anchor + z(t), v = ż(t) from the drive
 //   grains below the outflow level are removed; the neighbour list is rebuilt if needed
 //   forces (one virtual call into ContactKernel<Law>), overlap check, base force sum
-//   v += dt/2 (f/m + g), ω += dt/2 T/I
+//   v += dt/2 (f/m + g), ω += dt/2 T/I               (within run(n): in the next step's first pass)
 // Contact forces see the half-step velocities of free grains and the exact base velocity.
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vibroheap/dem/contact_law.hpp"
@@ -65,12 +66,16 @@ class DemSimulation {
   DemSimulation(Grains<D> grains, ContactList<D> contacts, const ContactLaw& law, DemSettings settings,
                 BaseDrive drive, DemClock clock);
 
-  void step();
-  void run(std::int64_t steps) {
-    for (std::int64_t s = 0; s < steps; ++s) step();
-  }
+  void step() { run(1); }
+  // `steps` steps, bitwise the same as as many step()s. Within the run each step's closing
+  // half-kick is done in the next step's first pass over the grains: one pass over the grains
+  // less per step, and no kick left to the pair loop's ranges (whose first holds the base grains).
+  // `after_step` is called after each step; it may read the base (force, power, position) and the
+  // clock, but until run() returns the free grains' velocities lack their last half-kick.
+  void run(std::int64_t steps, const std::function<void()>& after_step = {});
 
-  double time() const { return clock_.start_time + static_cast<double>(clock_.step) * settings_.dt; }
+  double time() const { return time_at(clock_.step); }
+  double time_at(std::int64_t step) const { return clock_.start_time + static_cast<double>(step) * settings_.dt; }
   std::int64_t step_count() const { return clock_.step; }
   const DemClock& clock() const { return clock_; }
   const DemSettings& settings() const { return settings_; }
@@ -94,6 +99,8 @@ class DemSimulation {
   void set_drive(BaseDrive drive);
 
  private:
+  void advance(bool leave_closing_kick);
+  void close_step(std::pair<std::size_t, std::size_t> range);
   void sum_base_force();
   void move_base();
   void evaluate_forces();
@@ -117,6 +124,12 @@ class DemSimulation {
   std::vector<Displacements> moved_by_;   // per thread, from a step's first kick
   std::vector<int> below_by_;
   ThreadTeam team_;
+  // Gravity as a vector read from memory. Built in place as (0, −g), GCC 12 turns f/m + g into an
+  // add-subtract pair and fuses it with the multiply (vfmsubadd) in spite of -ffp-contract=off,
+  // in some loops and not others: the kick then differed in the last bit between the loop that
+  // closes a step and the one that closes it inside the next step's first pass.
+  Vec<D> gravity_;
+  bool closing_owed_ = false;  // inside run(): the last step's closing half-kick is still to do
   static constexpr std::int64_t kRebalanceSteps = 100;
   static constexpr int kLearningPartitions = 4;
   std::int64_t since_partition_ = 0;      // steps since the thread ranges were last drawn
