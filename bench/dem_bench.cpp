@@ -143,6 +143,7 @@ int run(const DataAtoms& atoms, long steps, long builds, int threads, bool fixed
   DemSimulation<D> sim(std::move(g), *law, s, excitation_drive(*shaker, units, shaker->start_time()));
   const std::size_t n0 = sim.grains().size();
   double particle_steps = 0;
+  const double build_seconds_before = sim.contacts().build_seconds;  // the constructor's build is not in the loop
   const auto start = std::chrono::steady_clock::now();
   sim.run(steps, [&] { particle_steps += static_cast<double>(sim.grains().size()); });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -155,7 +156,7 @@ int run(const DataAtoms& atoms, long steps, long builds, int threads, bool fixed
               "pairs/grain %.2f, contacts/grain %.2f, %.3g particle-steps/s, %.1f %% of the loop in builds\n",
               D, law_name.c_str(), threads, fixed_team ? " fixed" : "", used.c_str(), n0, sim.grains().size(), steps, seconds,
               static_cast<long long>(sim.contacts().builds), sim.contacts().pairs() / n, sim.contacts().touching() / n,
-              particle_steps / seconds, 100 * sim.contacts().build_seconds / seconds);
+              particle_steps / seconds, 100 * (sim.contacts().build_seconds - build_seconds_before) / seconds);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   std::printf("peak RSS %.1f MB, %.0f bytes per grain\n", usage.ru_maxrss / 1024.0, usage.ru_maxrss * 1024.0 / static_cast<double>(n0));
