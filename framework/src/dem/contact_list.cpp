@@ -43,12 +43,12 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
   }
   // Writes to `found` each partner j > i of grain i within r_i + r_j + skin, in stencil order, and
   // returns how many. Cells along the last axis are adjacent in the grid's order, so each run of
-  // three is one contiguous member range. Its members are tested in one vectorised pass that
-  // leaves a flag per member, and the partners are then picked out without branches: which
-  // members pass is close to random, and mispredicted jumps cost more than the arithmetic.
+  // three is one contiguous member range. Each member is tested and kept without a branch (which
+  // members pass is close to random, and mispredicted jumps cost more than the arithmetic), in one
+  // loop: a vectorised test that left a flag per member for a second loop to read cost more than it
+  // saved, each flag read back from a 16-byte store (perf: a quarter of the search's samples).
   auto find_partners = [&](std::size_t i, BuildChunk& chunk) {
     std::vector<std::uint32_t>& found = chunk.found;
-    std::vector<std::uint32_t>& passes = chunk.passes;
     const Vec<D> x_i = g.position[i];
     const double reach_i = g.radius[i] + skin;
     // Partners have j > i, and a base grain none among the base grains: one test, j >= smallest.
@@ -90,19 +90,14 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
         const std::uint32_t begin = grid_.start[first_cell], end = first_cell <= last_cell ? grid_.start[last_cell + 1] : begin;
         const std::uint32_t length = end - begin;
         if (found.size() < count + length) found.resize(2 * (count + length));
-        if (passes.size() < length) passes.resize(2 * length);
-        std::uint32_t* pass = passes.data();
-        for (std::size_t k = 0; k < length; ++k) {
-          const std::size_t q = begin + k;
+        std::uint32_t* out = found.data();
+        for (std::uint32_t q = begin; q < end; ++q) {
           const double dx = xi0 - x0[q], dy = xi1 - x1[q], dz = xi2 - x2[q];
           double d2 = dx * dx + dy * dy;
           if constexpr (D == 3) d2 += dz * dz;
           const double reach = reach_i + r[q];
-          pass[k] = static_cast<std::uint32_t>(d2 < reach * reach) & static_cast<std::uint32_t>(members[q] >= smallest);
-        }
-        for (std::uint32_t k = 0; k < length; ++k) {
-          found[count] = members[begin + k];
-          count += pass[k];
+          out[count] = members[q];
+          count += static_cast<std::size_t>(d2 < reach * reach) & static_cast<std::size_t>(members[q] >= smallest);
         }
       }
       int a = D - 2;

@@ -151,7 +151,6 @@ struct ContactList {
   std::vector<std::uint8_t> next_in_contact_;
   struct alignas(64) BuildChunk {  // one thread's grains' new pairs, before they are joined
     std::vector<std::uint32_t> found;   // one grain's partners
-    std::vector<std::uint32_t> passes;  // scratch: which members of one run of cells are partners
     std::vector<std::uint32_t> partner;
     std::vector<Vec<D>> history;
   };
