@@ -209,6 +209,83 @@ TEST(DemDeterminism, RunsGiveTheBitsOfSingleSteps) {
   }
 }
 
+// A team that changes size between steps (ThreadTeam tries one thread fewer or more every few
+// tenths of a second) ends one parallel region and starts another, which closes the last step's
+// kick in its first pass: the run must keep the bits of a one-thread run. The changes follow the
+// machine's timing; the heap (2000 free grains, two threads' worth) runs until the team has run
+// steps with both sizes, and the bits are compared whatever happened.
+TEST(DemDeterminism, ATeamThatChangesSizeMidRunKeepsTheBits) {
+  const Registry registry = make_registry();
+  const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  auto wide_heap = [&](int threads, bool adapt) {
+    std::mt19937_64 rng(4711);
+    std::uniform_real_distribution<double> size(0.5 / std::sqrt(2.0), 0.5);
+    Grains<2> g;
+    for (int i = -36; i <= 36; ++i) g.add_prescribed(at<2>(i, 0), 0.5, i + 36);
+    for (int row = 0; row < 40; ++row)
+      for (int col = 0; col < 70 - row; ++col) g.add_free(at<2>(-34.5 + col + 0.5 * row, 1.05 + 0.9 * row), size(rng));
+    DemSettings s = settings(1e-3);
+    s.threads = threads;
+    s.outflow_level = -3;
+    s.adapt_team = adapt;
+    return DemSimulation<2>(std::move(g), kernel, s, excitation_drive(*excitation, DemUnits{}, excitation->start_time()));
+  };
+  auto adapting = wide_heap(2, true);
+  ASSERT_GE(adapting.grains().free_count(), 2 * ThreadTeam::kGrainsPerThread);
+  auto both_sizes_ran = [&] { return adapting.team().particle_steps()[0] > 0 && adapting.team().particle_steps()[1] > 0; };
+  while (adapting.step_count() < 200000 && !(both_sizes_ran() && adapting.step_count() >= 3000)) adapting.run(1000);
+  auto one = wide_heap(1, false);
+  one.run(adapting.step_count());
+  EXPECT_TRUE(one.grains().position == adapting.grains().position);
+  EXPECT_TRUE(one.grains().velocity == adapting.grains().velocity);
+  EXPECT_TRUE(one.grains().omega == adapting.grains().omega);
+  EXPECT_TRUE(one.contacts().history == adapting.contacts().history);
+  EXPECT_EQ(one.base_force(), adapting.base_force());
+  if (!both_sizes_ran()) GTEST_SKIP() << "the team kept one size for " << adapting.step_count() << " steps: the change of team was not reached";
+}
+
+// An overlap that grows too deep during a run stops it at the step where it happened, as single
+// steps do, with one thread or two; so does an exception from after_step, which is not called again.
+TEST(DemChecks, ADeepOverlapDuringARunStopsItAtItsStep) {
+  const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
+  auto collision = [&](int threads) {
+    Grains<2> g;
+    g.add_free(at<2>(0, 0), 0.5, {}, 17);
+    g.add_free(at<2>(0, 1.5), 0.5, {{0, -40}}, 42);  // far too fast for k_n = 1e4: 0.2 radii exceeded
+    DemSettings s = settings(1e-4, 0.0);
+    s.threads = threads;
+    s.adapt_team = false;
+    return DemSimulation<2>(std::move(g), kernel, s);
+  };
+  auto message = [](auto&& advance) {
+    try {
+      advance();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  auto stepped = collision(1);
+  const std::string expected = message([&] {
+    for (int k = 0; k < 1000; ++k) stepped.step();
+  });
+  ASSERT_NE(expected.find("grains 17 and 42 overlap by"), std::string::npos) << expected;
+  for (int threads : {1, 2}) {
+    auto in_run = collision(threads);
+    EXPECT_EQ(message([&] { in_run.run(1000); }), expected) << threads << " threads";
+  }
+  auto callback = collision(2);
+  int calls = 0;
+  EXPECT_EQ(message([&] {
+              callback.run(10, [&] {
+                if (++calls == 3) throw Error(ErrorCategory::kRuntime, "after_step stops");
+              });
+            }),
+            "after_step stops");
+  EXPECT_EQ(calls, 3);
+}
+
 // A build lists, for each grain i, exactly the grains j > i within r_i + r_j + skin (no pair of
 // two base grains), each once: checked against all pairs of a polydisperse cloud on a base, in
 // 2D and 3D, in a cloud sparse enough for empty cells and dense enough for full ones, in random

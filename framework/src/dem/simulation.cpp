@@ -83,31 +83,38 @@ void DemSimulation<D>::restart_clock(double start_time) {
 
 template <int D>
 void DemSimulation<D>::evaluate_forces() {
-  ForceContext<D> ctx{grains_, contacts_, settings_.dt};
   const int threads = team_.size();
+  worst_by_.assign(static_cast<std::size_t>(threads), OverlapRecord{});
+  ForceContext<D> ctx{grains_, contacts_, settings_.dt, barrier_, worst_by_};
   contacts_.partition(static_cast<std::size_t>(threads));
 #pragma omp parallel num_threads(threads) if (threads > 1)
   law_->compute_forces(ctx);
-  finish_forces(ctx.worst_overlap);
+  check_overlap(worst_overlap());
+  sum_base_force();
 }
 
 template <int D>
-void DemSimulation<D>::finish_forces(const OverlapRecord& worst) {
-  if (worst.ratio() > settings_.max_overlap) {
-    const std::size_t p = worst.pair;
-    std::size_t i = 0;
-    while (contacts_.first[i + 1] <= p) ++i;
-    const std::size_t j = contacts_.partner[p];
-    std::ostringstream msg;
-    msg.precision(4);
-    msg << "grains " << grains_.id[i] << " and " << grains_.id[j] << " overlap by " << worst.ratio()
-        << " of the smaller radius at step " << clock_.step << " (t = " << time() << " √(d/g)); the bound is "
-        << settings_.max_overlap << "\n  radii " << grains_.radius[i] << " and " << grains_.radius[j]
-        << "; the contact is too soft for the impact speeds here, or dt is too large.\n"
-        << "  raise the normal stiffness or lower the time step";
-    throw Error(ErrorCategory::kRuntime, msg.str());
-  }
-  sum_base_force();
+OverlapRecord DemSimulation<D>::worst_overlap() const {
+  OverlapRecord worst;
+  for (const OverlapRecord& w : worst_by_) worst.merge(w);  // order-free: ties go to the lower pair
+  return worst;
+}
+
+template <int D>
+void DemSimulation<D>::check_overlap(const OverlapRecord& worst) const {
+  if (worst.ratio() <= settings_.max_overlap) return;
+  const std::size_t p = worst.pair;
+  std::size_t i = 0;
+  while (contacts_.first[i + 1] <= p) ++i;
+  const std::size_t j = contacts_.partner[p];
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << "grains " << grains_.id[i] << " and " << grains_.id[j] << " overlap by " << worst.ratio()
+      << " of the smaller radius at step " << clock_.step << " (t = " << time() << " √(d/g)); the bound is "
+      << settings_.max_overlap << "\n  radii " << grains_.radius[i] << " and " << grains_.radius[j]
+      << "; the contact is too soft for the impact speeds here, or dt is too large.\n"
+      << "  raise the normal stiffness or lower the time step";
+  throw Error(ErrorCategory::kRuntime, msg.str());
 }
 
 template <int D>
@@ -127,15 +134,9 @@ std::vector<std::int64_t> DemSimulation<D>::remove_grains(const std::function<bo
   return new_to_old;
 }
 
-// One parallel region per step, with as few barriers as the data flow allows: the thread team is
-// started once, the serial pieces run in a `single` block or after the region, and an exception
-// thrown inside is carried out of the region and rethrown.
 template <int D>
 void DemSimulation<D>::run(std::int64_t steps, const std::function<void()>& after_step) {
-  for (std::int64_t s = 0; s < steps; ++s) {
-    advance(s + 1 < steps);
-    if (after_step) after_step();
-  }
+  while (steps > 0) steps -= run_team(steps, after_step);
 }
 
 // The closing half-kick, v += dt/2 (f/m + g) and ω += dt/2 T/I, of the free grains in [lo, hi).
@@ -149,170 +150,224 @@ void DemSimulation<D>::close_step(std::pair<std::size_t, std::size_t> range) {
   }
 }
 
+// A step's first pass over this thread's grains (ContactList::my_grains, whose forces it gathered):
+// the base grains take their place at the step's time (`base`), the free grains their kick and
+// drift, after the last step's closing kick when `closing`. The flags are or-ed without branches,
+// so that the loops can vectorise: `broken` asks for the error (a position that is not finite),
+// `below` for a removal.
 template <int D>
-void DemSimulation<D>::advance(bool leave_closing_kick) {
+void DemSimulation<D>::first_pass(int thread, bool closing, const BaseState& base) {
   Grains<D>& g = grains_;
   const double dt = settings_.dt, half = 0.5 * dt, outflow = settings_.outflow_level;
   const Vec<D>& gravity = gravity_;
-  const int threads = team_.size();
-  const double started = omp_get_wtime();
-  ++clock_.step;
-  if (drive_) base_ = drive_(time());
-  const Vec<D> lift = vertical<D>(base_.position), base_velocity = vertical<D>(base_.velocity);
   const bool driven = static_cast<bool>(drive_);
-  ForceContext<D> ctx{grains_, contacts_, dt};
-  std::exception_ptr failure;
+  const Vec<D> lift = vertical<D>(base.position), base_velocity = vertical<D>(base.velocity);
+  const std::size_t nb = g.prescribed;
+  const auto [lo, hi] = contacts_.my_grains(thread);
+  const std::size_t base_lo = std::min(lo, nb), base_hi = std::min(hi, nb);
+  const std::size_t free_lo = std::max(lo, nb), free_hi = std::max(hi, nb);
+  const std::vector<Vec<D>>& built_at = contacts_.built_at;
+  // Displacements since the build are measured from the base's own (the shift is the same for
+  // every grain, so it cancels in any pair's separation): a heap riding the plate up and down
+  // then moves by what it flows, not by the plate's 2A.
+  const Vec<D> shift = driven && nb > 0 ? g.anchor[0] + lift - built_at[0] : Vec<D>{};
+  double top = 0, second = 0;  // the two largest squared displacements of this thread's grains
+  auto rank = [&](double d2) {
+    second = std::max(second, std::min(top, d2));
+    top = std::max(top, d2);
+  };
+  // A loop given to in_blocks vectorises over a block of grains and leaves the block's squared
+  // displacements in `moved2`, ranked after it in a short scalar pass (a running maximum inside
+  // the loop would keep the whole loop scalar). The loops go component by component: copies of
+  // a whole 2D vector keep the compiler from vectorising. The operations and their order are
+  // those of x = anchor + z(t), v += dt/2 (f/m + g), x += dt v and |x − x_built − s|².
+  constexpr std::size_t kBlock = 256;
+  double moved2[kBlock];
+  auto in_blocks = [&](std::size_t from_grain, std::size_t to_grain, auto&& block) {
+    for (std::size_t from = from_grain; from < to_grain; from += kBlock) {
+      const std::size_t to = std::min(from + kBlock, to_grain);
+      block(from, to);
+      for (std::size_t q = 0; q < to - from; ++q) rank(moved2[q]);
+    }
+  };
+  int broken = 0, below = 0;
+  in_blocks(base_lo, base_hi, [&](std::size_t from, std::size_t to) {
+#pragma GCC ivdep
+    for (std::size_t k = from; k < to; ++k) {
+      double d2 = 0;
+      for (int a = 0; a < D; ++a) {
+        const double x = driven ? g.anchor[k][a] + lift[a] : g.position[k][a];
+        g.position[k][a] = x;
+        g.velocity[k][a] = driven ? base_velocity[a] : g.velocity[k][a];
+        const double dx = x - built_at[k][a] - shift[a];
+        d2 += dx * dx;
+      }
+      moved2[k - from] = d2;
+    }
+  });
+  // `owed`: the last step's closing half-kick, added first as the same operations in the same
+  // order as close_step: (v + a) + a, not v + 2a.
+  auto kick_and_drift = [&](std::size_t k, auto owed) {
+    double d2 = 0;
+    for (int a = 0; a < D; ++a) {
+      const double kick = half * (g.inv_mass[k] * g.force[k][a] + gravity[a]);
+      const double v = (owed ? g.velocity[k][a] + kick : g.velocity[k][a]) + kick;
+      const double x = g.position[k][a] + dt * v;
+      g.velocity[k][a] = v;
+      g.position[k][a] = x;
+      const double dx = x - built_at[k][a] - shift[a];
+      d2 += dx * dx;
+    }
+    const Spin<D> spin = (half * g.inv_inertia[k]) * g.torque[k];
+    if (owed) g.omega[k] += spin;
+    g.omega[k] += spin;
+    below |= g.position[k][D - 1] < outflow;
+    broken |= !(d2 - d2 == 0);
+    return d2;
+  };
+  auto kick_free = [&](auto owed) {
+    // Vectorised blocks are 11-15 % faster for a 3D heap and 8 % slower for a 2D one on two
+    // threads (bench/README.md), so 2D ranks as it goes.
+    if constexpr (D == 3) {
+      in_blocks(free_lo, free_hi, [&](std::size_t from, std::size_t to) {
+#pragma GCC ivdep
+        for (std::size_t k = from; k < to; ++k) moved2[k - from] = kick_and_drift(k, owed);
+      });
+    } else {
+      for (std::size_t k = free_lo; k < free_hi; ++k) rank(kick_and_drift(k, owed));
+    }
+  };
+  if (closing)
+    kick_free(std::true_type{});
+  else
+    kick_free(std::false_type{});
+  pass_by_[static_cast<std::size_t>(thread)] = {top, second, broken, below};
+}
+
+// The steps of one region. Each step, the threads meet twice: after the first pass (every grain
+// has moved: the list is checked and rebuilt, grains that left are removed) and half-way through
+// the forces (contact_loop.hpp: the forces owed across the ranges' borders). After its forces each
+// thread does the closing kick of its grains and, unless the region ends, the next step's first
+// pass of the same grains; the region's first thread meanwhile closes the step's books (the base
+// force, the team's timing, after_step). What it decides there (a team change, a new partition, a
+// failure) every thread reads after the next meeting point, so that all take the same branches.
+template <int D>
+std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<void()>& after_step) {
+  Grains<D>& g = grains_;
+  const int threads = team_.size();
+  const auto team = static_cast<std::size_t>(threads);
+  const std::int64_t first_step = clock_.step + 1, end_step = clock_.step + steps;
   // The partition of the last build, unless the team size or the grains changed since (a restored
-  // checkpoint has none yet), or the ranges have gone unbalanced for long: a settled heap is rebuilt
-  // rarely, and the ranges then follow the threads' measured speed every kRebalanceSteps steps.
-  // A team still learning its shares rebalances ten times as often: the estimated pair work alone
-  // left the first thread 15 % more of the pair loop in a heap of 10⁶ grains, whose steps are slow.
-  if (contacts_.builds != builds_seen_) builds_seen_ = contacts_.builds, since_partition_ = 0;  // a build partitions
-  const std::int64_t rebalance_steps = contacts_.timed_partitions < kLearningPartitions ? kRebalanceSteps / 10 : kRebalanceSteps;
-  if (contacts_.thread_first.size() != static_cast<std::size_t>(threads) + 1 || contacts_.thread_first.back() != g.size() ||
-      (threads > 1 && settings_.balance_on_speed && ++since_partition_ >= rebalance_steps)) {
-    contacts_.partition(static_cast<std::size_t>(threads));
+  // checkpoint has none yet); between builds the ranges follow the threads' measured speed every
+  // kRebalanceSteps steps. A team still learning its shares rebalances ten times as often: the
+  // estimated pair work alone left the first thread 15 % more of the pair loop in a heap of 10⁶
+  // grains, whose steps are slow.
+  if (contacts_.thread_first.size() != team + 1 || contacts_.thread_first.back() != g.size()) {
+    contacts_.partition(team);
     since_partition_ = 0;
   }
-  // Per-thread flags, combined after a barrier (each thread keeps to its own grains).
-  std::vector<Displacements>& moved_by = moved_by_;
-  std::vector<int>& below_by = below_by_;
-  moved_by.resize(static_cast<std::size_t>(threads));
-  below_by.resize(static_cast<std::size_t>(threads));
+  pass_by_.assign(team, PassResult{});
+  worst_by_.assign(team, OverlapRecord{});
+  stop_requested_ = repartition_ = false;
+  const bool driven = static_cast<bool>(drive_);
+  auto base_at = [&](std::int64_t step) { return driven ? drive_(time_at(step)) : base_; };
+  ForceContext<D> ctx{grains_, contacts_, settings_.dt, barrier_, worst_by_};
+  std::exception_ptr failure;
+  std::int64_t region_last = end_step;
+  double step_started = omp_get_wtime();
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
-    const std::size_t nb = g.prescribed;
     const int me = omp_get_thread_num();
-    // Kick and drift the free grains, move the base, and check displacements and outflow at once.
-    // The flags are or-ed without branches, so that the loops can vectorise: `broken` asks for
-    // the error (a position that is not finite), `below` for a removal.
-    // This pass reads the forces of the last step, complete since its region ended, so it need not
-    // keep to the pair loop's ranges: the first of those holds every base grain, which takes no
-    // kick, and left the other threads more of this pass (and thread 0 waiting at the barrier).
-    // Each thread takes an equal share of the base grains and of the free grains instead.
-    {
-      const std::size_t team = static_cast<std::size_t>(threads), t = static_cast<std::size_t>(me), nf = g.size() - nb;
-      const std::size_t base_lo = nb * t / team, base_hi = nb * (t + 1) / team;
-      const std::size_t free_lo = nb + nf * t / team, free_hi = nb + nf * (t + 1) / team;
-      const std::vector<Vec<D>>& built_at = contacts_.built_at;
-      // Displacements since the build are measured from the base's own (the shift is the same for
-      // every grain, so it cancels in any pair's separation): a heap riding the plate up and down
-      // then moves by what it flows, not by the plate's 2A.
-      const Vec<D> shift = driven && nb > 0 ? g.anchor[0] + lift - built_at[0] : Vec<D>{};
-      double top = 0, second = 0;  // the two largest squared displacements of this thread's grains
-      auto rank = [&](double d2) {
-        second = std::max(second, std::min(top, d2));
-        top = std::max(top, d2);
-      };
-      // A loop given to in_blocks vectorises over a block of grains and leaves the block's squared
-      // displacements in `moved2`, ranked after it in a short scalar pass (a running maximum inside
-      // the loop would keep the whole loop scalar). The loops go component by component: copies of
-      // a whole 2D vector keep the compiler from vectorising. The operations and their order are
-      // those of x = anchor + z(t), v += dt/2 (f/m + g), x += dt v and |x − x_built − s|².
-      constexpr std::size_t kBlock = 256;
-      double moved2[kBlock];
-      auto in_blocks = [&](std::size_t lo, std::size_t hi, auto&& block) {
-        for (std::size_t from = lo; from < hi; from += kBlock) {
-          const std::size_t to = std::min(from + kBlock, hi);
-          block(from, to);
-          for (std::size_t q = 0; q < to - from; ++q) rank(moved2[q]);
-        }
-      };
-      int broken = 0, below = 0;
-      in_blocks(base_lo, base_hi, [&](std::size_t from, std::size_t to) {
-#pragma GCC ivdep
-        for (std::size_t k = from; k < to; ++k) {
-          double d2 = 0;
-          for (int a = 0; a < D; ++a) {
-            const double x = driven ? g.anchor[k][a] + lift[a] : g.position[k][a];
-            g.position[k][a] = x;
-            g.velocity[k][a] = driven ? base_velocity[a] : g.velocity[k][a];
-            const double dx = x - built_at[k][a] - shift[a];
-            d2 += dx * dx;
-          }
-          moved2[k - from] = d2;
-        }
-      });
-      // `closing`: the last step's closing half-kick is still owed (run() leaves it to this pass)
-      // and is added first, as the same operations in the same order: (v + a) + a, not v + 2a.
-      auto kick_and_drift = [&](std::size_t k, auto closing) {
-        double d2 = 0;
-        for (int a = 0; a < D; ++a) {
-          const double kick = half * (g.inv_mass[k] * g.force[k][a] + gravity[a]);
-          const double v = (closing ? g.velocity[k][a] + kick : g.velocity[k][a]) + kick;
-          const double x = g.position[k][a] + dt * v;
-          g.velocity[k][a] = v;
-          g.position[k][a] = x;
-          const double dx = x - built_at[k][a] - shift[a];
-          d2 += dx * dx;
-        }
-        const Spin<D> spin = (half * g.inv_inertia[k]) * g.torque[k];
-        if (closing) g.omega[k] += spin;
-        g.omega[k] += spin;
-        below |= g.position[k][D - 1] < outflow;
-        broken |= !(d2 - d2 == 0);
-        return d2;
-      };
-      auto kick_free = [&](auto closing) {
-        // Vectorised blocks are 11-15 % faster for a 3D heap and 8 % slower for a 2D one on two
-        // threads (bench/README.md), so 2D ranks as it goes.
-        if constexpr (D == 3) {
-          in_blocks(free_lo, free_hi, [&](std::size_t from, std::size_t to) {
-#pragma GCC ivdep
-            for (std::size_t k = from; k < to; ++k) moved2[k - from] = kick_and_drift(k, closing);
-          });
-        } else {
-          for (std::size_t k = free_lo; k < free_hi; ++k) rank(kick_and_drift(k, closing));
-        }
-      };
-      if (closing_owed_)
-        kick_free(std::true_type{});
-      else
-        kick_free(std::false_type{});
-      moved_by[t] = {top, second, broken};
-      below_by[t] = below;
-    }
-#pragma omp barrier
-    // Every thread combines the same numbers, so all take the same branch. A pair missing from the
-    // list was farther apart than r_i + r_j + skin at the build; it can touch only once its two
-    // grains have moved by more than the skin together, which the two largest displacements bound
-    // (LAMMPS's "check yes" asks this of each grain alone, half the skin apiece).
-    double top = 0, second = 0;
-    bool broken = false;
-    for (const Displacements& m : moved_by) {
-      second = std::max({second, m.second, std::min(top, m.top)});
-      top = std::max(top, m.top);
-      broken = broken || m.broken;
-    }
-    const int below = *std::max_element(below_by.begin(), below_by.end());
-    const bool rebuild = below || broken || std::sqrt(top) + std::sqrt(second) > contacts_.skin;
-    const bool resort = rebuild && g.size() >= settings_.resort_min_grains && settings_.resort_every_builds > 0 &&
-                        (contacts_.builds + 1) % settings_.resort_every_builds == 0;
-    if (broken || below || resort) {
-#pragma omp single
-      try {
-        if (broken) contacts_.throw_non_finite(g, clock_.step, time());
-        if (below) removal_map_ = remove_grains([&](std::size_t k) { return g.position[k][D - 1] < outflow; });
-        if (resort) {
-          // new index → index before the sort → index before the removal
-          std::vector<std::int64_t> order = g.sort_spatially(neighbour_cell(g, contacts_.skin));
-          if (below)
-            for (std::int64_t& k : order) k = removal_map_[static_cast<std::size_t>(k)];
-          removal_map_ = std::move(order);
-        }
-      } catch (...) {
-        failure = std::current_exception();
+    const bool first_thread = me == 0;
+    std::int64_t last = end_step;
+    BaseState base = base_at(first_step);
+    first_pass(me, closing_owed_, base);
+    for (std::int64_t k = first_step;; ++k) {
+      barrier_.wait(threads);
+      // Step k has moved every grain; the forces of step k − 1 are complete.
+      if (stop_requested_) last = k;
+      double top = 0, second = 0;
+      bool broken = false, below = false;
+      for (const PassResult& p : pass_by_) {
+        second = std::max({second, p.second, std::min(top, p.top)});
+        top = std::max(top, p.top);
+        broken = broken || p.broken;
+        below = below || p.below;
       }
+      const bool too_deep = k > first_step && worst_overlap().ratio() > settings_.max_overlap;
+      if (broken || too_deep) {
+        if (first_thread) try {
+            if (too_deep) check_overlap(worst_overlap());  // at step k − 1, where it happened
+            clock_.step = k;
+            contacts_.throw_non_finite(g, k, time());
+          } catch (...) {
+            failure = std::current_exception();
+          }
+        break;
+      }
+      if (first_thread) clock_.step = k, base_ = base;
+      // A pair missing from the list was farther apart than r_i + r_j + skin at the build; it can
+      // touch only once its two grains have moved by more than the skin together, which the two
+      // largest displacements bound (LAMMPS's "check yes" asks this of each grain alone, half the
+      // skin apiece).
+      const bool rebuild = below || std::sqrt(top) + std::sqrt(second) > contacts_.skin;
+      const bool resort = rebuild && g.size() >= settings_.resort_min_grains && settings_.resort_every_builds > 0 &&
+                          (contacts_.builds + 1) % settings_.resort_every_builds == 0;
+      if (below || resort) {
+        if (first_thread) try {
+            const double outflow = settings_.outflow_level;
+            if (below) removal_map_ = remove_grains([&](std::size_t q) { return g.position[q][D - 1] < outflow; });
+            if (resort) {
+              // new index → index before the sort → index before the removal
+              std::vector<std::int64_t> order = g.sort_spatially(neighbour_cell(g, contacts_.skin));
+              if (below)
+                for (std::int64_t& q : order) q = removal_map_[static_cast<std::size_t>(q)];
+              removal_map_ = std::move(order);
+            }
+          } catch (...) {
+            failure = std::current_exception();
+          }
+        barrier_.wait(threads);
+        if (failure) break;
+      }
+      if (rebuild) {
+        contacts_.build(g, below || resort ? &removal_map_ : nullptr);
+      } else if (repartition_) {
+        if (first_thread) contacts_.partition(team), since_partition_ = 0;
+        barrier_.wait(threads);
+      }
+      law_->compute_forces(ctx);
+      if (first_thread) {
+        // The base grains' forces are complete: every thread is past the pair loop, and no
+        // force reaches a base grain across the ranges' borders (base grains are not partners).
+        sum_base_force();
+        const double now = omp_get_wtime();
+        team_.record(now - step_started, g.size());
+        step_started = now;
+        if (after_step && !failure) try {
+            after_step();
+          } catch (...) {
+            failure = std::current_exception();
+            stop_requested_ = true;
+          }
+        if (team_.size() != threads) stop_requested_ = true;
+        if (contacts_.builds != builds_seen_) builds_seen_ = contacts_.builds, since_partition_ = 0;
+        const std::int64_t rebalance_steps = contacts_.timed_partitions < kLearningPartitions ? kRebalanceSteps / 10 : kRebalanceSteps;
+        repartition_ = threads > 1 && settings_.balance_on_speed && ++since_partition_ >= rebalance_steps;
+        if (k == last) region_last = k;
+      }
+      if (k == last) {
+        if (k == end_step) close_step(contacts_.my_grains(me));
+        break;
+      }
+      base = base_at(k + 1);
+      first_pass(me, true, base);
     }
-    if (!failure && rebuild) contacts_.build(g, below || resort ? &removal_map_ : nullptr);
-    if (!failure) law_->compute_forces(ctx);
-    // The kernel's partition: these grains' forces were gathered by this thread.
-    if (!failure && !leave_closing_kick) close_step(contacts_.my_grains(me));
   }
-  closing_owed_ = leave_closing_kick;
   if (failure) std::rethrow_exception(failure);
-  finish_forces(ctx.worst_overlap);
-  team_.record(omp_get_wtime() - started, g.size());
+  closing_owed_ = region_last < end_step;  // a team change: the next region's first pass closes the step
+  check_overlap(worst_overlap());
+  return region_last - first_step + 1;
 }
 
 template <int D>

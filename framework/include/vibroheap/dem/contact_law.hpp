@@ -14,6 +14,7 @@
 
 #include "vibroheap/core/parameters.hpp"
 #include "vibroheap/dem/contact_list.hpp"
+#include "vibroheap/dem/team_barrier.hpp"
 
 namespace vibroheap::dem {
 
@@ -36,7 +37,7 @@ struct ContactForce {
 
 // The worst overlap of a force evaluation relative to the smaller radius of the pair, kept as a
 // fraction so the hot loop compares by cross-multiplying instead of dividing.
-struct OverlapRecord {
+struct alignas(64) OverlapRecord {  // one per thread, a cache line apart (ForceContext::worst_by)
   double overlap = 0, radius = 1;
   std::size_t pair = std::numeric_limits<std::size_t>::max();
   double ratio() const { return overlap / radius; }
@@ -51,7 +52,8 @@ struct ForceContext {
   Grains<D>& grains;
   ContactList<D>& contacts;
   double dt;
-  OverlapRecord worst_overlap = {};
+  TeamBarrier& barrier;                   // where the threads of the step's region meet
+  std::vector<OverlapRecord>& worst_by;   // each thread's deepest overlap, one entry per thread
 };
 
 class ContactLaw {

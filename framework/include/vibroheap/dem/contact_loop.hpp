@@ -141,8 +141,8 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
     g.torque[i] = own_t;
   }
   share.seconds += omp_get_wtime() - start;
-  if (omp_get_num_threads() > 1) {
-#pragma omp barrier
+  if (const int team = omp_get_num_threads(); team > 1) {
+    ctx.barrier.wait(team);
     for (int t = me - 1; t >= 0; --t)
       for (const Crossing<D>& e : c.threads[static_cast<std::size_t>(t)].owed)
         if (e.grain >= lo && e.grain < hi) {
@@ -150,10 +150,9 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
           g.torque[e.grain] += detail::lever<D>(g.radius[e.grain], e.moment);
         }
   }
-#pragma omp critical(vibroheap_overlap)
-  ctx.worst_overlap.merge(worst);
   // No barrier here: each thread's grains have their forces from the thread itself (the caller's
-  // next loop uses the same partition), and ctx.worst_overlap is read after the region.
+  // next loop uses the same partition), and the caller reads worst_by after its next barrier.
+  ctx.worst_by[static_cast<std::size_t>(me)] = worst;
 }
 
 // The plugin object: owns the law, runs the loop for either dimension.

@@ -17,6 +17,7 @@
 
 #include "vibroheap/dem/contact_law.hpp"
 #include "vibroheap/dem/grains.hpp"
+#include "vibroheap/dem/team_barrier.hpp"
 #include "vibroheap/dem/thread_team.hpp"
 
 namespace vibroheap::dem {
@@ -26,6 +27,7 @@ struct BaseState {
   double position = 0;
   double velocity = 0;
 };
+// Called by every thread of a step for the step's time: it must not change any state.
 using BaseDrive = std::function<BaseState(double time)>;
 
 struct DemSettings {
@@ -67,11 +69,14 @@ class DemSimulation {
                 BaseDrive drive, DemClock clock);
 
   void step() { run(1); }
-  // `steps` steps, bitwise the same as as many step()s. Within the run each step's closing
-  // half-kick is done in the next step's first pass over the grains: one pass over the grains
-  // less per step, and no kick left to the pair loop's ranges (whose first holds the base grains).
-  // `after_step` is called after each step; it may read the base (force, power, position) and the
-  // clock, but until run() returns the free grains' velocities lack their last half-kick.
+  // `steps` steps, bitwise the same as as many step()s. The steps run in one parallel region per
+  // team size (ThreadTeam may change it between steps), and each thread does a step's closing
+  // half-kick of its grains together with the next step's kick and drift, right after their forces:
+  // two places per step where the threads meet, against four with a region per step, and one pass
+  // over the grains less.
+  // `after_step` is called after each step on one thread while the others go on with the next
+  // step's kick: it may read the base (force, power, position), the clock and the grain count, not
+  // the free grains, and an exception it throws ends the run at the next step.
   void run(std::int64_t steps, const std::function<void()>& after_step = {});
 
   double time() const { return time_at(clock_.step); }
@@ -99,12 +104,15 @@ class DemSimulation {
   void set_drive(BaseDrive drive);
 
  private:
-  void advance(bool leave_closing_kick);
+  // One parallel region of at most `steps` steps, all with the current team; returns the steps run.
+  std::int64_t run_team(std::int64_t steps, const std::function<void()>& after_step);
+  void first_pass(int thread, bool closing, const BaseState& base);
   void close_step(std::pair<std::size_t, std::size_t> range);
   void sum_base_force();
   void move_base();
   void evaluate_forces();
-  void finish_forces(const OverlapRecord& worst);
+  OverlapRecord worst_overlap() const;
+  void check_overlap(const OverlapRecord& worst) const;  // throws when the deepest overlap is too deep
   // Compacts the grains, counting the removed ones; returns new index → old index.
   std::vector<std::int64_t> remove_grains(const std::function<bool(std::size_t)>& leaves);
 
@@ -117,19 +125,25 @@ class DemSimulation {
   BaseState base_;
   Vec<D> base_force_;
   std::vector<std::int64_t> removal_map_;
-  struct Displacements {
-    double top = 0, second = 0;  // the two largest squared displacements since the last build
-    int broken = 0;              // a position is not finite
+  struct alignas(64) PassResult {  // one thread's, from a step's first pass (a cache line apart)
+    double top = 0, second = 0;    // the two largest squared displacements since the last build
+    int broken = 0;                // a position is not finite
+    int below = 0;                 // a free grain is below the outflow level
   };
-  std::vector<Displacements> moved_by_;   // per thread, from a step's first kick
-  std::vector<int> below_by_;
+  std::vector<PassResult> pass_by_;
+  std::vector<OverlapRecord> worst_by_;
   ThreadTeam team_;
+  TeamBarrier barrier_;
   // Gravity as a vector read from memory. Built in place as (0, −g), GCC 12 turns f/m + g into an
   // add-subtract pair and fuses it with the multiply (vfmsubadd) in spite of -ffp-contract=off,
   // in some loops and not others: the kick then differed in the last bit between the loop that
   // closes a step and the one that closes it inside the next step's first pass.
   Vec<D> gravity_;
   bool closing_owed_ = false;  // inside run(): the last step's closing half-kick is still to do
+  // Written by the region's first thread after a step's forces, read by every thread after the
+  // next meeting point (all then take the same branch).
+  bool repartition_ = false;     // draw the thread ranges again before the next step's forces
+  bool stop_requested_ = false;  // end the region after the next step (a team change, a failure)
   static constexpr std::int64_t kRebalanceSteps = 100;
   static constexpr int kLearningPartitions = 4;
   std::int64_t since_partition_ = 0;      // steps since the thread ranges were last drawn
