@@ -116,6 +116,7 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   // Only the touching pairs read their history, a few scattered lines that the hardware does not
   // fetch ahead: the histories of the grain visited a few grains later are asked for now.
   constexpr std::size_t kAhead = 4;
+  const std::size_t nb = g.prescribed;
   for (std::size_t i = hi; i-- > lo;) {
     if (i >= lo + kAhead) {
       const std::uint32_t ahead = c.first[i - kAhead], ahead_end = c.first[i - kAhead + 1];
@@ -123,6 +124,17 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
         __builtin_prefetch(&c.history[ahead]);
         __builtin_prefetch(&c.history[ahead_end - 1]);
       }
+      // A base grain's partners, the grains resting on it, were last touched when the downward
+      // sweep passed their own columns, long before it reaches the base grains at the bottom of
+      // the arrays: their positions, radii and forces are asked for ahead as well (10⁵-grain heap:
+      // the base grains' share of the pair loop 27 % → 21–24 %, bench/README.md item 15).
+      if (i - kAhead < nb)
+        for (std::uint32_t p = ahead; p < ahead_end; ++p) {
+          const std::uint32_t j = c.partner[p];
+          __builtin_prefetch(&g.position[j]);
+          __builtin_prefetch(&g.radius[j]);
+          __builtin_prefetch(&g.force[j], 1);
+        }
     }
     Vec<D> own_f{};
     Spin<D> own_t{};
