@@ -220,6 +220,21 @@ void ContactList<D>::partition(std::size_t team) {
   }
   threads[t].work = total - last_border_work;
   for (ThreadShare& s : threads) s.seconds = 0;
+  // A pair (i, j) has j > i: only pairs of an earlier range reach into a later one. Base grains
+  // are never partners, so every reached grain is free.
+  for (ThreadShare& s : threads) s.reached.clear();
+  if (team < 2) return;
+  reached_.assign(n, 0);
+  std::size_t range = 0;
+  for (std::size_t i = 0; i < thread_first[team - 1]; ++i) {
+    while (i >= thread_first[range + 1]) ++range;
+    const std::size_t range_end = thread_first[range + 1];
+    for (std::size_t p = first[i]; p < first[i + 1]; ++p)
+      if (partner[p] >= range_end) reached_[partner[p]] = 1;
+  }
+  for (std::size_t r = 1; r < team; ++r)
+    for (std::size_t j = thread_first[r]; j < thread_first[r + 1]; ++j)
+      if (reached_[j]) threads[r].reached.push_back(static_cast<std::uint32_t>(j));
 }
 
 template <int D>

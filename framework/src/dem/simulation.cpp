@@ -84,19 +84,24 @@ void DemSimulation<D>::restart_clock(double start_time) {
 template <int D>
 void DemSimulation<D>::evaluate_forces() {
   const int threads = team_.size();
-  worst_by_.assign(static_cast<std::size_t>(threads), OverlapRecord{});
-  ForceContext<D> ctx{grains_, contacts_, settings_.dt, barrier_, worst_by_};
+  std::vector<OverlapRecord>& worst_by = record(clock_.step).worst_by;
+  worst_by.assign(static_cast<std::size_t>(threads), OverlapRecord{});
+  ForceContext<D> ctx{grains_, contacts_, settings_.dt, barrier_, loops_done_, worst_by};
   contacts_.partition(static_cast<std::size_t>(threads));
+  loops_done_.reset(threads);
 #pragma omp parallel num_threads(threads) if (threads > 1)
-  law_->compute_forces(ctx);
-  check_overlap(worst_overlap());
+  {
+    law_->compute_forces(ctx);
+    law_->receive_owed_forces(ctx);
+  }
+  check_overlap(worst_overlap(clock_.step));
   sum_base_force();
 }
 
 template <int D>
-OverlapRecord DemSimulation<D>::worst_overlap() const {
+OverlapRecord DemSimulation<D>::worst_overlap(std::int64_t step) const {
   OverlapRecord worst;
-  for (const OverlapRecord& w : worst_by_) worst.merge(w);  // order-free: ties go to the lower pair
+  for (const OverlapRecord& w : record(step).worst_by) worst.merge(w);  // order-free: ties go to the lower pair
   return worst;
 }
 
@@ -156,7 +161,7 @@ void DemSimulation<D>::close_step(std::pair<std::size_t, std::size_t> range) {
 // so that the loops can vectorise: `broken` asks for the error (a position that is not finite),
 // `below` for a removal.
 template <int D>
-void DemSimulation<D>::first_pass(int thread, bool closing, const BaseState& base) {
+void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, const BaseState& base, PassGrains which) {
   Grains<D>& g = grains_;
   const double dt = settings_.dt, half = 0.5 * dt, outflow = settings_.outflow_level;
   const Vec<D>& gravity = gravity_;
@@ -171,7 +176,11 @@ void DemSimulation<D>::first_pass(int thread, bool closing, const BaseState& bas
   // every grain, so it cancels in any pair's separation): a heap riding the plate up and down
   // then moves by what it flows, not by the plate's 2A.
   const Vec<D> shift = driven && nb > 0 ? g.anchor[0] + lift - built_at[0] : Vec<D>{};
-  double top = 0, second = 0;  // the two largest squared displacements of this thread's grains
+  // The two largest squared displacements of this thread's grains, and its flags: the reached
+  // grains' pass adds to those of the others.
+  PassResult& result = record(step).pass_by[static_cast<std::size_t>(thread)];
+  if (which == PassGrains::kUnreached) result = PassResult{};
+  double top = result.top, second = result.second;
   auto rank = [&](double d2) {
     second = std::max(second, std::min(top, d2));
     top = std::max(top, d2);
@@ -190,21 +199,7 @@ void DemSimulation<D>::first_pass(int thread, bool closing, const BaseState& bas
       for (std::size_t q = 0; q < to - from; ++q) rank(moved2[q]);
     }
   };
-  int broken = 0, below = 0;
-  in_blocks(base_lo, base_hi, [&](std::size_t from, std::size_t to) {
-#pragma GCC ivdep
-    for (std::size_t k = from; k < to; ++k) {
-      double d2 = 0;
-      for (int a = 0; a < D; ++a) {
-        const double x = driven ? g.anchor[k][a] + lift[a] : g.position[k][a];
-        g.position[k][a] = x;
-        g.velocity[k][a] = driven ? base_velocity[a] : g.velocity[k][a];
-        const double dx = x - built_at[k][a] - shift[a];
-        d2 += dx * dx;
-      }
-      moved2[k - from] = d2;
-    }
-  });
+  int broken = result.broken, below = result.below;
   // `owed`: the last step's closing half-kick, added first as the same operations in the same
   // order as close_step: (v + a) + a, not v + 2a.
   auto kick_and_drift = [&](std::size_t k, auto owed) {
@@ -225,32 +220,78 @@ void DemSimulation<D>::first_pass(int thread, bool closing, const BaseState& bas
     broken |= !(d2 - d2 == 0);
     return d2;
   };
-  auto kick_free = [&](auto owed) {
+  // The free grains of [from_grain, to_grain).
+  auto kick_free = [&](std::size_t from_grain, std::size_t to_grain, auto owed) {
     // Vectorised blocks are 11-15 % faster for a 3D heap and 8 % slower for a 2D one on two
     // threads (bench/README.md), so 2D ranks as it goes.
     if constexpr (D == 3) {
-      in_blocks(free_lo, free_hi, [&](std::size_t from, std::size_t to) {
+      in_blocks(from_grain, to_grain, [&](std::size_t from, std::size_t to) {
 #pragma GCC ivdep
         for (std::size_t k = from; k < to; ++k) moved2[k - from] = kick_and_drift(k, owed);
       });
     } else {
-      for (std::size_t k = free_lo; k < free_hi; ++k) rank(kick_and_drift(k, owed));
+      for (std::size_t k = from_grain; k < to_grain; ++k) rank(kick_and_drift(k, owed));
     }
   };
+  const std::vector<std::uint32_t>& reached = contacts_.threads[static_cast<std::size_t>(thread)].reached;
+  auto pass = [&](auto owed) {
+    if (which == PassGrains::kReached) {
+      // Scattered grains (those resting on base grains among them): asked for ahead.
+      constexpr std::size_t kAhead = 4;
+      for (std::size_t q = 0; q < reached.size(); ++q) {
+        if (q + kAhead < reached.size()) {
+          const std::uint32_t ahead = reached[q + kAhead];
+          __builtin_prefetch(&g.position[ahead], 1);
+          __builtin_prefetch(&g.velocity[ahead], 1);
+          __builtin_prefetch(&g.omega[ahead], 1);
+          __builtin_prefetch(&g.force[ahead]);
+          __builtin_prefetch(&g.torque[ahead]);
+          __builtin_prefetch(&built_at[ahead]);
+        }
+        rank(kick_and_drift(reached[q], owed));
+      }
+      return;
+    }
+    std::size_t from = free_lo;  // the runs of free grains between reached ones
+    for (const std::uint32_t k : reached) {
+      kick_free(from, k, owed);
+      from = k + 1;
+    }
+    kick_free(from, free_hi, owed);
+  };
+  if (which == PassGrains::kUnreached) {  // the base grains: never partners, so never reached
+    in_blocks(base_lo, base_hi, [&](std::size_t from, std::size_t to) {
+#pragma GCC ivdep
+      for (std::size_t k = from; k < to; ++k) {
+        double d2 = 0;
+        for (int a = 0; a < D; ++a) {
+          const double x = driven ? g.anchor[k][a] + lift[a] : g.position[k][a];
+          g.position[k][a] = x;
+          g.velocity[k][a] = driven ? base_velocity[a] : g.velocity[k][a];
+          const double dx = x - built_at[k][a] - shift[a];
+          d2 += dx * dx;
+        }
+        moved2[k - from] = d2;
+      }
+    });
+  }
   if (closing)
-    kick_free(std::true_type{});
+    pass(std::true_type{});
   else
-    kick_free(std::false_type{});
-  pass_by_[static_cast<std::size_t>(thread)] = {top, second, broken, below};
+    pass(std::false_type{});
+  result = {top, second, broken, below};
 }
 
-// The steps of one region. Each step, the threads meet twice: after the first pass (every grain
-// has moved: the list is checked and rebuilt, grains that left are removed) and half-way through
-// the forces (contact_loop.hpp: the forces owed across the ranges' borders). After its forces each
-// thread does the closing kick of its grains and, unless the region ends, the next step's first
-// pass of the same grains; the region's first thread meanwhile closes the step's books (the base
-// force, the team's timing, after_step). What it decides there (a team change, a new partition, a
-// failure) every thread reads after the next meeting point, so that all take the same branches.
+// The steps of one region. Each step, the threads meet once, after the first pass (every grain
+// has moved: the list is checked and rebuilt, grains that left are removed). After its pair loop
+// each thread does the closing kick of its grains together with the next step's kick and drift
+// (first_pass), first of the grains that no earlier thread's pairs reach; then it waits for the
+// earlier threads' loops to end, adds the forces they owe its grains (receive_owed_forces) and
+// moves the rest. So a thread never waits for a later one within a step, and the ranges are
+// balanced on each thread's time at work, loop and pass together. The region's first thread
+// meanwhile closes the step's books (the base force, the team's timing, after_step). What it
+// decides there (a team change, a new partition, a failure) every thread reads after the next
+// meeting point, so that all take the same branches.
 template <int D>
 std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<void()>& after_step) {
   Grains<D>& g = grains_;
@@ -266,12 +307,10 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
     contacts_.partition(team);
     since_partition_ = 0;
   }
-  pass_by_.assign(team, PassResult{});
-  worst_by_.assign(team, OverlapRecord{});
-  stop_requested_ = repartition_ = false;
+  for (StepRecord& r : records_) r = {std::vector<PassResult>(team), std::vector<OverlapRecord>(team), false, false};
   const bool driven = static_cast<bool>(drive_);
   auto base_at = [&](std::int64_t step) { return driven ? drive_(time_at(step)) : base_; };
-  ForceContext<D> ctx{grains_, contacts_, settings_.dt, barrier_, worst_by_};
+  loops_done_.reset(threads);
   std::exception_ptr failure;
   std::int64_t region_last = end_step;
   double step_started = omp_get_wtime();
@@ -281,23 +320,25 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
     const bool first_thread = me == 0;
     std::int64_t last = end_step;
     BaseState base = base_at(first_step);
-    first_pass(me, closing_owed_, base);
+    first_pass(me, first_step, closing_owed_, base, PassGrains::kUnreached);
+    first_pass(me, first_step, closing_owed_, base, PassGrains::kReached);
     for (std::int64_t k = first_step;; ++k) {
       barrier_.wait(threads);
       // Step k has moved every grain; the forces of step k − 1 are complete.
-      if (stop_requested_) last = k;
+      const StepRecord& moved = record(k), &forces = record(k - 1);
+      if (forces.stop) last = k;
       double top = 0, second = 0;
       bool broken = false, below = false;
-      for (const PassResult& p : pass_by_) {
+      for (const PassResult& p : moved.pass_by) {
         second = std::max({second, p.second, std::min(top, p.top)});
         top = std::max(top, p.top);
         broken = broken || p.broken;
         below = below || p.below;
       }
-      const bool too_deep = k > first_step && worst_overlap().ratio() > settings_.max_overlap;
+      const bool too_deep = k > first_step && worst_overlap(k - 1).ratio() > settings_.max_overlap;
       if (broken || too_deep) {
         if (first_thread) try {
-            if (too_deep) check_overlap(worst_overlap());  // at step k − 1, where it happened
+            if (too_deep) check_overlap(worst_overlap(k - 1));  // at step k − 1, where it happened
             clock_.step = k;
             contacts_.throw_non_finite(g, k, time());
           } catch (...) {
@@ -305,7 +346,10 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
           }
         break;
       }
-      if (first_thread) clock_.step = k, base_ = base;
+      if (first_thread) {
+        clock_.step = k;
+        if (driven) base_ = base;  // base_at reads base_ when the base stands still
+      }
       // A pair missing from the list was farther apart than r_i + r_j + skin at the build; it can
       // touch only once its two grains have moved by more than the skin together, which the two
       // largest displacements bound (LAMMPS's "check yes" asks this of each grain alone, half the
@@ -332,14 +376,23 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
       }
       if (rebuild) {
         contacts_.build(g, below || resort ? &removal_map_ : nullptr);
-      } else if (repartition_) {
+      } else if (forces.repartition) {
         if (first_thread) contacts_.partition(team), since_partition_ = 0;
         barrier_.wait(threads);
       }
+      const double at_work_from = omp_get_wtime();
+      StepRecord& this_step = record(k);
+      ForceContext<D> ctx{grains_, contacts_, settings_.dt, barrier_, loops_done_, this_step.worst_by};
       law_->compute_forces(ctx);
+      if (k != last) base = base_at(k + 1), first_pass(me, k + 1, true, base, PassGrains::kUnreached);
+      double waited = law_->receive_owed_forces(ctx);
       if (first_thread) {
-        // The base grains' forces are complete: every thread is past the pair loop, and no
-        // force reaches a base grain across the ranges' borders (base grains are not partners).
+        // No force reaches a base grain across the ranges' borders (base grains are not
+        // partners): their forces are complete once the loops of the threads holding them are.
+        const double from = omp_get_wtime();
+        for (int t = 1; t < threads && contacts_.thread_first[static_cast<std::size_t>(t)] < g.prescribed; ++t)
+          loops_done_.wait_for(t, loops_done_.posted(0));
+        waited += omp_get_wtime() - from;
         sum_base_force();
         const double now = omp_get_wtime();
         team_.record(now - step_started, g.size());
@@ -348,25 +401,25 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
             after_step();
           } catch (...) {
             failure = std::current_exception();
-            stop_requested_ = true;
+            this_step.stop = true;
           }
-        if (team_.size() != threads) stop_requested_ = true;
+        if (team_.size() != threads) this_step.stop = true;
         if (contacts_.builds != builds_seen_) builds_seen_ = contacts_.builds, since_partition_ = 0;
         const std::int64_t rebalance_steps = contacts_.timed_partitions < kLearningPartitions ? kRebalanceSteps / 10 : kRebalanceSteps;
-        repartition_ = threads > 1 && settings_.balance_on_speed && ++since_partition_ >= rebalance_steps;
+        this_step.repartition = threads > 1 && settings_.balance_on_speed && ++since_partition_ >= rebalance_steps;
         if (k == last) region_last = k;
       }
       if (k == last) {
         if (k == end_step) close_step(contacts_.my_grains(me));
         break;
       }
-      base = base_at(k + 1);
-      first_pass(me, true, base);
+      first_pass(me, k + 1, true, base, PassGrains::kReached);
+      contacts_.threads[static_cast<std::size_t>(me)].seconds += omp_get_wtime() - at_work_from - waited;
     }
   }
   if (failure) std::rethrow_exception(failure);
   closing_owed_ = region_last < end_step;  // a team change: the next region's first pass closes the step
-  check_overlap(worst_overlap());
+  check_overlap(worst_overlap(region_last));
   return region_last - first_step + 1;
 }
 

@@ -130,7 +130,10 @@ struct ContactList {
       double dist2;  // |r_ij|² from the touch test: the force's root starts from it without reloading x_j
     };
     std::vector<Hit> hits;          // scratch: one grain's touching pairs
-    double seconds = 0;             // time in the pair loop since the last partition
+    // Its grains that pairs of earlier threads' grains reach (in index order): they may move only
+    // once those threads' pair loops are over (DemSimulation::run_team). Set by partition().
+    std::vector<std::uint32_t> reached;
+    double seconds = 0;             // time at work in the steps (pair loop and pass, not waiting) since the last partition
     double work = 0;                // estimated work of its grains at the last partition
     double share = 1;               // fraction of the work it was given
   };
@@ -155,6 +158,7 @@ struct ContactList {
     std::vector<Vec<D>> history;
   };
   std::vector<BuildChunk> chunks_;
+  std::vector<std::uint8_t> reached_;  // partition()'s scratch: grain reached from an earlier range
 
   std::size_t pairs() const { return partner.size(); }
   std::size_t touching() const;

@@ -97,10 +97,11 @@ template <int D, class Law, class Body>
 // since a pair (i, j) has j > i, every −f that reaches j as a partner arrives afterwards, in order
 // of decreasing i. Each thread takes a contiguous range of grains (ContactList::thread_first) and
 // adds the partner forces that stay in its range at once; those for a later thread's grains go
-// into its list of owed forces, which the owner adds after a barrier, threads in decreasing
-// order: the very sequence one thread would use. So forces are bitwise identical for 1 and N
-// threads, and the only extra work is at the ranges' borders. Called by every thread of the
-// simulation's parallel region (DemSimulation::step), or by one thread outside any region.
+// into its list of owed forces, which the owner adds once their loops are over
+// (receive_owed_forces), threads in decreasing order: the very sequence one thread would use. So
+// forces are bitwise identical for 1 and N threads, and the only extra work is at the ranges'
+// borders. Called by every thread of the simulation's parallel region (DemSimulation::run_team),
+// or by one thread outside any region.
 template <int D, class Law>
 void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   Grains<D>& g = ctx.grains;
@@ -112,7 +113,6 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   std::vector<Crossing<D>>& owed = share.owed;
   owed.clear();
   OverlapRecord worst;
-  const double start = omp_get_wtime();
   // Only the touching pairs read their history, a few scattered lines that the hardware does not
   // fetch ahead: the histories of the grain visited a few grains later are asked for now.
   constexpr std::size_t kAhead = 4;
@@ -152,19 +152,47 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
     g.force[i] = own_f;
     g.torque[i] = own_t;
   }
-  share.seconds += omp_get_wtime() - start;
-  if (const int team = omp_get_num_threads(); team > 1) {
-    ctx.barrier.wait(team);
-    for (int t = me - 1; t >= 0; --t)
-      for (const Crossing<D>& e : c.threads[static_cast<std::size_t>(t)].owed)
-        if (e.grain >= lo && e.grain < hi) {
-          g.force[e.grain] -= e.force;
-          g.torque[e.grain] += detail::lever<D>(g.radius[e.grain], e.moment);
-        }
+  ctx.worst_by[static_cast<std::size_t>(me)] = worst;  // read by the caller after its next barrier
+  ctx.loops_done.post(me);
+}
+
+// Adds to this thread's grains the forces that earlier threads' pairs owe them (their
+// ThreadShare::owed), threads in decreasing order, each once it has finished its pair loop: after
+// compute_contact_forces, the sums of one thread. Until it returns, the grains that earlier
+// threads' pairs reach (ThreadShare::reached) are still being read by them; the others already
+// have their forces. Returns the seconds it waited.
+template <int D>
+double receive_owed_forces(ForceContext<D>& ctx) {
+  const int me = omp_get_thread_num();
+  if (me == 0) return 0;
+  Grains<D>& g = ctx.grains;
+  const ContactList<D>& c = ctx.contacts;
+  const auto [lo, hi] = c.my_grains(me);
+  const std::uint32_t round = ctx.loops_done.posted(me);
+  double waited = 0;
+  for (int t = me - 1; t >= 0; --t) {
+    const double from = omp_get_wtime();
+    ctx.loops_done.wait_for(t, round);
+    waited += omp_get_wtime() - from;
+    const std::vector<Crossing<D>>& owed = c.threads[static_cast<std::size_t>(t)].owed;
+    // The grains a base grain's pairs reach are spread over the whole heap: each entry is a cache
+    // miss unless its grain is asked for ahead.
+    constexpr std::size_t kAhead = 8;
+    for (std::size_t q = 0; q < owed.size(); ++q) {
+      if (q + kAhead < owed.size()) {
+        const std::uint32_t ahead = owed[q + kAhead].grain;
+        __builtin_prefetch(&g.force[ahead], 1);
+        __builtin_prefetch(&g.torque[ahead], 1);
+        __builtin_prefetch(&g.radius[ahead]);
+      }
+      const Crossing<D>& e = owed[q];
+      if (e.grain >= lo && e.grain < hi) {
+        g.force[e.grain] -= e.force;
+        g.torque[e.grain] += detail::lever<D>(g.radius[e.grain], e.moment);
+      }
+    }
   }
-  // No barrier here: each thread's grains have their forces from the thread itself (the caller's
-  // next loop uses the same partition), and the caller reads worst_by after its next barrier.
-  ctx.worst_by[static_cast<std::size_t>(me)] = worst;
+  return waited;
 }
 
 // The plugin object: owns the law, runs the loop for either dimension.
@@ -174,6 +202,8 @@ class ContactKernel final : public ContactLaw {
   explicit ContactKernel(Law law) : law_(law) {}
   void compute_forces(ForceContext<2>& context) const override { compute_contact_forces<2>(law_, context); }
   void compute_forces(ForceContext<3>& context) const override { compute_contact_forces<3>(law_, context); }
+  double receive_owed_forces(ForceContext<2>& context) const override { return dem::receive_owed_forces(context); }
+  double receive_owed_forces(ForceContext<3>& context) const override { return dem::receive_owed_forces(context); }
   double collision_time(double m, double r) const override { return law_.collision_time(m, r); }
   double restitution(double m, double r) const override { return law_.restitution(m, r); }
   std::string collision_problem(double m, double r) const override {

@@ -9,6 +9,7 @@
 //   forces (one virtual call into ContactKernel<Law>), overlap check, base force sum
 //   v += dt/2 (f/m + g), ω += dt/2 T/I               (within run(n): in the next step's first pass)
 // Contact forces see the half-step velocities of free grains and the exact base velocity.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -106,12 +107,16 @@ class DemSimulation {
  private:
   // One parallel region of at most `steps` steps, all with the current team; returns the steps run.
   std::int64_t run_team(std::int64_t steps, const std::function<void()>& after_step);
-  void first_pass(int thread, bool closing, const BaseState& base);
+  // A thread's grains in a step's first pass: those that no earlier thread's pairs reach, which
+  // may move while those threads are still in their pair loops, or the others (ThreadShare::reached).
+  enum class PassGrains { kUnreached, kReached };
+  // Moves `thread`'s grains to step `step` (the base to `base`).
+  void first_pass(int thread, std::int64_t step, bool closing, const BaseState& base, PassGrains which);
   void close_step(std::pair<std::size_t, std::size_t> range);
   void sum_base_force();
   void move_base();
   void evaluate_forces();
-  OverlapRecord worst_overlap() const;
+  OverlapRecord worst_overlap(std::int64_t step) const;  // in the forces of `step`
   void check_overlap(const OverlapRecord& worst) const;  // throws when the deepest overlap is too deep
   // Compacts the grains, counting the removed ones; returns new index → old index.
   std::vector<std::int64_t> remove_grains(const std::function<bool(std::size_t)>& leaves);
@@ -130,20 +135,28 @@ class DemSimulation {
     int broken = 0;                // a position is not finite
     int below = 0;                 // a free grain is below the outflow level
   };
-  std::vector<PassResult> pass_by_;
-  std::vector<OverlapRecord> worst_by_;
+  // What a step leaves for every thread to read after the next meeting point. A thread through
+  // with its step writes the next one's while a slower one may still be reading this one's, so
+  // there are two, taken by the parity of the step they belong to.
+  struct StepRecord {
+    std::vector<PassResult> pass_by;      // the first passes that moved the grains to the step
+    std::vector<OverlapRecord> worst_by;  // each thread's deepest overlap in the step's forces
+    // Written by the region's first thread after the step's forces.
+    bool repartition = false;             // draw the thread ranges again before the next step's forces
+    bool stop = false;                    // end the region after the next step (a team change, a failure)
+  };
+  std::array<StepRecord, 2> records_;
+  StepRecord& record(std::int64_t step) { return records_[static_cast<std::size_t>(step & 1)]; }
+  const StepRecord& record(std::int64_t step) const { return records_[static_cast<std::size_t>(step & 1)]; }
   ThreadTeam team_;
   TeamBarrier barrier_;
+  RoundMarks loops_done_;
   // Gravity as a vector read from memory. Built in place as (0, −g), GCC 12 turns f/m + g into an
   // add-subtract pair and fuses it with the multiply (vfmsubadd) in spite of -ffp-contract=off,
   // in some loops and not others: the kick then differed in the last bit between the loop that
   // closes a step and the one that closes it inside the next step's first pass.
   Vec<D> gravity_;
   bool closing_owed_ = false;  // inside run(): the last step's closing half-kick is still to do
-  // Written by the region's first thread after a step's forces, read by every thread after the
-  // next meeting point (all then take the same branch).
-  bool repartition_ = false;     // draw the thread ranges again before the next step's forces
-  bool stop_requested_ = false;  // end the region after the next step (a team change, a failure)
   static constexpr std::int64_t kRebalanceSteps = 100;
   static constexpr int kLearningPartitions = 4;
   std::int64_t since_partition_ = 0;      // steps since the thread ranges were last drawn

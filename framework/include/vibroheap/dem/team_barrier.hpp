@@ -13,8 +13,34 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 
 namespace vibroheap::dem {
+
+namespace detail {
+
+// Longer than a balanced step's wait, far shorter than the time slice a descheduled partner
+// misses. Measured (bench/README.md, item 14): spinning 1 ms, or yielding the core from 50 µs
+// to 2 ms, made a fixed team of two next to a busy core no faster.
+inline constexpr std::chrono::microseconds kSpin{50};
+
+// Returns once `value` holds something other than `seen`: spins for kSpin, then sleeps.
+inline void wait_while(const std::atomic<std::uint32_t>& value, std::uint32_t seen) {
+  constexpr int kSpinsPerClockRead = 64;
+  const auto started = std::chrono::steady_clock::now();
+  for (;;) {
+    for (int k = 0; k < kSpinsPerClockRead; ++k) {
+      if (value.load(std::memory_order_acquire) != seen) return;
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();  // lets the other hyperthread of the core run while this one waits
+#endif
+    }
+    if (std::chrono::steady_clock::now() - started > kSpin) break;
+  }
+  while (value.load(std::memory_order_acquire) == seen) value.wait(seen, std::memory_order_acquire);
+}
+
+}  // namespace detail
 
 class TeamBarrier {
  public:
@@ -33,27 +59,53 @@ class TeamBarrier {
       generation_.notify_all();  // a system call only when a thread sleeps (libstdc++ counts them)
       return;
     }
-    const auto started = std::chrono::steady_clock::now();
-    for (;;) {
-      for (int k = 0; k < kSpinsPerClockRead; ++k) {
-        if (generation_.load(std::memory_order_acquire) != generation) return;
-#if defined(__x86_64__) || defined(__i386__)
-        __builtin_ia32_pause();  // lets the other hyperthread of the core run while this one waits
-#endif
-      }
-      if (std::chrono::steady_clock::now() - started > kSpin) break;
-    }
-    while (generation_.load(std::memory_order_acquire) == generation) generation_.wait(generation, std::memory_order_acquire);
+    detail::wait_while(generation_, generation);
   }
 
  private:
-  static constexpr int kSpinsPerClockRead = 64;
-  // Longer than a balanced step's wait, far shorter than the time slice a descheduled partner
-  // misses. Measured (bench/README.md, item 14): spinning 1 ms, or yielding the core from 50 µs
-  // to 2 ms, made a fixed team of two next to a busy core no faster.
-  static constexpr std::chrono::microseconds kSpin{50};
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<std::uint32_t> generation_{0};
+};
+
+// How many rounds (pair loops) each thread of a region has finished: a thread posts its own and
+// waits for another's, where a barrier would make every thread wait for all. The forces a pair
+// loop owes a later thread's grains, and the grains it reads there, are that thread's business
+// only once the loop is over (DemSimulation::run_team): the later thread waits for it, the loop's
+// own thread goes on. The memory effects are those of a barrier between the two threads: what the
+// posting thread wrote before it posted is visible to the waiting thread after it returns.
+class RoundMarks {
+ public:
+  RoundMarks() = default;
+  RoundMarks(const RoundMarks&) {}  // meaningful only inside a region, like TeamBarrier
+  RoundMarks& operator=(const RoundMarks&) { return *this; }
+
+  // Outside any region: every thread's count back to zero.
+  void reset(int threads) {
+    if (threads > size_) marks_ = std::make_unique<Mark[]>(static_cast<std::size_t>(size_ = threads));
+    for (int t = 0; t < threads; ++t) marks_[t].rounds.store(0, std::memory_order_relaxed);
+  }
+  // Called by `thread` when it has finished a round.
+  void post(int thread) {
+    std::atomic<std::uint32_t>& mine = marks_[thread].rounds;
+    mine.store(mine.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+    mine.notify_all();  // a system call only when a thread sleeps on it
+  }
+  // The rounds `thread` has posted; exact when `thread` is the caller.
+  std::uint32_t posted(int thread) const { return marks_[thread].rounds.load(std::memory_order_acquire); }
+  // Returns once `thread` has posted `round` rounds. The count wraps after 2³² rounds: only the
+  // difference is compared (the two threads are never a round apart).
+  void wait_for(int thread, std::uint32_t round) const {
+    const std::atomic<std::uint32_t>& theirs = marks_[thread].rounds;
+    for (std::uint32_t seen; static_cast<std::int32_t>((seen = theirs.load(std::memory_order_acquire)) - round) < 0;)
+      detail::wait_while(theirs, seen);
+  }
+
+ private:
+  struct alignas(64) Mark {
+    std::atomic<std::uint32_t> rounds{0};
+  };
+  std::unique_ptr<Mark[]> marks_;
+  int size_ = 0;
 };
 
 }  // namespace vibroheap::dem
