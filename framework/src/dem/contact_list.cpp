@@ -161,14 +161,14 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
     partner.swap(next_partner_);
     history.swap(next_history_);
     in_contact.swap(next_in_contact_);
-    partition(threads);
+    partition(threads, g.prescribed);
     ++builds;
     build_seconds += omp_get_wtime() - started;
   }
 }
 
 template <int D>
-void ContactList<D>::partition(std::size_t team) {
+void ContactList<D>::partition(std::size_t team, std::size_t prescribed) {
   const std::size_t n = first.size() - 1;
   // Work of grain i in units of one distance check: its candidate pairs, the force of those that
   // touch (~8 checks each on the 3D bench heap) and the grain's own update (~2).
@@ -220,21 +220,26 @@ void ContactList<D>::partition(std::size_t team) {
   }
   threads[t].work = total - last_border_work;
   for (ThreadShare& s : threads) s.seconds = 0;
-  // A pair (i, j) has j > i: only pairs of an earlier range reach into a later one. Base grains
-  // are never partners, so every reached grain is free.
-  for (ThreadShare& s : threads) s.reached.clear();
-  if (team < 2) return;
-  reached_.assign(n, 0);
+  // A pair (i, j) has j > i: only pairs of an earlier range reach into a later one. The base
+  // grains' rows are not counted (their thread is through them first, contact_loop.hpp); base
+  // grains are never partners, so every reached grain is free.
+  receiver.resize(n);
+  for (std::size_t r = 0; r < team; ++r) {
+    threads[r].reached.clear();
+    threads[r].base_owed.resize(2 * team);
+    std::fill(receiver.begin() + static_cast<std::ptrdiff_t>(thread_first[r]), receiver.begin() + static_cast<std::ptrdiff_t>(thread_first[r + 1]),
+              receiver_of(static_cast<int>(r), Reach::kUnreached));
+  }
   std::size_t range = 0;
-  for (std::size_t i = 0; i < thread_first[team - 1]; ++i) {
+  for (std::size_t i = prescribed; i < thread_first[team - 1]; ++i) {
     while (i >= thread_first[range + 1]) ++range;
     const std::size_t range_end = thread_first[range + 1];
     for (std::size_t p = first[i]; p < first[i + 1]; ++p)
-      if (partner[p] >= range_end) reached_[partner[p]] = 1;
+      if (partner[p] >= range_end) receiver[partner[p]] |= 1;
   }
   for (std::size_t r = 1; r < team; ++r)
     for (std::size_t j = thread_first[r]; j < thread_first[r + 1]; ++j)
-      if (reached_[j]) threads[r].reached.push_back(static_cast<std::uint32_t>(j));
+      if (receiver[j] & 1) threads[r].reached.push_back(static_cast<std::uint32_t>(j));
 }
 
 template <int D>

@@ -86,13 +86,15 @@ void DemSimulation<D>::evaluate_forces() {
   const int threads = team_.size();
   std::vector<OverlapRecord>& worst_by = record(clock_.step).worst_by;
   worst_by.assign(static_cast<std::size_t>(threads), OverlapRecord{});
-  ForceContext<D> ctx{grains_, contacts_, settings_.dt, barrier_, loops_done_, worst_by};
-  contacts_.partition(static_cast<std::size_t>(threads));
+  ForceContext<D> ctx{grains_, contacts_, settings_.dt, base_rows_done_, loops_done_, worst_by};
+  contacts_.partition(static_cast<std::size_t>(threads), grains_.prescribed);
+  base_rows_done_.reset(threads);
   loops_done_.reset(threads);
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     law_->compute_forces(ctx);
-    law_->receive_owed_forces(ctx);
+    law_->receive_owed_forces(ctx, Reach::kUnreached);
+    law_->receive_owed_forces(ctx, Reach::kReached);
   }
   check_overlap(worst_overlap(clock_.step));
   sum_base_force();
@@ -161,7 +163,7 @@ void DemSimulation<D>::close_step(std::pair<std::size_t, std::size_t> range) {
 // so that the loops can vectorise: `broken` asks for the error (a position that is not finite),
 // `below` for a removal.
 template <int D>
-void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, const BaseState& base, PassGrains which) {
+void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, const BaseState& base, Reach which) {
   Grains<D>& g = grains_;
   const double dt = settings_.dt, half = 0.5 * dt, outflow = settings_.outflow_level;
   const Vec<D>& gravity = gravity_;
@@ -179,7 +181,7 @@ void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, c
   // The two largest squared displacements of this thread's grains, and its flags: the reached
   // grains' pass adds to those of the others.
   PassResult& result = record(step).pass_by[static_cast<std::size_t>(thread)];
-  if (which == PassGrains::kUnreached) result = PassResult{};
+  if (which == Reach::kUnreached) result = PassResult{};
   double top = result.top, second = result.second;
   auto rank = [&](double d2) {
     second = std::max(second, std::min(top, d2));
@@ -235,7 +237,7 @@ void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, c
   };
   const std::vector<std::uint32_t>& reached = contacts_.threads[static_cast<std::size_t>(thread)].reached;
   auto pass = [&](auto owed) {
-    if (which == PassGrains::kReached) {
+    if (which == Reach::kReached) {
       // Scattered grains (those resting on base grains among them): asked for ahead.
       constexpr std::size_t kAhead = 4;
       for (std::size_t q = 0; q < reached.size(); ++q) {
@@ -259,7 +261,7 @@ void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, c
     }
     kick_free(from, free_hi, owed);
   };
-  if (which == PassGrains::kUnreached) {  // the base grains: never partners, so never reached
+  if (which == Reach::kUnreached) {  // the base grains: never partners, so never reached
     in_blocks(base_lo, base_hi, [&](std::size_t from, std::size_t to) {
 #pragma GCC ivdep
       for (std::size_t k = from; k < to; ++k) {
@@ -304,12 +306,13 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
   // estimated pair work alone left the first thread 15 % more of the pair loop in a heap of 10⁶
   // grains, whose steps are slow.
   if (contacts_.thread_first.size() != team + 1 || contacts_.thread_first.back() != g.size()) {
-    contacts_.partition(team);
+    contacts_.partition(team, g.prescribed);
     since_partition_ = 0;
   }
   for (StepRecord& r : records_) r = {std::vector<PassResult>(team), std::vector<OverlapRecord>(team), false, false};
   const bool driven = static_cast<bool>(drive_);
   auto base_at = [&](std::int64_t step) { return driven ? drive_(time_at(step)) : base_; };
+  base_rows_done_.reset(threads);
   loops_done_.reset(threads);
   std::exception_ptr failure;
   std::int64_t region_last = end_step;
@@ -320,8 +323,8 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
     const bool first_thread = me == 0;
     std::int64_t last = end_step;
     BaseState base = base_at(first_step);
-    first_pass(me, first_step, closing_owed_, base, PassGrains::kUnreached);
-    first_pass(me, first_step, closing_owed_, base, PassGrains::kReached);
+    first_pass(me, first_step, closing_owed_, base, Reach::kUnreached);
+    first_pass(me, first_step, closing_owed_, base, Reach::kReached);
     for (std::int64_t k = first_step;; ++k) {
       barrier_.wait(threads);
       // Step k has moved every grain; the forces of step k − 1 are complete.
@@ -377,21 +380,22 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
       if (rebuild) {
         contacts_.build(g, below || resort ? &removal_map_ : nullptr);
       } else if (forces.repartition) {
-        if (first_thread) contacts_.partition(team), since_partition_ = 0;
+        if (first_thread) contacts_.partition(team, g.prescribed), since_partition_ = 0;
         barrier_.wait(threads);
       }
       const double at_work_from = omp_get_wtime();
       StepRecord& this_step = record(k);
-      ForceContext<D> ctx{grains_, contacts_, settings_.dt, barrier_, loops_done_, this_step.worst_by};
+      ForceContext<D> ctx{grains_, contacts_, settings_.dt, base_rows_done_, loops_done_, this_step.worst_by};
       law_->compute_forces(ctx);
-      if (k != last) base = base_at(k + 1), first_pass(me, k + 1, true, base, PassGrains::kUnreached);
-      double waited = law_->receive_owed_forces(ctx);
+      double waited = law_->receive_owed_forces(ctx, Reach::kUnreached);
+      if (k != last) base = base_at(k + 1), first_pass(me, k + 1, true, base, Reach::kUnreached);
+      waited += law_->receive_owed_forces(ctx, Reach::kReached);
       if (first_thread) {
         // No force reaches a base grain across the ranges' borders (base grains are not
-        // partners): their forces are complete once the loops of the threads holding them are.
+        // partners): their forces are complete once the threads holding them are through their rows.
         const double from = omp_get_wtime();
         for (int t = 1; t < threads && contacts_.thread_first[static_cast<std::size_t>(t)] < g.prescribed; ++t)
-          loops_done_.wait_for(t, loops_done_.posted(0));
+          base_rows_done_.wait_for(t, base_rows_done_.posted(0));
         waited += omp_get_wtime() - from;
         sum_base_force();
         const double now = omp_get_wtime();
@@ -413,7 +417,7 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
         if (k == end_step) close_step(contacts_.my_grains(me));
         break;
       }
-      first_pass(me, k + 1, true, base, PassGrains::kReached);
+      first_pass(me, k + 1, true, base, Reach::kReached);
       contacts_.threads[static_cast<std::size_t>(me)].seconds += omp_get_wtime() - at_work_from - waited;
     }
   }

@@ -52,8 +52,8 @@ struct ForceContext {
   Grains<D>& grains;
   ContactList<D>& contacts;
   double dt;
-  TeamBarrier& barrier;                   // where the threads of the step's region meet
-  RoundMarks& loops_done;                 // each thread's finished pair loops (receive_owed_forces)
+  RoundMarks& base_rows_done;             // each thread's loops through its base grains' rows
+  RoundMarks& loops_done;                 // each thread's finished pair loops
   std::vector<OverlapRecord>& worst_by;   // each thread's deepest overlap, one entry per thread
 };
 
@@ -65,11 +65,11 @@ class ContactLaw {
   // Sets grains.force and grains.torque to the sum of all contact forces and torques.
   virtual void compute_forces(ForceContext<2>& context) const = 0;
   virtual void compute_forces(ForceContext<3>& context) const = 0;
-  // Inside a region, after compute_forces: adds the forces that earlier threads' pairs owe this
-  // thread's grains once those threads' loops are over; returns the seconds it waited
-  // (contact_loop.hpp). Compiled with the loop, so that these sums round as the loop's own.
-  virtual double receive_owed_forces(ForceContext<2>& context) const = 0;
-  virtual double receive_owed_forces(ForceContext<3>& context) const = 0;
+  // After compute_forces, by each thread: completes the forces of one part of its grains, waiting
+  // for the earlier threads as far as needed; returns the seconds it waited (contact_loop.hpp).
+  // Compiled with the loop, so that these sums round as the loop's own.
+  virtual double receive_owed_forces(ForceContext<2>& context, Reach part) const = 0;
+  virtual double receive_owed_forces(ForceContext<3>& context, Reach part) const = 0;
   // Duration of a binary collision of a pair with these effective properties (thesis (4.11) for
   // the linear law). [√(d/g)]
   virtual double collision_time(double effective_mass, double effective_radius) const = 0;

@@ -19,6 +19,10 @@ namespace vibroheap::dem {
 
 // A force one thread's pair puts on a grain of another thread: −force and −radius·moment are
 // added to the grain (contact_loop.hpp).
+// A thread's grains by what completes their forces: those that no earlier thread's free grains
+// reach, and the others (ContactList::receiver).
+enum class Reach { kUnreached, kReached };
+
 template <int D>
 struct Crossing {
   std::uint32_t grain;
@@ -125,21 +129,28 @@ struct ContactList {
   std::vector<std::size_t> thread_first{0, 0};
   struct alignas(64) ThreadShare {  // one cache line apart, so that threads do not share one
     std::vector<Crossing<D>> owed;  // forces on later threads' grains, in evaluation order (contact_loop.hpp)
+    // Its base grains' forces on their partners, in evaluation order, one list per
+    // ContactList::receiver of the partner (so that each thread reads only its own entries).
+    std::vector<std::vector<Crossing<D>>> base_owed;
     struct Hit {
       std::uint32_t pair;
       double dist2;  // |r_ij|² from the touch test: the force's root starts from it without reloading x_j
     };
     std::vector<Hit> hits;          // scratch: one grain's touching pairs
-    // Its grains that pairs of earlier threads' grains reach (in index order): they may move only
-    // once those threads' pair loops are over (DemSimulation::run_team). Set by partition().
+    // Its grains that earlier threads' free grains' pairs reach, in index order (set by partition()).
     std::vector<std::uint32_t> reached;
     double seconds = 0;             // time at work in the steps (pair loop and pass, not waiting) since the last partition
     double work = 0;                // estimated work of its grains at the last partition
     double share = 1;               // fraction of the work it was given
   };
   std::vector<ThreadShare> threads{1};
+  // Per grain, 2 t + 1 when pairs of free grains of ranges before its own (thread t's) reach it:
+  // it may move only once those threads' pair loops are over (DemSimulation::run_team); 2 t when
+  // none do. Set by partition().
+  std::vector<std::uint32_t> receiver;
+  static std::uint32_t receiver_of(int thread, Reach part) { return 2 * static_cast<std::uint32_t>(thread) + (part == Reach::kReached); }
   std::vector<std::vector<double>> shares_by_team;  // the shares each team size had when it was left
-  void partition(std::size_t threads);
+  void partition(std::size_t threads, std::size_t prescribed);  // prescribed: the base grains, the lowest indices
   int timed_partitions = 0;  // partitions that followed measured speeds since the team got equal shares
   bool balance_on_speed = true;  // DemSettings::balance_on_speed
   // Valid after partition(T) for the team size T of the calling region.
@@ -158,7 +169,6 @@ struct ContactList {
     std::vector<Vec<D>> history;
   };
   std::vector<BuildChunk> chunks_;
-  std::vector<std::uint8_t> reached_;  // partition()'s scratch: grain reached from an earlier range
 
   std::size_t pairs() const { return partner.size(); }
   std::size_t touching() const;

@@ -95,13 +95,16 @@ template <int D, class Law, class Body>
 // The sums, in one order for any number of threads: grains are visited from the last to the first,
 // and each grain's force is set to the sum of its own pairs (in list order) when it is visited;
 // since a pair (i, j) has j > i, every −f that reaches j as a partner arrives afterwards, in order
-// of decreasing i. Each thread takes a contiguous range of grains (ContactList::thread_first) and
-// adds the partner forces that stay in its range at once; those for a later thread's grains go
-// into its list of owed forces, which the owner adds once their loops are over
-// (receive_owed_forces), threads in decreasing order: the very sequence one thread would use. So
-// forces are bitwise identical for 1 and N threads, and the only extra work is at the ranges'
-// borders. Called by every thread of the simulation's parallel region (DemSimulation::run_team),
-// or by one thread outside any region.
+// of decreasing i, those of the base grains (the lowest indices) last. Each thread takes a
+// contiguous range of grains (ContactList::thread_first) and adds the partner forces that stay in
+// its range at once; those for a later thread's grains go into its list of owed forces, which the
+// owner adds once the loop is over (receive_owed_forces), threads in decreasing order. The base
+// grains' rows come first in their thread's loop, since the grains resting on them lie all over
+// the later ranges, which can then move them early; their partner forces wait in a list of their
+// own (ThreadShare::base_owed) and are added after the others. Either way the sums run in the
+// very sequence one thread would use: forces are bitwise identical for 1 and N threads, and the
+// only extra work is at the ranges' borders. Called by every thread of the simulation's parallel
+// region (DemSimulation::run_team), or by one thread outside any region.
 template <int D, class Law>
 void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   Grains<D>& g = ctx.grains;
@@ -112,85 +115,111 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   typename ContactList<D>::ThreadShare& share = c.threads[static_cast<std::size_t>(me)];
   std::vector<Crossing<D>>& owed = share.owed;
   owed.clear();
+  for (std::vector<Crossing<D>>& list : share.base_owed) list.clear();
   OverlapRecord worst;
-  // Only the touching pairs read their history, a few scattered lines that the hardware does not
-  // fetch ahead: the histories of the grain visited a few grains later are asked for now.
-  constexpr std::size_t kAhead = 4;
-  const std::size_t nb = g.prescribed;
-  for (std::size_t i = hi; i-- > lo;) {
-    if (i >= lo + kAhead) {
-      const std::uint32_t ahead = c.first[i - kAhead], ahead_end = c.first[i - kAhead + 1];
-      if (ahead_end > ahead) {
-        __builtin_prefetch(&c.history[ahead]);
-        __builtin_prefetch(&c.history[ahead_end - 1]);
-      }
-      // A base grain's partners, the grains resting on it, were last touched when the downward
-      // sweep passed their own columns, long before it reaches the base grains at the bottom of
-      // the arrays: their positions, radii and forces are asked for ahead as well (10⁵-grain heap:
-      // the base grains' share of the pair loop 27 % → 21–24 %, bench/README.md item 15).
-      if (i - kAhead < nb)
-        for (std::uint32_t p = ahead; p < ahead_end; ++p) {
-          const std::uint32_t j = c.partner[p];
-          __builtin_prefetch(&g.position[j]);
-          __builtin_prefetch(&g.radius[j]);
-          __builtin_prefetch(&g.force[j], 1);
+  const std::size_t nb = g.prescribed, free_lo = std::max(lo, nb);
+  // Grains i in [from, to), from the last; `partner` adds grain i's partner force.
+  auto sweep = [&](std::size_t from, std::size_t to, auto&& partner) {
+    // Only the touching pairs read their history, a few scattered lines that the hardware does not
+    // fetch ahead: the histories of the grain visited a few grains later are asked for now.
+    constexpr std::size_t kAhead = 4;
+    for (std::size_t i = to; i-- > from;) {
+      if (i >= from + kAhead) {
+        const std::uint32_t ahead = c.first[i - kAhead], ahead_end = c.first[i - kAhead + 1];
+        if (ahead_end > ahead) {
+          __builtin_prefetch(&c.history[ahead]);
+          __builtin_prefetch(&c.history[ahead_end - 1]);
         }
-    }
-    Vec<D> own_f{};
-    Spin<D> own_t{};
-    const double r_i = g.radius[i];
-    detail::for_each_contact(law, g, c, i, dt, worst, share.hits, [&](std::size_t, std::size_t j, const Vec<D>& f, const Spin<D>& m) {
-      own_f += f;
-      own_t += detail::lever<D>(r_i, m);
-      if (j < hi) {
-        g.force[j] -= f;
-        g.torque[j] += detail::lever<D>(g.radius[j], m);
-      } else {
-        owed.push_back({static_cast<std::uint32_t>(j), f, m});
+        // A base grain's partners, the grains resting on it, lie far apart in the arrays: their
+        // positions, radii and forces are asked for ahead as well (10⁵-grain heap: the base
+        // grains' share of the pair loop 27 % → 21–24 %, bench/README.md item 15).
+        if (i - kAhead < nb)
+          for (std::uint32_t p = ahead; p < ahead_end; ++p) {
+            const std::uint32_t j = c.partner[p];
+            __builtin_prefetch(&g.position[j]);
+            __builtin_prefetch(&g.radius[j]);
+          }
       }
-    });
-    g.force[i] = own_f;
-    g.torque[i] = own_t;
-  }
+      Vec<D> own_f{};
+      Spin<D> own_t{};
+      const double r_i = g.radius[i];
+      detail::for_each_contact(law, g, c, i, dt, worst, share.hits, [&](std::size_t, std::size_t j, const Vec<D>& f, const Spin<D>& m) {
+        own_f += f;
+        own_t += detail::lever<D>(r_i, m);
+        partner(j, f, m);
+      });
+      g.force[i] = own_f;
+      g.torque[i] = own_t;
+    }
+  };
+  sweep(lo, std::min(hi, nb), [&](std::size_t j, const Vec<D>& f, const Spin<D>& m) {
+    share.base_owed[c.receiver[j]].push_back({static_cast<std::uint32_t>(j), f, m});
+  });
+  ctx.base_rows_done.post(me);
+  sweep(free_lo, hi, [&](std::size_t j, const Vec<D>& f, const Spin<D>& m) {
+    if (j < hi) {
+      g.force[j] -= f;
+      g.torque[j] += detail::lever<D>(g.radius[j], m);
+    } else {
+      owed.push_back({static_cast<std::uint32_t>(j), f, m});
+    }
+  });
   ctx.worst_by[static_cast<std::size_t>(me)] = worst;  // read by the caller after its next barrier
   ctx.loops_done.post(me);
 }
 
-// Adds to this thread's grains the forces that earlier threads' pairs owe them (their
-// ThreadShare::owed), threads in decreasing order, each once it has finished its pair loop: after
-// compute_contact_forces, the sums of one thread. Until it returns, the grains that earlier
-// threads' pairs reach (ThreadShare::reached) are still being read by them; the others already
-// have their forces. Returns the seconds it waited.
+namespace detail {
+
+// Adds the entries of `owed` whose grains `wanted` picks. The grains that receive from a list are
+// spread over a range (those resting on base grains over the whole heap): each entry is a cache
+// miss unless its grain is asked for ahead.
+template <int D, class Wanted>
+void add_owed(Grains<D>& g, const std::vector<Crossing<D>>& owed, Wanted&& wanted) {
+  constexpr std::size_t kAhead = 8;
+  for (std::size_t q = 0; q < owed.size(); ++q) {
+    if (q + kAhead < owed.size()) {
+      const std::uint32_t ahead = owed[q + kAhead].grain;
+      __builtin_prefetch(&g.force[ahead], 1);
+      __builtin_prefetch(&g.torque[ahead], 1);
+      __builtin_prefetch(&g.radius[ahead]);
+    }
+    const Crossing<D>& e = owed[q];
+    if (wanted(e.grain)) {
+      g.force[e.grain] -= e.force;
+      g.torque[e.grain] += detail::lever<D>(g.radius[e.grain], e.moment);
+    }
+  }
+}
+
+}  // namespace detail
+
+// Completes the forces of this thread's grains after compute_contact_forces, in two parts. Those
+// that no earlier thread's free grains reach (kUnreached) get the base grains' partner forces once
+// the threads holding base grains are through their rows; the others (ContactList::receiver) get
+// the forces earlier threads' loops owe them once those loops are over, and then the base
+// grains'. Lists are added threads in decreasing order. Returns the seconds it waited.
 template <int D>
-double receive_owed_forces(ForceContext<D>& ctx) {
+double receive_owed_forces(ForceContext<D>& ctx, Reach part) {
   const int me = omp_get_thread_num();
-  if (me == 0) return 0;
   Grains<D>& g = ctx.grains;
   const ContactList<D>& c = ctx.contacts;
   const auto [lo, hi] = c.my_grains(me);
-  const std::uint32_t round = ctx.loops_done.posted(me);
   double waited = 0;
-  for (int t = me - 1; t >= 0; --t) {
+  auto wait_for = [&](const RoundMarks& marks, int t) {
     const double from = omp_get_wtime();
-    ctx.loops_done.wait_for(t, round);
+    marks.wait_for(t, marks.posted(me));
     waited += omp_get_wtime() - from;
-    const std::vector<Crossing<D>>& owed = c.threads[static_cast<std::size_t>(t)].owed;
-    // The grains a base grain's pairs reach are spread over the whole heap: each entry is a cache
-    // miss unless its grain is asked for ahead.
-    constexpr std::size_t kAhead = 8;
-    for (std::size_t q = 0; q < owed.size(); ++q) {
-      if (q + kAhead < owed.size()) {
-        const std::uint32_t ahead = owed[q + kAhead].grain;
-        __builtin_prefetch(&g.force[ahead], 1);
-        __builtin_prefetch(&g.torque[ahead], 1);
-        __builtin_prefetch(&g.radius[ahead]);
-      }
-      const Crossing<D>& e = owed[q];
-      if (e.grain >= lo && e.grain < hi) {
-        g.force[e.grain] -= e.force;
-        g.torque[e.grain] += detail::lever<D>(g.radius[e.grain], e.moment);
-      }
+  };
+  if (part == Reach::kReached)
+    for (int t = me - 1; t >= 0; --t) {
+      wait_for(ctx.loops_done, t);
+      detail::add_owed(g, c.threads[static_cast<std::size_t>(t)].owed, [&](std::uint32_t j) { return j >= lo && j < hi; });
     }
+  // Base grains hold the lowest indices: only this thread and earlier ones have base rows.
+  for (int t = me; t >= 0; --t) {
+    if (t < me) wait_for(ctx.base_rows_done, t);
+    detail::add_owed(g, c.threads[static_cast<std::size_t>(t)].base_owed[ContactList<D>::receiver_of(me, part)],
+                     [](std::uint32_t) { return true; });
   }
   return waited;
 }
@@ -202,8 +231,8 @@ class ContactKernel final : public ContactLaw {
   explicit ContactKernel(Law law) : law_(law) {}
   void compute_forces(ForceContext<2>& context) const override { compute_contact_forces<2>(law_, context); }
   void compute_forces(ForceContext<3>& context) const override { compute_contact_forces<3>(law_, context); }
-  double receive_owed_forces(ForceContext<2>& context) const override { return dem::receive_owed_forces(context); }
-  double receive_owed_forces(ForceContext<3>& context) const override { return dem::receive_owed_forces(context); }
+  double receive_owed_forces(ForceContext<2>& context, Reach part) const override { return dem::receive_owed_forces(context, part); }
+  double receive_owed_forces(ForceContext<3>& context, Reach part) const override { return dem::receive_owed_forces(context, part); }
   double collision_time(double m, double r) const override { return law_.collision_time(m, r); }
   double restitution(double m, double r) const override { return law_.restitution(m, r); }
   std::string collision_problem(double m, double r) const override {

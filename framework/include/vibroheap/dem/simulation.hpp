@@ -73,7 +73,7 @@ class DemSimulation {
   // `steps` steps, bitwise the same as as many step()s. The steps run in one parallel region per
   // team size (ThreadTeam may change it between steps), and each thread does a step's closing
   // half-kick of its grains together with the next step's kick and drift, right after their forces:
-  // two places per step where the threads meet, against four with a region per step, and one pass
+  // one place per step where the threads meet, against four with a region per step, and one pass
   // over the grains less.
   // `after_step` is called after each step on one thread while the others go on with the next
   // step's kick: it may read the base (force, power, position), the clock and the grain count, not
@@ -107,11 +107,10 @@ class DemSimulation {
  private:
   // One parallel region of at most `steps` steps, all with the current team; returns the steps run.
   std::int64_t run_team(std::int64_t steps, const std::function<void()>& after_step);
-  // A thread's grains in a step's first pass: those that no earlier thread's pairs reach, which
-  // may move while those threads are still in their pair loops, or the others (ThreadShare::reached).
-  enum class PassGrains { kUnreached, kReached };
-  // Moves `thread`'s grains to step `step` (the base to `base`).
-  void first_pass(int thread, std::int64_t step, bool closing, const BaseState& base, PassGrains which);
+  // Moves `thread`'s grains to step `step` (the base to `base`): those that no earlier thread's
+  // free grains reach, which may move while those threads are still in their pair loops, or the
+  // others (ThreadShare::reached).
+  void first_pass(int thread, std::int64_t step, bool closing, const BaseState& base, Reach which);
   void close_step(std::pair<std::size_t, std::size_t> range);
   void sum_base_force();
   void move_base();
@@ -150,7 +149,7 @@ class DemSimulation {
   const StepRecord& record(std::int64_t step) const { return records_[static_cast<std::size_t>(step & 1)]; }
   ThreadTeam team_;
   TeamBarrier barrier_;
-  RoundMarks loops_done_;
+  RoundMarks base_rows_done_, loops_done_;  // ForceContext
   // Gravity as a vector read from memory. Built in place as (0, −g), GCC 12 turns f/m + g into an
   // add-subtract pair and fuses it with the multiply (vfmsubadd) in spite of -ffp-contract=off,
   // in some loops and not others: the kick then differed in the last bit between the loop that

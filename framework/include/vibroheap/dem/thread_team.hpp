@@ -1,8 +1,8 @@
 #pragma once
 // How many threads run the DEM's steps (docs/dem.md, "Threads on a shared machine").
 //
-// A step has two meeting points (team_barrier.hpp), some tens of microseconds apart for a heap of
-// the thesis's size, in a parallel region that lasts as long as the team. When another process
+// A step's threads meet once (team_barrier.hpp), and a thread waits for the earlier threads' pair
+// loops within it, in a parallel region that lasts as long as the team. When another process
 // shares a core, the thread on that core is descheduled for whole time slices (milliseconds), and
 // the others wait at the next barrier: `perf` finds more than half of such a run spinning in
 // libgomp, and two threads become slower than one. Since the forces are bitwise the same for any
