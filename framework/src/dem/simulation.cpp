@@ -238,7 +238,7 @@ void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, c
   const std::vector<std::uint32_t>& reached = contacts_.threads[static_cast<std::size_t>(thread)].reached;
   auto pass = [&](auto owed) {
     if (which == Reach::kReached) {
-      // Scattered grains (those resting on base grains among them): asked for ahead.
+      // The grains at the range's border, not quite contiguous: asked for ahead.
       constexpr std::size_t kAhead = 4;
       for (std::size_t q = 0; q < reached.size(); ++q) {
         if (q + kAhead < reached.size()) {
@@ -287,9 +287,10 @@ void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, c
 // The steps of one region. Each step, the threads meet once, after the first pass (every grain
 // has moved: the list is checked and rebuilt, grains that left are removed). After its pair loop
 // each thread does the closing kick of its grains together with the next step's kick and drift
-// (first_pass), first of the grains that no earlier thread's pairs reach; then it waits for the
-// earlier threads' loops to end, adds the forces they owe its grains (receive_owed_forces) and
-// moves the rest. So a thread never waits for a later one within a step, and the ranges are
+// (first_pass), first of the grains that no earlier thread's free grains reach (once the threads
+// holding base grains are through those rows, which come first); then it waits for the earlier
+// threads' loops to end, adds the forces they owe its grains (receive_owed_forces) and moves the
+// rest. So a thread never waits for a later one within a step, and the ranges are
 // balanced on each thread's time at work, loop and pass together. The region's first thread
 // meanwhile closes the step's books (the base force, the team's timing, after_step). What it
 // decides there (a team change, a new partition, a failure) every thread reads after the next

@@ -131,8 +131,7 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
           __builtin_prefetch(&c.history[ahead_end - 1]);
         }
         // A base grain's partners, the grains resting on it, lie far apart in the arrays: their
-        // positions, radii and forces are asked for ahead as well (10⁵-grain heap: the base
-        // grains' share of the pair loop 27 % → 21–24 %, bench/README.md item 15).
+        // positions and radii are asked for ahead as well (bench/README.md item 15).
         if (i - kAhead < nb)
           for (std::uint32_t p = ahead; p < ahead_end; ++p) {
             const std::uint32_t j = c.partner[p];
