@@ -223,6 +223,16 @@ void ContactList<D>::partition(std::size_t team, std::size_t prescribed) {
   // A pair (i, j) has j > i: only pairs of an earlier range reach into a later one. The base
   // grains' rows are not counted (their thread is through them first, contact_loop.hpp); base
   // grains are never partners, so every reached grain is free.
+  // A base grain goes to the thread that owns its first partner; the shares stay contiguous (the
+  // base grains' contributions are summed in index order, threads in decreasing order), counted as
+  // if the owners rose with the index, which they do where the base lies in cell order.
+  base_first.assign(team + 1, 0);
+  for (std::size_t i = 0; i < prescribed; ++i) {
+    const std::size_t j = first[i] < first[i + 1] ? partner[first[i]] : 0;
+    const auto owner = static_cast<std::size_t>(std::upper_bound(thread_first.begin() + 1, thread_first.end() - 1, j) - thread_first.begin() - 1);
+    ++base_first[owner + 1];
+  }
+  for (std::size_t t = 0; t < team; ++t) base_first[t + 1] += base_first[t];
   receiver.resize(n);
   for (std::size_t r = 0; r < team; ++r) {
     threads[r].reached.clear();

@@ -392,12 +392,8 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
       if (k != last) base = base_at(k + 1), first_pass(me, k + 1, true, base, Reach::kUnreached);
       waited += law_->receive_owed_forces(ctx, Reach::kReached);
       if (first_thread) {
-        // No force reaches a base grain across the ranges' borders (base grains are not
-        // partners): their forces are complete once the threads holding them are through their rows.
-        const double from = omp_get_wtime();
-        for (int t = 1; t < threads && contacts_.thread_first[static_cast<std::size_t>(t)] < g.prescribed; ++t)
-          base_rows_done_.wait_for(t, base_rows_done_.posted(0));
-        waited += omp_get_wtime() - from;
+        // The base grains' forces are their rows' alone (base grains are not partners), and
+        // receive_owed_forces has waited for every thread to be through its base rows.
         sum_base_force();
         const double now = omp_get_wtime();
         team_.record(now - step_started, g.size());

@@ -127,6 +127,10 @@ struct ContactList {
   // them; partition() sizes them to the pair work and to how fast each thread got through its
   // share since the last partition.
   std::vector<std::size_t> thread_first{0, 0};
+  // Each thread's base grains [base_first[t], base_first[t+1]), whose rows it computes: those whose
+  // partners lie mostly in its range, so that the grains resting on the base are read by the core
+  // that moves them (contact_loop.hpp). Set by partition().
+  std::vector<std::size_t> base_first{0, 0};
   struct alignas(64) ThreadShare {  // one cache line apart, so that threads do not share one
     std::vector<Crossing<D>> owed;  // forces on later threads' grains, in evaluation order (contact_loop.hpp)
     // Its base grains' forces on their partners, in evaluation order, one list per

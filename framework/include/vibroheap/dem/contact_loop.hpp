@@ -151,7 +151,7 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
       g.torque[i] = own_t;
     }
   };
-  sweep(lo, std::min(hi, nb), [&](std::size_t j, const Vec<D>& f, const Spin<D>& m) {
+  sweep(c.base_first[static_cast<std::size_t>(me)], c.base_first[static_cast<std::size_t>(me) + 1], [&](std::size_t j, const Vec<D>& f, const Spin<D>& m) {
     share.base_owed[c.receiver[j]].push_back({static_cast<std::uint32_t>(j), f, m});
   });
   ctx.base_rows_done.post(me);
@@ -214,9 +214,9 @@ double receive_owed_forces(ForceContext<D>& ctx, Reach part) {
       wait_for(ctx.loops_done, t);
       detail::add_owed(g, c.threads[static_cast<std::size_t>(t)].owed, [&](std::uint32_t j) { return j >= lo && j < hi; });
     }
-  // Base grains hold the lowest indices: only this thread and earlier ones have base rows.
-  for (int t = me; t >= 0; --t) {
-    if (t < me) wait_for(ctx.base_rows_done, t);
+  // Every thread may hold base rows (ContactList::base_first); later threads hold higher indices.
+  for (int t = omp_get_num_threads() - 1; t >= 0; --t) {
+    if (t != me) wait_for(ctx.base_rows_done, t);
     detail::add_owed(g, c.threads[static_cast<std::size_t>(t)].base_owed[ContactList<D>::receiver_of(me, part)],
                      [](std::uint32_t) { return true; });
   }
