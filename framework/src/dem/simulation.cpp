@@ -287,14 +287,14 @@ void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, c
 // The steps of one region. Each step, the threads meet once, after the first pass (every grain
 // has moved: the list is checked and rebuilt, grains that left are removed). After its pair loop
 // each thread does the closing kick of its grains together with the next step's kick and drift
-// (first_pass), first of the grains that no earlier thread's free grains reach (once the threads
-// holding base grains are through those rows, which come first); then it waits for the earlier
-// threads' loops to end, adds the forces they owe its grains (receive_owed_forces) and moves the
-// rest. So a thread never waits for a later one within a step, and the ranges are
-// balanced on each thread's time at work, loop and pass together. The region's first thread
-// meanwhile closes the step's books (the base force, the team's timing, after_step). What it
-// decides there (a team change, a new partition, a failure) every thread reads after the next
-// meeting point, so that all take the same branches.
+// (first_pass), first of the grains that no earlier thread's free grains reach (once every thread
+// is through its base grains' rows, which come first); then it waits for the earlier threads'
+// loops to end, adds the forces they owe its grains (receive_owed_forces) and moves the rest. So
+// within a step a thread waits for a later one only until that one is through its base rows,
+// early in its loop, and the ranges are balanced on each thread's time at work, loop and pass
+// together. The region's first thread meanwhile closes the step's books (the base force, the
+// team's timing, after_step). What it decides there (a team change, a new partition, a failure)
+// every thread reads after the next meeting point, so that all take the same branches.
 template <int D>
 std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<void()>& after_step) {
   Grains<D>& g = grains_;

@@ -99,9 +99,10 @@ template <int D, class Law, class Body>
 // contiguous range of grains (ContactList::thread_first) and adds the partner forces that stay in
 // its range at once; those for a later thread's grains go into its list of owed forces, which the
 // owner adds once the loop is over (receive_owed_forces), threads in decreasing order. The base
-// grains' rows come first in their thread's loop, since the grains resting on them lie all over
-// the later ranges, which can then move them early; their partner forces wait in a list of their
-// own (ThreadShare::base_owed) and are added after the others. Either way the sums run in the
+// grains, the grains resting on which lie in every range, are shared out by where their partners
+// lie (ContactList::base_first) and their rows come first in each thread's loop, so that the
+// other threads can move those partners early; their partner forces wait in lists of their own
+// (ThreadShare::base_owed) and are added after the others. Either way the sums run in the
 // very sequence one thread would use: forces are bitwise identical for 1 and N threads, and the
 // only extra work is at the ranges' borders. Called by every thread of the simulation's parallel
 // region (DemSimulation::run_team), or by one thread outside any region.
@@ -194,9 +195,9 @@ void add_owed(Grains<D>& g, const std::vector<Crossing<D>>& owed, Wanted&& wante
 
 // Completes the forces of this thread's grains after compute_contact_forces, in two parts. Those
 // that no earlier thread's free grains reach (kUnreached) get the base grains' partner forces once
-// the threads holding base grains are through their rows; the others (ContactList::receiver) get
-// the forces earlier threads' loops owe them once those loops are over, and then the base
-// grains'. Lists are added threads in decreasing order. Returns the seconds it waited.
+// every thread is through its base rows; the others (ContactList::receiver) get the forces
+// earlier threads' loops owe them once those loops are over, and then the base grains'. Lists are
+// added threads in decreasing order. Returns the seconds it waited.
 template <int D>
 double receive_owed_forces(ForceContext<D>& ctx, Reach part) {
   const int me = omp_get_thread_num();
