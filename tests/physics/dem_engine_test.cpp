@@ -148,6 +148,8 @@ TEST(DemDeterminism, OneTwoAndThreeThreadsAreBitwiseEqual) {
   // the last step depends on the trajectory: 9 in one build of the engine, more in others).
   EXPECT_GT(two.contacts().threads[0].owed.size(), 0u);
   EXPECT_GT(three.contacts().threads[1].owed.size(), 0u);
+  // So must the grains moved only after an earlier thread's loop.
+  EXPECT_GT(two.contacts().threads[1].reached.size(), 0u);
   for (const auto* other : {&two, &three, &again}) {
     ASSERT_EQ(one.grains().size(), other->grains().size());
     EXPECT_TRUE(one.grains().position == other->grains().position);
@@ -477,6 +479,13 @@ TEST(DemOrder, ResortingRunsAreBitwiseTheSameForAnyNumberOfThreads) {
   ASSERT_GT(one.contacts().builds, 10);
   std::vector<std::int64_t> ids(one.grains().id.begin() + static_cast<std::ptrdiff_t>(one.grains().prescribed), one.grains().id.end());
   EXPECT_FALSE(std::is_sorted(ids.begin(), ids.end()));  // the order did change
+  // Sorted along x, each thread's range is a slab standing on its own part of the base: the base
+  // rows are shared out, and their forces reach partners of either thread.
+  for (const auto* sim : {&two, &three}) {
+    const auto& base_first = sim->contacts().base_first;
+    EXPECT_GT(base_first[1], 0u);
+    EXPECT_LT(base_first[1], sim->grains().prescribed);
+  }
   for (const auto* other : {&two, &three}) {
     EXPECT_TRUE(one.grains().id == other->grains().id);
     EXPECT_TRUE(one.grains().position == other->grains().position);

@@ -220,9 +220,6 @@ void ContactList<D>::partition(std::size_t team, std::size_t prescribed) {
   }
   threads[t].work = total - last_border_work;
   for (ThreadShare& s : threads) s.seconds = 0;
-  // A pair (i, j) has j > i: only pairs of an earlier range reach into a later one. The base
-  // grains' rows are not counted (their thread is through them first, contact_loop.hpp); base
-  // grains are never partners, so every reached grain is free.
   // A base grain goes to the thread that owns its first partner; the shares stay contiguous (the
   // base grains' contributions are summed in index order, threads in decreasing order), counted as
   // if the owners rose with the index, which they do where the base lies in cell order.
@@ -240,6 +237,10 @@ void ContactList<D>::partition(std::size_t team, std::size_t prescribed) {
     std::fill(receiver.begin() + static_cast<std::ptrdiff_t>(thread_first[r]), receiver.begin() + static_cast<std::ptrdiff_t>(thread_first[r + 1]),
               receiver_of(static_cast<int>(r), Reach::kUnreached));
   }
+  // A pair (i, j) has j > i: only free grains of an earlier range reach into a later one. The
+  // base grains' rows are not counted (they come first in each thread's loop, and every thread
+  // waits for all of them, contact_loop.hpp); base grains are never partners, so every reached
+  // grain is free.
   std::size_t range = 0;
   for (std::size_t i = prescribed; i < thread_first[team - 1]; ++i) {
     while (i >= thread_first[range + 1]) ++range;
