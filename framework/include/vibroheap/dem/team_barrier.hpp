@@ -5,9 +5,9 @@
 // else) libgomp's `#pragma omp barrier` costs 1.4 µs, also with OMP_WAIT_POLICY=active, and a
 // parallel region opened and closed 3.2 µs, against 0.3-0.4 µs for this barrier: a counter and a
 // generation on cache lines of their own. A step of the 2D bench heap (3691 grains) on two threads
-// takes 69-74 µs (`dem_bench HEAP --steps 20000 --threads 2 --fixed-team`) and meets once. A
-// waiting thread spins for a bounded time (kSpin) and then sleeps in the kernel
-// (std::atomic::wait), so that a thread whose partner was descheduled for a time slice (another
+// takes about 64 µs (`dem_bench HEAP --steps 20000 --threads 2 --fixed-team`: 1.27-1.29 s on
+// ee276f1) and meets once. A waiting thread spins for a bounded time (kSpin) and then sleeps in
+// the kernel (std::atomic::wait), so that a thread whose partner was descheduled for a time slice (another
 // process on its core) hands its core back instead of burning it.
 // The memory effects are those of an OpenMP barrier for the data the threads share: everything a
 // thread wrote before it arrived is visible to every thread after it leaves.
