@@ -171,7 +171,9 @@ template <int D>
 void ContactList<D>::partition(std::size_t team, std::size_t prescribed) {
   const std::size_t n = first.size() - 1;
   // Work of grain i in units of one distance check: its candidate pairs, the force of those that
-  // touch (~8 checks each on the 3D bench heap) and the grain's own update (~2).
+  // touch (~8 checks each on the 3D bench heap) and the grain's own update (~2). A base grain's
+  // rows are counted in the first range although base_first (below) shares them out: the measured
+  // speeds (ThreadShare::seconds) correct the shares within the first few partitions.
   auto work = [&](std::size_t i) {
     double w = 2;
     for (std::size_t p = first[i]; p < first[i + 1]; ++p) w += 1 + 8 * in_contact[p];
