@@ -334,17 +334,20 @@ TEST(DemNeighbours, TheListHoldsEveryPairWithinTheSkinOnce) {
 }
 
 // The list is rebuilt only when the two largest displacements since the last build (measured
-// from the base's own) add up to the skin, and after grains leave: at every step, every pair that
-// touches, found by testing all pairs, must be in the list.
+// from the base's own) add up to the skin; grains that leave are dropped from it without a build
+// (ContactList::drop_grains): at every step, every pair that touches, found by testing all pairs,
+// must be in the list.
 TEST(DemNeighbours, NoTouchingPairIsMissingFromTheList) {
   const Registry registry = make_registry();
   const auto excitation = testing::make_plugin<Excitation>(registry, PluginKind::kExcitation, "type = \"sinusoidal\"\n");
   const ContactKernel<LinearSpringDashpot> kernel(thesis_law());
   // The small heap's triangle on half its base: its flanks slide off the edges and are removed.
   auto sim = small_heap(kernel, *excitation, 1, 0, 0.3, 10);
-  std::size_t checked = 0, removed_seen = 0;
+  std::size_t checked = 0, removed_seen = 0, dropped_without_build = 0;
   for (int k = 0; k < 4000; ++k) {
+    const std::int64_t builds = sim.contacts().builds, removed = sim.clock().removed;
     sim.step();
+    dropped_without_build += sim.clock().removed > removed && sim.contacts().builds == builds;
     const Grains<2>& g = sim.grains();
     const ContactList<2>& c = sim.contacts();
     for (std::size_t i = 0; i < g.size(); ++i)
@@ -359,7 +362,8 @@ TEST(DemNeighbours, NoTouchingPairIsMissingFromTheList) {
     removed_seen = static_cast<std::size_t>(sim.clock().removed);
   }
   EXPECT_GT(checked, 100000u);
-  EXPECT_GT(removed_seen, 0u);  // grains left, and the list was rebuilt without them
+  EXPECT_GT(removed_seen, 0u);  // grains left
+  EXPECT_GT(dropped_without_build, 0u);  // and the list went on without them
 }
 
 // One grain flying at another at rest: a pair missing from the list can touch only once its two

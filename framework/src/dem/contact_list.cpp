@@ -168,6 +168,46 @@ void ContactList<D>::build(const Grains<D>& g, const std::vector<std::int64_t>* 
 }
 
 template <int D>
+void ContactList<D>::drop_grains(const std::vector<std::int64_t>& new_to_old) {
+  const std::size_t n = new_to_old.size(), old_n = first.size() - 1;
+  old_to_new_.assign(old_n, -1);
+  for (std::size_t k = 0; k < n; ++k) old_to_new_[static_cast<std::size_t>(new_to_old[k])] = static_cast<std::int64_t>(k);
+  // In place, front to back: grain k's row and fields come from old index new_to_old[k] ≥ k, whose
+  // row bounds are read before first[k] is overwritten.
+  std::uint32_t out = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto old = static_cast<std::size_t>(new_to_old[k]);
+    const std::uint32_t begin = first[old], end = first[old + 1];
+    first[k] = out;
+    for (std::uint32_t p = begin; p < end; ++p) {
+      const std::int64_t j = old_to_new_[partner[p]];
+      if (j < 0) continue;
+      partner[out] = static_cast<std::uint32_t>(j);
+      history[out] = history[p];
+      in_contact[out] = in_contact[p];
+      ++out;
+    }
+    built_at[k] = built_at[old];
+    receiver[k] = receiver[old];
+  }
+  first[n] = out;
+  first.resize(n + 1);
+  partner.resize(out);
+  history.resize(out);
+  in_contact.resize(out);
+  built_at.resize(n);
+  receiver.resize(n);
+  for (std::size_t& border : thread_first)
+    border = static_cast<std::size_t>(std::lower_bound(new_to_old.begin(), new_to_old.end(), static_cast<std::int64_t>(border)) - new_to_old.begin());
+  for (ThreadShare& t : threads) {
+    std::size_t kept = 0;
+    for (const std::uint32_t j : t.reached)
+      if (const std::int64_t k = old_to_new_[j]; k >= 0) t.reached[kept++] = static_cast<std::uint32_t>(k);
+    t.reached.resize(kept);
+  }
+}
+
+template <int D>
 void ContactList<D>::partition(std::size_t team, std::size_t prescribed) {
   const std::size_t n = first.size() - 1;
   // Work of grain i in units of one distance check: its candidate pairs, the force of those that

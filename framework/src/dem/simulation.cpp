@@ -358,7 +358,8 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
       // touch only once its two grains have moved by more than the skin together, which the two
       // largest displacements bound (LAMMPS's "check yes" asks this of each grain alone, half the
       // skin apiece).
-      const bool rebuild = below || std::sqrt(top) + std::sqrt(second) > contacts_.skin;
+      // Grains that left need no build: the list drops them (ContactList::drop_grains).
+      const bool rebuild = std::sqrt(top) + std::sqrt(second) > contacts_.skin;
       const bool resort = rebuild && g.size() >= settings_.resort_min_grains && settings_.resort_every_builds > 0 &&
                           (contacts_.builds + 1) % settings_.resort_every_builds == 0;
       if (below || resort) {
@@ -372,6 +373,7 @@ std::int64_t DemSimulation<D>::run_team(std::int64_t steps, const std::function<
                 for (std::int64_t& q : order) q = removal_map_[static_cast<std::size_t>(q)];
               removal_map_ = std::move(order);
             }
+            if (below && !rebuild) contacts_.drop_grains(removal_map_);
           } catch (...) {
             failure = std::current_exception();
           }

@@ -173,6 +173,7 @@ struct ContactList {
     std::vector<Vec<D>> history;
   };
   std::vector<BuildChunk> chunks_;
+  std::vector<std::int64_t> old_to_new_;  // scratch of drop_grains()
 
   std::size_t pairs() const { return partner.size(); }
   std::size_t touching() const;
@@ -180,6 +181,12 @@ struct ContactList {
   // Rebuilds from the current positions. `new_to_old[k]` is grain k's index in the previous list
   // (after a compaction; null: unchanged); the history of pairs that survive is copied over.
   void build(const Grains<D>& grains, const std::vector<std::int64_t>* new_to_old = nullptr);
+  // Follows Grains::compact without a new search: drops the pairs and rows of the grains that
+  // left and re-indexes the rest (`new_to_old`, increasing), in the order they had. The list stays
+  // valid until the next displacement check asks for a build: the grains that remain keep their
+  // positions at the build, and a pair missing from it is still one that was farther apart than
+  // the skin then. The thread ranges keep their borders between the same grains.
+  void drop_grains(const std::vector<std::int64_t>& new_to_old);
   // Sets in_contact from the histories (after a checkpoint).
   void mark_touching();
   // Throws a runtime Error naming the first grain whose position is not finite.
