@@ -223,17 +223,14 @@ void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, c
     return d2;
   };
   // The free grains of [from_grain, to_grain).
+  // Vectorised blocks: 11-15 % faster than ranking as it goes for a 3D heap; for a 2D one 8 %
+  // slower on the two-lane machine of bench/README.md item 8 and 3-5 % faster on the AVX-512 one
+  // (item 19).
   auto kick_free = [&](std::size_t from_grain, std::size_t to_grain, auto owed) {
-    // Vectorised blocks are 11-15 % faster for a 3D heap and 8 % slower for a 2D one on two
-    // threads (bench/README.md), so 2D ranks as it goes.
-    if constexpr (D == 3) {
-      in_blocks(from_grain, to_grain, [&](std::size_t from, std::size_t to) {
+    in_blocks(from_grain, to_grain, [&](std::size_t from, std::size_t to) {
 #pragma GCC ivdep
-        for (std::size_t k = from; k < to; ++k) moved2[k - from] = kick_and_drift(k, owed);
-      });
-    } else {
-      for (std::size_t k = from_grain; k < to_grain; ++k) rank(kick_and_drift(k, owed));
-    }
+      for (std::size_t k = from; k < to; ++k) moved2[k - from] = kick_and_drift(k, owed);
+    });
   };
   const std::vector<std::uint32_t>& reached = contacts_.threads[static_cast<std::size_t>(thread)].reached;
   auto pass = [&](auto owed) {
