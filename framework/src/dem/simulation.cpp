@@ -224,7 +224,7 @@ void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, c
   };
   // The free grains of [from_grain, to_grain).
   // Vectorised blocks: 11-15 % faster than ranking as it goes for a 3D heap; for a 2D one 8 %
-  // slower on the two-lane machine of bench/README.md item 8 and 3-5 % faster on the AVX-512 one
+  // slower on the two-lane machine of bench/README.md item 8 and 3-7 % faster on the AVX-512 one
   // (item 19).
   auto kick_free = [&](std::size_t from_grain, std::size_t to_grain, auto owed) {
     in_blocks(from_grain, to_grain, [&](std::size_t from, std::size_t to) {
