@@ -282,7 +282,7 @@ void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, c
 }
 
 // The steps of one region. Each step, the threads meet once, after the first pass (every grain
-// has moved: the list is checked and rebuilt, grains that left are removed). After its pair loop
+// has moved: the list is checked and rebuilt if needed, grains that left are dropped). After its pair loop
 // each thread does the closing kick of its grains together with the next step's kick and drift
 // (first_pass), first of the grains that no earlier thread's free grains reach (once every thread
 // is through its base grains' rows, which come first); then it waits for the earlier threads'
