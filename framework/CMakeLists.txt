@@ -61,9 +61,13 @@ target_link_libraries(vibroheap_framework PUBLIC OpenMP::OpenMP_CXX nlohmann_jso
 # vectorises, with a scalar remainder; where it fuses a multiply and an add differs between the
 # two, so a grain's bits would depend on where its thread's range ends, and the borders follow
 # the threads' measured speed (1 ulp in v once a trial rebuild schedule moved a border onto such a
-# grain, DemDeterminism.OneTwoAndThreeThreadsAreBitwiseEqual). No contraction there; the
-# contact loop (contact_loop.hpp, compiled in the law plugins) keeps its FMAs.
+# grain, DemDeterminism.OneTwoAndThreeThreadsAreBitwiseEqual). No contraction there.
 set_source_files_properties(src/dem/simulation.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The same holds for the contact loop (contact_loop.hpp), whose pair forces are computed in vector
+# lanes a block of pairs at a time, with a remainder whose size follows the thread ranges: no
+# contraction wherever it is compiled (the law plugins, the tests that build kernels).
+add_library(vibroheap_contact_loop INTERFACE)
+target_compile_options(vibroheap_contact_loop INTERFACE -ffp-contract=off)
 
 # Plugin folders: every .cpp is compiled, so a new plugin is its file plus one line in register.cpp.
 file(GLOB excitation_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/excitations/*.cpp)
@@ -80,7 +84,7 @@ add_library(vibroheap_measurements ${measurement_sources})
 target_link_libraries(vibroheap_measurements PUBLIC vibroheap_framework)
 # A measurement's bits must not depend on where the compiler fuses a multiply and an add (W'_vib's
 # running sum was rounded differently once it moved into its own file): no contraction here. The
-# measurements are not the hot loop; the contact loop keeps its FMAs.
+# measurements are not the hot loop.
 target_compile_options(vibroheap_measurements PRIVATE -ffp-contract=off)
 
 file(GLOB analysis_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/analyses/*.cpp)

@@ -38,7 +38,7 @@ vibroheap_test(lammps_tests
 vibroheap_test(physics_tests
   SOURCES physics/dem_contact_test.cpp physics/dem_engine_test.cpp physics/dem_measurement_test.cpp
           ${CMAKE_SOURCE_DIR}/docs/examples/centre_of_mass.cpp
-  LIBS vibroheap_plugins)
+  LIBS vibroheap_plugins vibroheap_contact_loop)
 
 # Issue 13: seeded mutations of every input, fed to validate, analyze, fit, plot and resume inside
 # one process (tests/fuzz/fuzz.py, fuzz_runner.cpp); the longer run is bench/fuzz.sh N.

@@ -23,6 +23,10 @@ namespace fs = std::filesystem;
 
 // The reduced heap of cli_fixture.hpp, checkpointed every 2500 steps for the kill/resume tests.
 const std::string kReduced = kReducedDemHeap2d + " --set checkpoint_steps=2500 --no-plot --quiet";
+// The interruption tests signal a run up to 300 ms after its first checkpoint: with six times the
+// reduced run's vibration it goes on for 0.96 s after that on an idle machine (the reduced one
+// 0.42 s, too close once the pair forces were vectorised), so that the signal lands inside it.
+const std::string kInterrupted = kReduced + " --set vibration_time=0.6";
 
 int python(const std::string& script, const std::string& args) {
   const std::string cmd = "'" VIBROHEAP_TEST_PYTHON "' '" VIBROHEAP_SOURCE_DIR "/tests/cli/" + script + "' " + args;
@@ -37,7 +41,7 @@ class DemHeap : public Cli {
     const pid_t pid = ::fork();
     if (pid == 0) {
       ::setpgid(0, 0);
-      const std::string cmd = "cd '" + dir_.string() + "' && exec '" VIBROHEAP_BINARY "' run " + kReduced + " --out " + out +
+      const std::string cmd = "cd '" + dir_.string() + "' && exec '" VIBROHEAP_BINARY "' run " + kInterrupted + " --out " + out +
                               " >" + out + ".out 2>" + out + ".err";
       ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
@@ -64,9 +68,8 @@ class DemHeap : public Cli {
 };
 
 TEST_F(DemHeap, KilledRunResumesToTheSameBits) {
-  ASSERT_EQ(run("run " + kReduced + " --out whole").code, 0);
+  ASSERT_EQ(run("run " + kInterrupted + " --out whole").code, 0);
   std::random_device seed;
-  // The reduced run lasts about a second after its first checkpoint on one thread.
   const int delay_ms = std::uniform_int_distribution<int>(0, 300)(seed);
   const pid_t pid = start("killed");
   wait_for_checkpoint("killed", std::chrono::milliseconds(delay_ms));
@@ -82,7 +85,7 @@ TEST_F(DemHeap, KilledRunResumesToTheSameBits) {
 }
 
 TEST_F(DemHeap, InterruptWritesACheckpointAndResumeFinishes) {
-  ASSERT_EQ(run("run " + kReduced + " --out whole").code, 0);
+  ASSERT_EQ(run("run " + kInterrupted + " --out whole").code, 0);
   const pid_t pid = start("stopped");
   wait_for_checkpoint("stopped", std::chrono::milliseconds(200));
   ::kill(-pid, SIGINT);

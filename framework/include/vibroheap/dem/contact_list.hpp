@@ -136,11 +136,35 @@ struct ContactList {
     // Its base grains' forces on their partners, in evaluation order, one list per
     // ContactList::receiver of the partner (so that each thread reads only its own entries).
     std::vector<std::vector<Crossing<D>>> base_owed;
-    struct Hit {
-      std::uint32_t pair;
-      double dist2;  // |r_ij|² from the touch test: the force's root starts from it without reloading x_j
+    // Scratch of the pair loop: the touching pairs of a block of its grains and, one array per
+    // quantity (`column`), what their forces need from the touch test and what they give, so that
+    // the forces are computed side by side in vector lanes (contact_loop.hpp). Grows to the
+    // largest block and stays.
+    struct PairBatch {
+      static constexpr int kSpin = D == 2 ? 1 : 3;
+      enum Column : int {
+        kDistance2 = 0,              // |r_ij|² from the touch test
+        kHistory,                    // the new u_ij, D columns
+        kForce = kHistory + D,       // the force on i, D columns
+        kMoment = kForce + D,        // n_ij × f_t, kSpin columns
+        kOverlap = kMoment + kSpin,  // δ_ij
+        kColumns
+      };
+      std::size_t capacity = 0;
+      std::vector<std::uint32_t> pair, grain;  // the touching pairs (i, partner[pair]) in loop order
+      std::vector<double> values;              // column c holds values[c · capacity ...]
+      double* column(int c) { return values.data() + static_cast<std::size_t>(c) * capacity; }
+      // An odd number of 8-value lines per column: no two columns lie a multiple of 4 KiB apart,
+      // which would make the loads of one wait on the stores of another.
+      void fit(std::size_t pairs) {
+        if (pairs <= capacity) return;
+        capacity = (std::max(pairs, 2 * capacity) + 15) / 16 * 16 + 8;
+        pair.resize(capacity);
+        grain.resize(capacity);
+        values.resize(static_cast<std::size_t>(kColumns) * capacity);
+      }
     };
-    std::vector<Hit> hits;          // scratch: one grain's touching pairs
+    PairBatch batch;
     // Its grains that earlier threads' free grains' pairs reach, in index order (set by partition()).
     std::vector<std::uint32_t> reached;
     double seconds = 0;             // time at work in the steps (pair loop and pass, not waiting) since the last partition

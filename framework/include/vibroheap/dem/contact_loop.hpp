@@ -17,76 +17,115 @@ inline Spin<D> lever(double radius, const Spin<D>& moment) {
   return -radius * moment;  // T_i = −(d_i/2) n_ij × f_t (4.7)
 }
 
-// Grain i's fields, loaded once for all of its pairs.
 template <int D>
-struct Home {
-  Vec<D> x, v;
-  Spin<D> w;
-  double r, inv_m;
-};
+using PairBatch = typename ContactList<D>::ThreadShare::PairBatch;
 
-// Pair (i, j) when their centres are closer than r_i + r_j: the force on i and n_ij × f_t.
-template <int D, class Law>
-[[gnu::always_inline]] inline void touching_pair(const Law& law, const Home<D>& a, const Grains<D>& g, std::size_t j,
-                                                 const Vec<D>& r_ij, double dist2, double reach, Vec<D>& u, double dt,
-                                                 Vec<D>& force, Spin<D>& moment, double& overlap, double& smaller) {
-  // 1/|r| as |r|·(1/|r|²): the divide starts with the root instead of waiting for it. A contact's
-  // force is one long chain of dependent operations, and its length is what the loop waits on.
-  const double dist = std::sqrt(dist2), inv_dist2 = 1.0 / dist2;
-  ContactGeometry<D> geo;
-  geo.normal = r_ij * (dist * inv_dist2);
-  geo.overlap = reach - dist;
-  const Vec<D> v_ij = a.v - g.velocity[j];
-  geo.normal_velocity = dot(v_ij, geo.normal);
-  geo.tangential_velocity = v_ij - geo.normal_velocity * geo.normal - cross(a.r * a.w + g.radius[j] * g.omega[j], geo.normal);
-  if constexpr (Law::kUsesEffectiveProperties) {
-    geo.effective_mass = 1.0 / (a.inv_m + g.inv_mass[j]);
-    geo.effective_radius = a.r * g.radius[j] / reach;
+// Finds the touching pairs of grains [lo, hi), visited from the last, and lists them in the batch
+// in that order (each grain's pairs in list order), with |r_ij|² from the test. Which candidates
+// touch is found without branches (it is close to random in a dense heap, where mispredicted
+// jumps would cost more than the arithmetic): every candidate is written and the count advanced
+// by the test's result. Clears the history of pairs that stopped touching. Returns the count.
+template <int D>
+[[gnu::always_inline]] inline std::size_t find_touching(const Grains<D>& g, ContactList<D>& c, std::size_t from,
+                                                        std::size_t lo, std::size_t hi, PairBatch<D>& b) {
+  b.fit(c.first[hi] - c.first[lo]);
+  double* const dist2_of = b.column(PairBatch<D>::kDistance2);
+  std::uint32_t* const pair = b.pair.data();
+  std::uint32_t* const grain = b.grain.data();
+  // Raw pointers in locals: a store to in_contact (bytes, which may alias anything) would
+  // otherwise make every vector's data pointer be loaded again.
+  const std::uint32_t* const first = c.first.data();
+  const std::uint32_t* const partner = c.partner.data();
+  std::uint8_t* const in_contact = c.in_contact.data();
+  Vec<D>* const history = c.history.data();
+  const Vec<D>* const position = g.position.data();
+  const double* const radius = g.radius.data();
+  const std::size_t nb = g.prescribed;
+  std::size_t n = 0;
+  for (std::size_t i = hi; i-- > lo;) {
+    // Only the touching pairs read their history, a few scattered lines that the hardware does not
+    // fetch ahead: those of the grain visited a few grains later are asked for now.
+    constexpr std::size_t kAhead = 4;
+    if (i >= from + kAhead) {  // `from`: the sweep's first grain, below this block
+      const std::uint32_t ahead = first[i - kAhead], ahead_end = first[i - kAhead + 1];
+      if (ahead_end > ahead) {
+        __builtin_prefetch(&history[ahead]);
+        __builtin_prefetch(&history[ahead_end - 1]);
+      }
+      // A base grain's partners, the grains resting on it, lie far apart in the arrays: their
+      // positions and radii are asked for ahead as well (bench/README.md item 15).
+      if (i - kAhead < nb)
+        for (std::uint32_t p = ahead; p < ahead_end; ++p) {
+          __builtin_prefetch(&position[partner[p]]);
+          __builtin_prefetch(&radius[partner[p]]);
+        }
+    }
+    const Vec<D> x = position[i];
+    const double r = radius[i];
+    for (std::uint32_t p = first[i], end = first[i + 1]; p < end; ++p) {
+      const std::size_t j = partner[p];
+      const double reach = r + radius[j], dist2 = norm2(x - position[j]);
+      const bool touches = dist2 < reach * reach;
+      pair[n] = p;
+      grain[n] = static_cast<std::uint32_t>(i);
+      dist2_of[n] = dist2;
+      n += touches;
+      // A contact that just opened loses its spring; the flag keeps the other pairs' histories out
+      // of the cache.
+      if (in_contact[p] > touches) history[p] = Vec<D>{};
+      in_contact[p] = touches;
+    }
   }
-  // Keep u on the current tangent plane: the discrete form of the correction term of (4.5).
-  u -= dot(u, geo.normal) * geo.normal;
-  const ContactForce<D> f = law.force(geo, u, dt);
-  force = f.normal * geo.normal + f.tangential;
-  moment = cross(geo.normal, f.tangential);
-  overlap = geo.overlap;
-  smaller = a.r < g.radius[j] ? a.r : g.radius[j];
+  return n;
 }
 
-// Runs `body(p, j, force, moment)` for every touching pair of grain i, in list order; clears the
-// history of pairs that stopped touching. Which candidates touch is found first without branches
-// (it is close to random in a dense heap, where mispredicted jumps would cost more than the
-// arithmetic); `hits` is the calling thread's scratch.
-template <int D, class Law, class Body>
-[[gnu::always_inline]] inline void for_each_contact(const Law& law, const Grains<D>& g, ContactList<D>& c, std::size_t i,
-                                                    double dt, OverlapRecord& worst,
-                                                    std::vector<typename ContactList<D>::ThreadShare::Hit>& hits,
-                                                    Body&& body) {
-  const Home<D> a{g.position[i], g.velocity[i], g.omega[i], g.radius[i], g.inv_mass[i]};
-  const std::uint32_t begin = c.first[i], end = c.first[i + 1];
-  if (hits.size() < end - begin) hits.resize(2 * (end - begin));
-  std::size_t count = 0;
-  for (std::uint32_t p = begin; p < end; ++p) {
-    const std::size_t j = c.partner[p];
-    const double reach = a.r + g.radius[j], dist2 = norm2(a.x - g.position[j]);
-    const bool touches = dist2 < reach * reach;
-    hits[count] = {p, dist2};
-    count += touches;
-    // A contact that just opened loses its spring; the flag keeps the other pairs' histories out
-    // of the cache.
-    if (c.in_contact[p] > touches) c.history[p] = Vec<D>{};
-    c.in_contact[p] = touches;
-  }
-  for (std::size_t k = 0; k < count; ++k) {
-    const std::uint32_t p = hits[k].pair;
-    const std::size_t j = c.partner[p];
-    const Vec<D> r_ij = a.x - g.position[j];
-    const double reach = a.r + g.radius[j];
-    Vec<D> f;
-    Spin<D> m;
-    double overlap, smaller;
-    touching_pair(law, a, g, j, r_ij, hits[k].dist2, reach, c.history[p], dt, f, m, overlap, smaller);
-    if (worst.worse(overlap, smaller)) worst = {overlap, smaller, p};
-    body(p, j, f, m);
+// The forces of the batch's first n pairs, side by side in vector lanes (the grains' fields are
+// gathered by index): each pair's force on i, n_ij × f_t, overlap and new tangential displacement,
+// into the batch's columns. Every pair takes the same operations wherever it stands in the batch
+// (the contact loop is compiled without fused multiply-adds, which the vector body and its
+// remainder could place differently), so a pair's bits do not depend on where a thread's range
+// ends.
+template <int D, class Law>
+[[gnu::always_inline]] inline void batch_forces(const Law& law, const Grains<D>& g, const ContactList<D>& c,
+                                                PairBatch<D>& b, std::size_t n, double dt) {
+  using B = PairBatch<D>;
+  const std::size_t cap = b.capacity;
+  double* const out = b.values.data();
+  const std::uint32_t* const pair = b.pair.data();
+  const std::uint32_t* const grain = b.grain.data();
+#pragma GCC ivdep
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = grain[k], p = pair[k], j = c.partner[p];
+    const Vec<D> r_ij = g.position[i] - g.position[j], v_ij = g.velocity[i] - g.velocity[j];
+    Vec<D> u = c.history[p];
+    const double dist2 = out[B::kDistance2 * cap + k], reach = g.radius[i] + g.radius[j];
+    // 1/|r| as |r|·(1/|r|²): the divide starts with the root instead of waiting for it.
+    const double dist = std::sqrt(dist2), inv_dist2 = 1.0 / dist2;
+    ContactGeometry<D> geo;
+    geo.normal = r_ij * (dist * inv_dist2);
+    geo.overlap = reach - dist;
+    geo.normal_velocity = dot(v_ij, geo.normal);
+    geo.tangential_velocity =
+        v_ij - geo.normal_velocity * geo.normal - cross(g.radius[i] * g.omega[i] + g.radius[j] * g.omega[j], geo.normal);
+    if constexpr (Law::kUsesEffectiveProperties) {
+      geo.effective_mass = 1.0 / (g.inv_mass[i] + g.inv_mass[j]);
+      geo.effective_radius = g.radius[i] * g.radius[j] / reach;
+    }
+    // Keep u on the current tangent plane: the discrete form of the correction term of (4.5).
+    u -= dot(u, geo.normal) * geo.normal;
+    const ContactForce<D> f = law.force(geo, u, dt);
+    const Vec<D> force = f.normal * geo.normal + f.tangential;
+    const Spin<D> moment = cross(geo.normal, f.tangential);
+    for (int a = 0; a < D; ++a) {
+      out[(B::kForce + a) * cap + k] = force[a];
+      out[(B::kHistory + a) * cap + k] = u[a];
+    }
+    if constexpr (D == 2) {
+      out[B::kMoment * cap + k] = moment;
+    } else {
+      for (int a = 0; a < 3; ++a) out[(B::kMoment + a) * cap + k] = moment[a];
+    }
+    out[B::kOverlap * cap + k] = geo.overlap;
   }
 }
 
@@ -119,37 +158,49 @@ void compute_contact_forces(const Law& law, ForceContext<D>& ctx) {
   for (std::vector<Crossing<D>>& list : share.base_owed) list.clear();
   OverlapRecord worst;
   const std::size_t nb = g.prescribed, free_lo = std::max(lo, nb);
-  // Grains i in [from, to), from the last; `partner` adds grain i's partner force.
+  // Grains i in [from, to), from the last, a block at a time: the block's touching pairs are found
+  // and their forces computed side by side (detail::batch_forces), then added in the order of a
+  // grain-by-grain loop. `partner` adds grain i's partner force.
+  constexpr std::size_t kBlockGrains = 1024;  // bench/README.md item 20
+  detail::PairBatch<D>& b = share.batch;
+  using B = detail::PairBatch<D>;
   auto sweep = [&](std::size_t from, std::size_t to, auto&& partner) {
-    // Only the touching pairs read their history, a few scattered lines that the hardware does not
-    // fetch ahead: the histories of the grain visited a few grains later are asked for now.
-    constexpr std::size_t kAhead = 4;
-    for (std::size_t i = to; i-- > from;) {
-      if (i >= from + kAhead) {
-        const std::uint32_t ahead = c.first[i - kAhead], ahead_end = c.first[i - kAhead + 1];
-        if (ahead_end > ahead) {
-          __builtin_prefetch(&c.history[ahead]);
-          __builtin_prefetch(&c.history[ahead_end - 1]);
+    for (std::size_t top = to; top > from;) {
+      const std::size_t bottom = top - std::min(kBlockGrains, top - from);
+      const std::size_t n = detail::find_touching<D>(g, c, from, bottom, top, b);
+      detail::batch_forces<D>(law, g, c, b, n, dt);
+      // Each grain's force is the sum of its own pairs in list order, then its partners' in the
+      // order they come: set to zero first, as a grain-by-grain loop would start its sum.
+      Vec<D>* const force = g.force.data();
+      Spin<D>* const torque = g.torque.data();
+      const double* const radius = g.radius.data();
+      const std::uint32_t* const partners = c.partner.data();
+      Vec<D>* const history = c.history.data();
+      for (std::size_t i = bottom; i < top; ++i) force[i] = Vec<D>{}, torque[i] = Spin<D>{};
+      const std::size_t cap = b.capacity;
+      const double* const v = b.values.data();
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::uint32_t p = b.pair[k];
+        const std::size_t i = b.grain[k], j = partners[p];
+        Vec<D> f, u;
+        Spin<D> m;
+        for (int a = 0; a < D; ++a) {
+          f[a] = v[(B::kForce + a) * cap + k];
+          u[a] = v[(B::kHistory + a) * cap + k];
         }
-        // A base grain's partners, the grains resting on it, lie far apart in the arrays: their
-        // positions and radii are asked for ahead as well (bench/README.md item 15).
-        if (i - kAhead < nb)
-          for (std::uint32_t p = ahead; p < ahead_end; ++p) {
-            const std::uint32_t j = c.partner[p];
-            __builtin_prefetch(&g.position[j]);
-            __builtin_prefetch(&g.radius[j]);
-          }
-      }
-      Vec<D> own_f{};
-      Spin<D> own_t{};
-      const double r_i = g.radius[i];
-      detail::for_each_contact(law, g, c, i, dt, worst, share.hits, [&](std::size_t, std::size_t j, const Vec<D>& f, const Spin<D>& m) {
-        own_f += f;
-        own_t += detail::lever<D>(r_i, m);
+        if constexpr (D == 2) {
+          m = v[B::kMoment * cap + k];
+        } else {
+          for (int a = 0; a < 3; ++a) m[a] = v[(B::kMoment + a) * cap + k];
+        }
+        history[p] = u;
+        const double r_i = radius[i], overlap = v[B::kOverlap * cap + k], smaller = std::min(r_i, radius[j]);
+        if (worst.worse(overlap, smaller)) worst = {overlap, smaller, p};
+        force[i] += f;
+        torque[i] += detail::lever<D>(r_i, m);
         partner(j, f, m);
-      });
-      g.force[i] = own_f;
-      g.torque[i] = own_t;
+      }
+      top = bottom;
     }
   };
   sweep(c.base_first[static_cast<std::size_t>(me)], c.base_first[static_cast<std::size_t>(me) + 1], [&](std::size_t j, const Vec<D>& f, const Spin<D>& m) {
