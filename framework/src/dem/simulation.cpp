@@ -188,17 +188,27 @@ void DemSimulation<D>::first_pass(int thread, std::int64_t step, bool closing, c
     top = std::max(top, d2);
   };
   // A loop given to in_blocks vectorises over a block of grains and leaves the block's squared
-  // displacements in `moved2`, ranked after it in a short scalar pass (a running maximum inside
-  // the loop would keep the whole loop scalar). The loops go component by component: copies of
-  // a whole 2D vector keep the compiler from vectorising. The operations and their order are
-  // those of x = anchor + z(t), v += dt/2 (f/m + g), x += dt v and |x − x_built − s|².
-  constexpr std::size_t kBlock = 256;
+  // displacements in `moved2`, ranked after it (a running maximum inside the loop would keep the
+  // whole loop scalar): eight lanes each keep the two largest of theirs, which are ranked at the
+  // end, so that the ranking is not one chain of dependent maxima either. The loops go component
+  // by component: copies of a whole 2D vector keep the compiler from vectorising. The operations
+  // and their order are those of x = anchor + z(t), v += dt/2 (f/m + g), x += dt v and
+  // |x − x_built − s|².
+  constexpr std::size_t kBlock = 256, kLanes = 8;
   double moved2[kBlock];
   auto in_blocks = [&](std::size_t from_grain, std::size_t to_grain, auto&& block) {
     for (std::size_t from = from_grain; from < to_grain; from += kBlock) {
-      const std::size_t to = std::min(from + kBlock, to_grain);
+      const std::size_t to = std::min(from + kBlock, to_grain), count = to - from;
       block(from, to);
-      for (std::size_t q = 0; q < to - from; ++q) rank(moved2[q]);
+      double lane_top[kLanes] = {}, lane_second[kLanes] = {};  // displacements are ≥ 0
+      std::size_t q = 0;
+      for (; q + kLanes <= count; q += kLanes)
+        for (std::size_t l = 0; l < kLanes; ++l) {
+          lane_second[l] = std::max(lane_second[l], std::min(lane_top[l], moved2[q + l]));
+          lane_top[l] = std::max(lane_top[l], moved2[q + l]);
+        }
+      for (; q < count; ++q) rank(moved2[q]);
+      for (std::size_t l = 0; l < kLanes; ++l) rank(lane_top[l]), rank(lane_second[l]);
     }
   };
   int broken = result.broken, below = result.below;
