@@ -6,7 +6,10 @@
 //   ContactForce<D> force(const ContactGeometry<D>&, Vec<D>& u, double dt) const;
 //   double collision_time(double m_eff, double r_eff) const;
 // The registry hands out a ContactKernel<Law>: one virtual call per time step runs the whole
-// contact loop (contact_loop.hpp) with Law::force inlined; nothing is virtual per contact.
+// contact loop (contact_loop.hpp) with Law::force inlined; nothing is virtual per contact. The
+// loop computes a block of pairs' forces in vector lanes: a force() that is plain arithmetic,
+// std::sqrt and ifs that assign values (both shipped laws) vectorises; a call the compiler cannot
+// inline keeps that loop scalar, slower but with the same bits.
 #include <cstddef>
 #include <limits>
 #include <memory>
