@@ -16,7 +16,8 @@ import os
 import sys
 
 # Exit codes read by `vibroheap plot` (framework/src/study/run.cpp): 3 a Python module is missing,
-# 4 the run file cannot be read, 5 a figure names data the file does not hold.
+# 4 the run file cannot be read, 5 a figure names data the file does not hold, 6 a figure's name
+# is not a plain file name (a run file may come from someone else: docs/errors.md, "Security").
 try:
     import matplotlib
 
@@ -27,6 +28,11 @@ try:
 except ImportError as e:
     print(f"plot_figures.py: {e} (this Python is {sys.executable})", file=sys.stderr)
     sys.exit(3)
+
+import re  # noqa: E402
+
+# The rule of framework/src/io/output_paths.cpp: a name, never a path, so every figure lands in OUT_DIR.
+PLAIN_NAME = re.compile(r"[A-Za-z0-9_\-+=,~][A-Za-z0-9._\-+=,~]{0,119}")
 
 STYLES = {"line": dict(linestyle="-"), "dashed": dict(linestyle="--", linewidth=0.9),
           "points": dict(linestyle="none", marker="o", markersize=3)}
@@ -141,11 +147,20 @@ def main(argv):
         return 4
     try:
         specs = json.loads(spec.decode() if isinstance(spec, bytes) else spec)
+        if not isinstance(specs, list) or not all(isinstance(f, dict) for f in specs):
+            raise ValueError("/figures@spec is not a list of figures")
+        for f in specs:
+            name = f.get("name")
+            if not isinstance(name, str) or not PLAIN_NAME.fullmatch(name):
+                shown = ascii(name)[:80]
+                print(f"{run_file}: a figure's name {shown} is not a plain file name (letters, digits and . _ - + = , ~; "
+                      "no '/', no leading '.'): nothing is drawn", file=sys.stderr)
+                return 6
         draw_all(run_file, specs, out_dir, min(jobs, len(specs)))
     except KeyError as e:
         print(f"{run_file}: a figure names data the file does not hold ({e})", file=sys.stderr)
         return 5
-    except (OSError, ValueError) as e:
+    except (OSError, ValueError, TypeError, IndexError) as e:
         print(f"{run_file}: its data cannot be read ({e})", file=sys.stderr)
         return 4
     return 0

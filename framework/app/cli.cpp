@@ -110,6 +110,7 @@ Json plugin_json(const PluginInfo& info) {
     }
     if (p.default_value) j["default"] = value_json(*p.default_value);
     else if (!p.default_plugin.empty()) j["default"] = p.default_plugin;
+    else if (p.default_every_registered) j["default"] = p.default_str();
     else if (!p.default_plugins.empty()) j["default"] = p.default_plugins;
     else j["default"] = nullptr;
     if (p.type == ParamType::kChoice) j["choices"] = p.choices;
@@ -334,8 +335,10 @@ int run_cli(int argc, char** argv) {
   resume->add_option("--threads", threads, "most OpenMP threads (default: all cores; fewer run while they are faster; results do not depend on it)")->check(thread_range);
   resume->add_flag("--no-plot", no_plot, "write the HDF5 file only");
   double until = 0;
-  resume->add_option("--until", until, "lengthen a finished (or unfinished) run: vibrate on to vibration_time = T seconds")
-      ->check(CLI::PositiveNumber);
+  auto* until_option = resume->add_option("--until", until, "lengthen a finished (or unfinished) run: vibrate on to vibration_time = T seconds");
+  resume->add_option("--np", engine.ranks, "a LAMMPS run: MPI ranks (default 1; never taken from the run directory)")->check(CLI::Range(1, 10000000));
+  resume->add_option("--launcher", engine.launcher, "a LAMMPS run: how to start MPI, as for run (never taken from the run directory)");
+  resume->add_flag("--point", as_point, "the sweep that runs this point holds its directory's lock (how a sweep resumes its points)");
   resume->add_flag("-q,--quiet", quiet, "no progress output on stderr");
 
   std::string analyze_file_path, analyze_group = "/profiles/h";
@@ -383,6 +386,7 @@ int run_cli(int argc, char** argv) {
     options.threads = threads;  // to the engine itself: OpenMP read OMP_NUM_THREADS long before
     options.engine = engine;
     options.out_dir = std::move(dir);
+    options.directory_locked = as_point;
     return options;
   };
   auto report = [](const RunResult& result) {
@@ -402,9 +406,9 @@ int run_cli(int argc, char** argv) {
       StudyFile file = load_with_overrides(study_path, overrides);
       const EnsembleSpec ensemble = take_ensemble(file, sweeps);
       if (ensemble.sweeps()) {
-        const auto points = sweep_points(ensemble);
-        const auto configs = validate_points(file, points, registry);
-        std::printf("%s: valid sweep of %zu %s points\n", study_path.c_str(), points.size(), configs.front().type().c_str());
+        const std::size_t count = sweep_point_count(ensemble);
+        const std::string type = validate_points(file, ensemble, registry);
+        std::printf("%s: valid sweep of %zu %s points\n", study_path.c_str(), count, type.c_str());
         return 0;
       }
       const ParameterSet config = validate_study(file, registry);
@@ -453,6 +457,9 @@ int run_cli(int argc, char** argv) {
       if (export_group.empty()) throw Error(ErrorCategory::kUsage, "export csv FILE GROUP: give the group, e.g. /profiles/h");
       std::string name = export_group;
       std::replace(name.begin(), name.end(), '/', '_');
+      if (name.find_first_not_of('_') == std::string::npos)
+        throw Error(ErrorCategory::kUsage, "export csv FILE " + export_group + ": give one group of the file, not its root, e.g. "
+                                           "/profiles/h, /analysis/h, /fits/h/ndt, /observables/base_force");
       const std::filesystem::path out = export_out.empty() ? std::filesystem::path(name.substr(name.find_first_not_of('_')) + ".csv")
                                                            : std::filesystem::path(export_out);
       const std::size_t rows = export_csv(export_file, export_group, out);
@@ -477,17 +484,21 @@ int run_cli(int argc, char** argv) {
         options.quiet = quiet;
         options.plot = !no_plot;
         options.overwrite = overwrite;
+        options.engine = engine;
         if (!shard_text.empty()) {
           const auto slash = shard_text.find('/');
           try {
             if (slash == std::string::npos) throw std::invalid_argument("no slash");
+            // Digits only: stoul would read "-1" as the largest number.
+            if (shard_text.find_first_not_of("0123456789/") != std::string::npos) throw std::invalid_argument("not digits");
             std::size_t used = 0;
             options.shard = std::stoul(shard_text.substr(0, slash), &used);
             if (used != slash) throw std::invalid_argument("trailing");
             options.shards = std::stoul(shard_text.substr(slash + 1), &used);
             if (used != shard_text.size() - slash - 1) throw std::invalid_argument("trailing");
           } catch (const std::exception&) {
-            throw Error(ErrorCategory::kUsage, "--shard " + shard_text + ": expected I/N, e.g. --shard 0/4 (the first of four shards)");
+            throw Error(ErrorCategory::kUsage, "--shard " + shard_text + ": expected I/N with whole numbers 0 <= I < N, e.g. --shard 0/4 "
+                                               "(the first of four shards)");
           }
         }
         options.out_dir = out_dir.empty() ? default_out_dir(study_path, "sweep") : std::filesystem::path(out_dir);
@@ -512,7 +523,9 @@ int run_cli(int argc, char** argv) {
       std::istringstream lines(in.string_attribute("/study/texts", "overrides"));
       for (std::string line; std::getline(lines, line);)
         if (!line.empty()) apply_override(file, line);
-      if (until > 0) {
+      if (until_option->count() > 0 && !(std::isfinite(until) && until > 0))
+        throw Error(ErrorCategory::kUsage, "--until " + exact_number_str(until) + ": expected a finite time > 0 in seconds");
+      if (until_option->count() > 0) {
         const ParameterSet config = resolve_study(file, registry);
         if (!config.values().count("vibration_time"))
           throw Error(ErrorCategory::kUsage, "--until: a " + config.type() + " study has no vibration_time to lengthen");

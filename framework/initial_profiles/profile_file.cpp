@@ -7,6 +7,7 @@
 
 #include "vibroheap/continuum/initial_profile.hpp"
 #include "vibroheap/core/registry.hpp"
+#include "vibroheap/analysis/profile_sequence.hpp"
 #include "vibroheap/io/output_file.hpp"
 
 namespace vibroheap {
@@ -67,31 +68,29 @@ std::unique_ptr<InitialProfile> read_csv(const std::string& path, double unit_sc
 }
 
 std::unique_ptr<InitialProfile> read_run(const std::string& path, const ParameterSet& p) {
-  const InputFile in(path);
   const std::string g = p.text("group");
-  if (!in.exists(g + "/value") || !in.exists(g + "/r") || !in.exists(g + "/time")) {
-    std::vector<std::string> there;
-    if (in.exists("/profiles"))
-      for (const auto& name : in.members("/profiles")) there.push_back("/profiles/" + name);
-    fail(path, 0, 0, "has no profile sequence " + g + " ({time, r, value})",
-         {there.empty() ? "this run wrote no profiles" : "profiles in this file: " + join(there)});
+  {
+    const InputFile in(path);
+    if (!in.exists(g + "/value") || !in.exists(g + "/r") || !in.exists(g + "/time")) {
+      std::vector<std::string> there;
+      if (in.exists("/profiles"))
+        for (const auto& name : in.members("/profiles")) there.push_back("/profiles/" + name);
+      fail(path, 0, 0, "has no profile sequence " + g + " ({time, r, value})",
+           {there.empty() ? "this run wrote no profiles" : "profiles in this file: " + join(there)});
+    }
   }
-  std::vector<std::size_t> shape;
-  const std::vector<double> value = in.read_reals(g + "/value", &shape);
-  const std::vector<double> times = in.read_reals(g + "/time");
-  const std::vector<double> r = in.read_reals(g + "/r");
-  if (shape.size() != 2 || shape[0] != times.size() || shape[1] != r.size() || r.size() < 2)
-    fail(path, 0, 0, g + "/value is not a [time, r] table matching " + g + "/time and " + g + "/r");
-  std::size_t row = times.size() - 1;
+  // The one reader of profile sequences, with its checks (r >= 0 increasing, times increasing,
+  // finite h >= 0): a run file from someone else is data like a CSV.
+  const ProfileSequence seq = read_profiles_hdf5(path, g);
+  std::size_t row = seq.frames() - 1;
   if (p.has("time")) {
     const double t = p.real("time");
     row = 0;
-    for (std::size_t i = 1; i < times.size(); ++i)
-      if (std::abs(times[i] - t) < std::abs(times[row] - t)) row = i;
+    for (std::size_t i = 1; i < seq.frames(); ++i)
+      if (std::abs(seq.times[i] - t) < std::abs(seq.times[row] - t)) row = i;
   }
-  std::vector<double> h(value.begin() + static_cast<long>(row * r.size()),
-                        value.begin() + static_cast<long>((row + 1) * r.size()));
-  return std::make_unique<TabulatedProfile>(r, std::move(h));
+  const auto frame = seq.frame(row);
+  return std::make_unique<TabulatedProfile>(seq.r, std::vector<double>(frame.begin(), frame.end()));
 }
 
 }  // namespace

@@ -48,7 +48,7 @@ class Snapshots final : public Measurement {
     // XDMF next to the run file, for ParaView.
     dem::SnapshotLayout layout{setup_.dimension, n, t, {}, o.out.final_path().filename().string()};
     for (double c : all["snapshot/count"].data) layout.counts.push_back(static_cast<std::size_t>(c));
-    write_file_atomically(o.ctx.out_dir / "run.xdmf", dem::xdmf_text(layout));
+    o.ctx.companion_files.emplace_back("run.xdmf", dem::xdmf_text(layout));
   }
 
  private:

@@ -126,9 +126,8 @@ VIBROHEAP_PLUGIN(study, dem_heap) {
       .defaults(std::vector<double>{10.0, 20.0, 30.0}).share_as("positions");
   s.integer("depth_bins", "1", "depth bins of 1 d below the local surface").defaults(std::int64_t{40}).at_least(1);
   s.plugins("measurements", PluginKind::kMeasurement, "what is measured while the heap vibrates (`vibroheap list measurement`); "
-                                                      "leave out for all of them")
-      .default_plugins = {"surface_profile", "vibration_power", "potential_energy", "outflow", "kinetic_energy", "base_force",
-                          "depth_profiles", "snapshots"};
+                                                      "leave out for every registered one; a list names all that run")
+      .default_every_registered = true;
   s.integer("checkpoint_steps", "1", "checkpoint every this many steps (0: only by time and on SIGINT/SIGTERM)")
       .defaults(std::int64_t{0}).at_least(0);
   s.real("checkpoint_minutes", "min", "checkpoint at least this often in wall time (0: never by time)").defaults(10.0).at_least(0);

@@ -15,6 +15,7 @@
 #include "vibroheap/continuum/solver.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/io/output_file.hpp"
+#include "vibroheap/io/output_paths.hpp"
 #include "vibroheap/study/study.hpp"
 
 namespace vibroheap {
@@ -102,7 +103,8 @@ class SyntheticProfiler final : public Study {
         }
         out += "\n";
       }
-      const std::string path = study_relative_path(p_, "csv");
+      // Under --out like every output: a study file names the CSV, never where outside it goes.
+      const std::string path = output_path(ctx.out_dir, p_.text("csv"), "csv").string();
       write_file_atomically(path, out);
       std::printf("wrote %s (%zu frames × %zu samples)\n", path.c_str(), seq.frames(), r.size());
     }
@@ -130,7 +132,7 @@ VIBROHEAP_PLUGIN(study, synthetic_profiler) {
   s.real("grain_diameter", "mm", "d: sets the texture's wavelengths (d to 4d)").defaults(0.5).greater_than(0);
   s.real("roughness", "mm", "RMS height of the grain texture").defaults(0.05).at_least(0);
   s.real("noise", "mm", "RMS measurement noise per sample and frame").defaults(0.005).at_least(0);
-  s.text("csv", "also write the profiles as a lab CSV to this path (relative to the study file)").unset_by_default();
+  s.text("csv", "also write the profiles as a lab CSV of this name in the output directory (--out)").unset_by_default();
   registry.add<Study>(
       PluginInfo{.name = "synthetic_profiler",
                  .summary = "emulate a laser profiler over an NDT relaxation: profiles with advected grain texture and noise",

@@ -466,11 +466,11 @@ TEST_F(Cli, FitLabDataRecoversCAndC0FromTheShippedSample) {
 TEST_F(Cli, SyntheticProfilerWritesACsvThatFitLabDataReads) {
   write("p.toml", "type = \"synthetic_profiler\"\nduration = 0.5\ncell_size = 0.2\ncsv = \"lab.csv\"\n");
   ASSERT_EQ(run("run p.toml --out gen --quiet --no-plot").code, 0);
-  ASSERT_TRUE(fs::exists(dir_ / "lab.csv"));
-  write("f.toml", "type = \"fit_lab_data\"\nfile = \"lab.csv\"\n");
+  ASSERT_TRUE(fs::exists(dir_ / "gen" / "lab.csv"));
+  write("f.toml", "type = \"fit_lab_data\"\nfile = \"gen/lab.csv\"\n");
   const Result r = run("run f.toml --out fit --quiet --no-plot");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("imported lab.csv: 26 profiles × 200 samples"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("imported gen/lab.csv: 26 profiles × 200 samples"), std::string::npos) << r.out;
 }
 
 TEST_F(Cli, ValidateAcceptsEveryShippedStudy) {

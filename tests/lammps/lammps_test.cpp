@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "../physics/dem_test_support.hpp"
@@ -167,17 +168,29 @@ TEST(LammpsContact, ARestitutionLammpsCannotExpressIsRefusedWithItsReason) {
   EXPECT_NE(refusal.find("tsuji"), std::string::npos) << refusal;
 }
 
-// Every shipped excitation: the base grain's height in LAMMPS against motion(t) at 100 times.
+// Every registered excitation (the list comes from the registry, so a new one is tested by being
+// registered): the base grain's height in LAMMPS against motion(t) at 100 times, or, for one
+// without a LAMMPS form, a refusal that says why.
 TEST(LammpsExcitation, TheBaseFollowsEveryExportedExcitation) {
   REQUIRE_LAMMPS();
   const DemUnits units;
-  for (const std::string toml : {"type = \"sinusoidal\"\nramp_time = 0.01\n", "type = \"square_wave\"\nramp_time = 0.01\n",
-                                 "type = \"seismic_decay\"\nsource = \"direct\"\npeak_velocity = 0.05\nfrequency = 200.0\nquality_factor = 5.0\n",
-                                 "type = \"random_acoustic\"\ngamma_rms = 2.0\nmodes = 8\nramp_time = 0.01\n"}) {
+  // Settings that keep each run short (a ramp of 0.01 s instead of 0.5 s); absent: the defaults.
+  const std::map<std::string, std::string> short_run{
+      {"sinusoidal", "ramp_time = 0.01\n"},
+      {"square_wave", "ramp_time = 0.01\n"},
+      {"seismic_decay", "source = \"direct\"\npeak_velocity = 0.05\nfrequency = 200.0\nquality_factor = 5.0\n"},
+      {"random_acoustic", "gamma_rms = 2.0\nmodes = 8\nramp_time = 0.01\n"}};
+  int followed = 0;
+  for (const std::string& name : registry().names(PluginKind::kExcitation)) {
+    const std::string toml = "type = \"" + name + "\"\n" + (short_run.count(name) ? short_run.at(name) : "");
     SCOPED_TRACE(toml);
     const auto e = make_plugin<Excitation>(registry(), PluginKind::kExcitation, toml);
     const LammpsMotion m = e->lammps_motion();
-    ASSERT_FALSE(m.position.empty()) << m.refusal;
+    if (m.position.empty()) {
+      EXPECT_FALSE(m.refusal.empty()) << name << " has no LAMMPS form and says nothing about why";
+      continue;
+    }
+    ++followed;
     const double start = std::min(-0.005, e->start_time() + 0.002), dt = 1e-3;  // through the ramp's end into steady shaking
     const int every = 10, samples = 100;
     const fs::path dir = scratch("drive");
@@ -202,6 +215,7 @@ TEST(LammpsExcitation, TheBaseFollowsEveryExportedExcitation) {
     EXPECT_LT(worst_v, 1e-9) << "velocity [sqrt(g d)]";
     fs::remove_all(dir);
   }
+  EXPECT_GE(followed, 4) << "the four shipped excitations all have a LAMMPS form (docs/lammps.md)";
 }
 
 // An excitation plugin without a LAMMPS form is refused with the reason (the default).

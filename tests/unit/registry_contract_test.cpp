@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -266,6 +267,28 @@ TEST(RegistryContract, EveryPluginBuildsFromItsDefaults) {
       }
     }
   std::filesystem::remove(profile);
+}
+
+// Requirement (issue 36): docs/ensembles.md's rule for an excitation's derived v_vib holds for every
+// registered excitation, and its table lists each of them (it once missed square_wave).
+TEST(RegistryContract, EveryExcitationsDerivedVibrationVelocityIsDocumented) {
+  std::ifstream doc(VIBROHEAP_SOURCE_DIR "/docs/ensembles.md");
+  const std::string text{std::istreambuf_iterator<char>(doc), {}};
+  const Registry registry = make_registry();
+  for (const std::string& name : registry.names(PluginKind::kExcitation)) {
+    EXPECT_NE(text.find("| `" + name + "` |"), std::string::npos) << "docs/ensembles.md has no v_vib(0) row for excitation " << name;
+    const std::string extra = name == "random_acoustic" ? "gamma_rms = 2.0\n" : "";
+    const StudyFile f = parse_study_text("type = \"" + name + "\"\n" + extra, name + ".toml");
+    Diagnostics d;
+    const ParameterSet p = resolve_plugin(f.root, PluginKind::kExcitation, "x", registry, d);
+    ASSERT_TRUE(d.empty()) << d.str();
+    const auto e = registry.create<Excitation>(p, 1);
+    const auto derived = Excitation::derived_values(*e);
+    ASSERT_EQ(derived.size(), 1u);
+    const double v = std::get<double>(derived[0].value);
+    EXPECT_EQ(v, e->vibration_velocity(0.0)) << name;
+    EXPECT_TRUE(std::isfinite(v) && v > 0) << name << ": v_vib(0) = " << v;
+  }
 }
 
 }  // namespace

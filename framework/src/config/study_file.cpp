@@ -546,8 +546,9 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
     }
     if (spec.type == ParamType::kPluginList) {
       const std::string list_path = key_path(spec.name);
-      if (!node && spec.default_plugin.empty() && spec.default_plugins.empty() && spec.optional) continue;  // e.g. no [[fits]]
-      if (!node && spec.default_plugin.empty() && spec.default_plugins.empty()) {
+      const std::vector<std::string> defaults = spec.default_every_registered ? registry.names(spec.plugin_kind) : spec.default_plugins;
+      if (!node && spec.default_plugin.empty() && defaults.empty() && spec.optional) continue;  // e.g. no [[fits]]
+      if (!node && spec.default_plugin.empty() && defaults.empty()) {
         out.add(Diagnostic{table_where, "missing required tables '[[" + list_path + "]]' (" + kind_name(spec.plugin_kind) + "): " + spec.doc,
                            {plugin_note(*info), "add: [[" + list_path + "]] with type = one of " + join(registry.names(spec.plugin_kind))}});
         continue;
@@ -560,11 +561,11 @@ std::optional<ParameterSet> resolve_table(const ConfigNode* table, Location tabl
       }
       std::vector<ParameterSet> children;
       bool ok = true;
-      // An absent array stands for its default tables (one per name of default_plugins).
-      const std::size_t count = node ? node->array.size() : std::max<std::size_t>(1, spec.default_plugins.size());
+      // An absent array stands for its default tables (one per name of the defaults).
+      const std::size_t count = node ? node->array.size() : std::max<std::size_t>(1, defaults.size());
       for (std::size_t i = 0; i < count; ++i) {
         const ConfigNode* element = node ? &node->array[i] : nullptr;
-        const std::string& default_type = !node && !spec.default_plugins.empty() ? spec.default_plugins[i] : spec.default_plugin;
+        const std::string& default_type = !node && !defaults.empty() ? defaults[i] : spec.default_plugin;
         auto child = resolve_table(element, element ? element->where : table_where, spec.plugin_kind,
                                    list_path + "." + std::to_string(i), default_type, registry, out);
         if (child) children.push_back(std::move(*child));

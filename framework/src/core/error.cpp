@@ -96,12 +96,26 @@ std::string join(const std::vector<std::string>& items, const std::string& separ
   return s;
 }
 
+double available_memory_bytes() {
+  // What the kernel could give now without swapping (MemAvailable), not the machine's total: on a
+  // machine shared with other runs the total is not there to take.
+  if (std::FILE* f = std::fopen("/proc/meminfo", "r")) {
+    char line[256];
+    double kib = -1;
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "MemAvailable: %lf kB", &kib) == 1) break;
+    std::fclose(f);
+    if (kib > 0) return kib * 1024;
+  }
+  const double page = static_cast<double>(::sysconf(_SC_PAGESIZE)), pages = static_cast<double>(::sysconf(_SC_AVPHYS_PAGES));
+  return page > 0 && pages > 0 ? page * pages : 16.0 * (1 << 30);
+}
+
 std::string memory_problem(double bytes, const std::string& what) {
-  const double page = static_cast<double>(::sysconf(_SC_PAGESIZE)), pages = static_cast<double>(::sysconf(_SC_PHYS_PAGES));
-  const double available = page > 0 && pages > 0 ? page * pages : 16.0 * (1 << 30);
+  const double available = available_memory_bytes();
   if (std::isfinite(bytes) && bytes <= available) return "";
   char text[256];
-  std::snprintf(text, sizeof text, "needs about %.3g GiB for %s; this machine has %.3g GiB", bytes / (1 << 30), what.c_str(),
+  std::snprintf(text, sizeof text, "needs about %.3g GiB for %s; this machine has %.3g GiB available", bytes / (1 << 30), what.c_str(),
                 available / (1 << 30));
   return text;
 }

@@ -106,6 +106,7 @@ std::string ParameterSpec::constraint_str() const {
 std::string ParameterSpec::default_str() const {
   if (type == ParamType::kPlugin || type == ParamType::kPluginList)
   {
+    if (default_every_registered) return "every registered " + kind_name(plugin_kind);
     if (!default_plugins.empty()) {
       std::string names;
       for (const auto& n : default_plugins) names += (names.empty() ? "'" : ", '") + n + "'";

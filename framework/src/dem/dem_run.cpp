@@ -536,15 +536,29 @@ class Driver {
     st.texts["phase"] = "lammps";
     st.texts["launcher"] = launch.launcher;
     st.numbers["ranks"] = {double(launch.ranks)};
+    st.numbers["vibration_steps"] = {double(total_steps())};
     run_state(st, false);
     write_study_state(out, st);
     out.commit();
   }
-  void read_lammps_checkpoint(LammpsLaunch& launch) {
+  // The launcher is never taken from the checkpoint: a run directory may come from someone else,
+  // and what it stores must not choose a program to start (docs/errors.md, "Security"). `resume`
+  // runs LAMMPS as its own command line says (--np, --launcher) and names what the run started with.
+  // Returns the vibration steps the checkpointed run was to take.
+  double read_lammps_checkpoint(const LammpsLaunch& launch) {
     StudyState st = read_study_state(InputFile(checkpoint_path_));
-    launch.launcher = st.text("launcher");
-    launch.ranks = static_cast<int>(st.whole("ranks", 1, 1e7));
+    const std::string started_with = st.texts.count("launcher") ? st.text("launcher") : "";
+    const double ranks = st.numbers.count("ranks") ? st.values("ranks", 1)[0] : 1.0;
+    if (started_with != launch.launcher || ranks != double(launch.ranks)) {
+      std::string shown = lammps_comment_text(started_with);
+      if (shown.size() > 200) shown = shown.substr(0, 200) + "...";
+      std::fprintf(stderr, "dem_heap: the run started with --np %s%s; resuming with --np %d%s (give --np and --launcher to resume "
+                           "as it started)\n", std::isfinite(ranks) ? exact_number_str(ranks).c_str() : "?",
+                   shown.empty() ? "" : (" --launcher '" + shown + "'").c_str(), launch.ranks,
+                   launch.launcher.empty() ? "" : (" --launcher '" + launch.launcher + "'").c_str());
+    }
     run_state(st, true);
+    return st.numbers.count("vibration_steps") ? st.values("vibration_steps", 1)[0] : std::nan("");
   }
 
   void run_on_lammps() {
@@ -558,7 +572,19 @@ class Driver {
     std::string restart = "none", phase = s_.lammps_settle ? "settle" : "vibrate";
     int session = 0;
     if (ctx_.resume) {
-      read_lammps_checkpoint(launch);
+      const double steps_before = read_lammps_checkpoint(launch);
+      // The deck is the study's, made again from the study and the checkpoint's time steps: a deck
+      // found in the directory is never run as it stands.
+      const std::string deck = lammps_deck_text(lammps_deck());
+      std::ifstream found_deck(ldir / LammpsFiles::kDeck);
+      const std::string found{std::istreambuf_iterator<char>(found_deck), {}};
+      auto body = [](const std::string& text) { return text.substr(std::min(text.size(), text.find('\n'))); };  // past the version line
+      if (found != deck) {
+        if (!found.empty() && body(found) != body(deck))
+          std::fprintf(stderr, "dem_heap: %s is not the deck of this run's study; writing the study's deck again\n",
+                       (ldir / LammpsFiles::kDeck).c_str());
+        write_file_atomically(ldir / LammpsFiles::kDeck, deck);
+      }
       // The newest restart LAMMPS wrote: its own (every restart_steps) or the one of the halt.
       fs::file_time_type newest{};
       for (const char* p : {"settle", "vibrate"})
@@ -573,6 +599,16 @@ class Driver {
           }
         }
       while (fs::exists(ldir / ("log." + std::to_string(session) + ".lammps"))) ++session;
+      if (fs::exists(ldir / "done") && std::isfinite(steps_before) && double(total_steps()) > steps_before) {
+        // `resume --until T` of a finished run: LAMMPS vibrates on from its newest restart (the
+        // steps after it are run again and their outputs replace the first ones, step by step).
+        if (restart == "none")
+          throw Error(ErrorCategory::kIo, "no LAMMPS restart in " + ldir.string() + " to lengthen the run from; start it again with --overwrite");
+        std::fprintf(stderr, "dem_heap: lengthening the finished LAMMPS run to %lld vibration steps (vibration_time = %g s)\n",
+                     static_cast<long long>(total_steps()), s_.vibration_time);
+        fs::remove(ldir / "done");
+        write_lammps_checkpoint(launch);
+      }
       if (!fs::exists(ldir / "done") && restart == "none")
         throw Error(ErrorCategory::kIo, "no LAMMPS restart in " + ldir.string() + " to continue from; start the run again with --overwrite");
       std::fprintf(stderr, "dem_heap: resuming the LAMMPS run from %s (%s)\n", (ldir / restart).c_str(), phase.c_str());
@@ -612,7 +648,10 @@ class Driver {
         report_ = run_lammps(ldir, LammpsFiles::kDeck, "log." + std::to_string(session) + ".lammps", launch,
                              {{"resume", restart == "none" ? "0" : "1"}, {"restart_file", restart}, {"phase", phase}, {"session", std::to_string(session)}}, ctx_.progress);
       } catch (const Error& e) {
-        if (e.category() != interrupt_category()) throw;
+        // A LAMMPS that was killed or failed leaves its periodic restarts: say how to go on from them.
+        if (e.category() != interrupt_category())
+          throw Error(e.category(), std::string(e.what()) + "\n  its restarts are kept: once the cause is mended, continue with "
+                                                              "vibroheap resume " + dir_.string() + " [--np N]");
         throw Error(e.category(), std::string("interrupted: ") + e.what() + "\n  continue with: vibroheap resume " + dir_.string());
       }
       write_file_atomically(ldir / "done", report_.version + "\n" + report_.command + "\n");
@@ -713,6 +752,10 @@ class Driver {
       if (m.size() < 3 || found == ends.end() || found->second.size() < 5)
         throw Error(ErrorCategory::kIo, "LAMMPS's period tables in " + ldir.string() + " do not match at step " + lammps_number(m[0]));
       const auto& e = found->second;
+      if (!(e[3] >= 0 && e[3] <= double(settled_.grains) && e[3] == std::floor(e[3])))
+        throw Error(ErrorCategory::kIo, "LAMMPS's period table in " + ldir.string() + " counts " + lammps_number(e[3]) + " grains at step " +
+                                            lammps_number(m[0]) + ", not a whole number of the " + std::to_string(settled_.grains) +
+                                            " settled grains");
       PeriodSummary p;
       p.seconds = seconds_at(m[0]);
       p.duration = period_time;

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <sstream>
 
@@ -53,6 +54,17 @@ std::string num(double x) { return lammps_number(x); }
 
 }  // namespace
 
+std::string lammps_comment_text(const std::string& text) {
+  // LAMMPS reads a deck line by line: a newline would end the comment and start a command
+  // (`shell ...`), a trailing '&' would join the next line to it, '$' substitutes variables and
+  // quotes change what '#' means. A study's path comes from whoever sent the study, so only
+  // printable ASCII other than these reaches the deck or the data file's title line.
+  std::string safe;
+  safe.reserve(text.size());
+  for (const unsigned char c : text) safe += (c >= 0x20 && c < 0x7f && c != '&' && c != '$' && c != '"' && c != '\'' && c != '\\') ? char(c) : '?';
+  return safe;
+}
+
 namespace {
 std::string drive_fix(int dimension) {
   return std::string("fix            drive base move variable ") +
@@ -81,7 +93,7 @@ std::string lammps_deck_text(const LammpsDeck& k) {
   const std::int64_t settle_chunk = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(1.0 / k.settle_dt)));
   const std::int64_t thermo = std::max<std::int64_t>(k.steps_per_period, k.vibration_steps / 1000 / k.steps_per_period * k.steps_per_period);
   std::ostringstream o;
-  o << "# vibroheap " << kVersion << " (" << kGitSha << "): the dem_heap study " << k.study_path << " (thesis §4.2, " << k.dimension
+  o << "# vibroheap " << kVersion << " (" << kGitSha << "): the dem_heap study " << lammps_comment_text(k.study_path) << " (thesis §4.2, " << k.dimension
     << "D) as a LAMMPS deck.\n"
     << "# Units lj: the largest grain's diameter d = " << k.units.length * 1e3 << " mm (grain_diameter), its mass m = "
     << k.units.mass * 1e6 << " mg (grain_mass)\n"
@@ -109,7 +121,7 @@ std::string lammps_deck_text(const LammpsDeck& k) {
     << "if \"${resume} == 0\" then \"set group all " << (two ? "density/disc " : "density ") << num(two ? 4 / M_PI : 6 / M_PI) << "\"\n"
     << "pair_style     granular            # re-issued after read_restart, which loses its cutoff\n"
     << "pair_coeff     * * " << k.pair_coeff << "\n"
-    << "# contact = " << k.contact_name << " (thesis (4.1)-(4.7) for linear_spring_dashpot; docs/lammps.md has the mapping)\n"
+    << "# contact = " << lammps_comment_text(k.contact_name) << " (thesis (4.1)-(4.7) for linear_spring_dashpot; docs/lammps.md has the mapping)\n"
     << "neighbor       0.3 bin             # Verlet skin 0.3 d, as vibroheap's engine\n"
     << "neigh_modify   delay 0 every 1 check yes\n"
     << "fix            integ flow nve/sphere" << (two ? " disc          # velocity Verlet; disks: I = m r^2/2" : "               # velocity Verlet; spheres: I = 2 m r^2/5")
@@ -158,7 +170,7 @@ std::string lammps_deck_text(const LammpsDeck& k) {
   const std::int64_t base_samples = k.base_samples_per_period > 0 ? k.base_samples_per_period : 32;
   const std::int64_t base_every = std::max<std::int64_t>(1, k.steps_per_period / base_samples);
   o << "# ---------------------------------------------------------------- vibration (§4.2, §5.2)\n"
-    << "# excitation = " << k.excitation_name << "; dt = " << num(k.vibration_dt) << " sqrt(d/g): " << k.steps_per_period
+    << "# excitation = " << lammps_comment_text(k.excitation_name) << "; dt = " << num(k.vibration_dt) << " sqrt(d/g): " << k.steps_per_period
     << " steps per period, <= t_col/vibration_resolution\n"
     << "print          \"vibroheap phase vibrate " << k.vibration_steps << "\"\n"
     << "timestep       " << num(k.vibration_dt) << "\n"
@@ -207,7 +219,7 @@ std::string lammps_deck_text(const LammpsDeck& k) {
 template <int D>
 void write_lammps_data(const std::filesystem::path& path, const Grains<D>& g, const LammpsDeck& k) {
   std::ostringstream o;
-  o << "vibroheap " << kVersion << ": " << g.size() << " grains of " << k.study_path << ", lengths in d\n\n"
+  o << "vibroheap " << kVersion << ": " << g.size() << " grains of " << lammps_comment_text(k.study_path) << ", lengths in d\n\n"
     << g.size() << " atoms\n2 atom types\n\n";
   double lo[3] = {-1, -1, -0.5}, hi[3] = {1, 1, 0.5};
   for (std::size_t i = 0; i < g.size(); ++i)
@@ -332,15 +344,21 @@ LammpsRunReport run_lammps(const std::filesystem::path& dir, const std::string& 
     if (line.rfind("LAMMPS (", 0) == 0) report.version = line.substr(8, line.find(')') - 8);
     if (line.rfind("ERROR", 0) == 0 && error.empty()) error = line;
     if (line.rfind("Last command:", 0) == 0) last_command = line.substr(13);
-    if (line.rfind("vibroheap phase ", 0) == 0) {
-      const auto words = split_words(line);
+    // LAMMPS echoes the deck's `print` lines; anything else that looks like one (a line a dump or
+    // a user's LAMMPS writes) is only output.
+    const auto words = split_words(line);
+    char* end = nullptr;
+    const double steps = words.size() == 4 ? std::strtod(words[3].c_str(), &end) : 0.0;
+    if (words.size() == 4 && words[0] == "vibroheap" && words[1] == "phase" && (words[2] == "settle" || words[2] == "vibrate") &&
+        end && *end == '\0' && steps >= 0 && steps < 1e18) {
       if (started) progress.finish();
-      phase_steps = words.size() > 3 ? std::stod(words[3]) : 1;
+      phase_steps = std::max(1.0, steps);
       progress.start(std::string(words[2] == "settle" ? "LAMMPS: settling the heap" : "LAMMPS: vibrating") + " (" +
                          std::to_string(launch.ranks) + (launch.ranks == 1 ? " rank)" : " ranks)"),
                      phase_steps);
       started = true;
-    } else if (started && numeric_row(line, row) && row.size() >= 6 && !interrupt_requested()) {
+    } else if (started && numeric_row(line, row) && row.size() >= 6 && !interrupt_requested() && row[0] >= 0 && row[0] < 1e18 &&
+               row[2] >= 0 && row[2] < 1e18) {
       progress.update(row[0], static_cast<std::uint64_t>(row[0]), static_cast<std::uint64_t>(row[2]));
     }
   };
@@ -380,7 +398,43 @@ LammpsRunReport run_lammps(const std::filesystem::path& dir, const std::string& 
   return report;
 }
 
+namespace {
+
+// Dumps and LAMMPS's tables are read in passes and to their end: a FIFO, a device (/dev/zero) or
+// a directory would never end or cannot be read again, so only regular files are taken.
+void require_regular_file(const std::filesystem::path& file, const char* what) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(file, ec);
+  if (ec || !std::filesystem::exists(status))
+    throw Error(ErrorCategory::kIo, std::string("cannot read ") + what + " '" + file.string() + "': no such file");
+  if (!std::filesystem::is_regular_file(status))
+    throw Error(ErrorCategory::kIo, std::string("cannot read ") + what + " '" + file.string() +
+                                        "': not a regular file (a directory, device or pipe); give the file itself");
+}
+
+// The longest line a dump or table may have: an atom row is a few hundred bytes; a file with no
+// newline in its first megabytes is not a LAMMPS text file.
+constexpr std::size_t kLongestLine = 1 << 20;
+
+// One check of every grain read from a dump, for `initial_state` and `import lammps` alike:
+// finite numbers, a whole id, 0 < r <= d/2 (d, the unit of length, is the largest grain's
+// diameter) and coordinates within 10^6 d of the origin.
+template <class Fail>
+void check_dump_atom(const std::vector<double>& row, double radius, double id, std::initializer_list<double> motion, const Fail& fail) {
+  for (std::size_t k = 0; k < row.size(); ++k)
+    if (!std::isfinite(row[k])) fail("column " + std::to_string(k + 1) + " of an atom line is " + lammps_number(row[k]) + ", not a finite number");
+  if (!(radius > 0 && radius <= 0.5 * (1 + 1e-9)))
+    fail("a grain of radius " + lammps_number(radius) + " d: grains must have 0 < r <= 1/2 d (the unit of length d is the largest "
+         "grain's diameter: --grain-diameter, or the study's grain_diameter)");
+  if (!(id >= 0 && id < 9e15 && id == std::floor(id))) fail("an atom id " + lammps_number(id) + " is not a whole number >= 0");
+  for (const double x : motion)
+    if (std::fabs(x) > 1e6) fail("a coordinate or velocity of " + lammps_number(x) + " d (or sqrt(g d)): beyond 10^6, not a heap's");
+}
+
+}  // namespace
+
 void read_lammps_dump_frames(const std::vector<std::filesystem::path>& files, const std::function<void(const DumpFrame&)>& frame) {
+  for (const auto& file : files) require_regular_file(file, "LAMMPS dump");
   // Steps of every file first, so a repeated step is read from the last file that has it.
   std::map<std::int64_t, std::size_t> owner;
   std::vector<std::map<std::int64_t, bool>> steps(files.size());
@@ -397,11 +451,17 @@ void read_lammps_dump_frames(const std::vector<std::filesystem::path>& files, co
       std::string line;
       int line_no = 0;
       char buf[8192];
+      // `fail` is defined below; a line too long is told through it.
+      bool too_long = false;
       auto next = [&]() {
         line.clear();
         for (;;) {
           if (!gzgets(in, buf, sizeof buf)) return !line.empty();
           line += buf;
+          if (line.size() > kLongestLine) {
+            too_long = true;
+            return false;
+          }
           if (!line.empty() && line.back() == '\n') {
             line.pop_back();
             ++line_no;
@@ -421,6 +481,7 @@ void read_lammps_dump_frames(const std::vector<std::filesystem::path>& files, co
       std::size_t expected = 0;
       std::vector<double> row;
       while (next()) {
+        if (line_no % 4096 == 0) throw_if_interrupted("reading " + name);
         if (line.rfind("ITEM: TIME", 0) == 0 && line.rfind("ITEM: TIMESTEP", 0) != 0) {
           if (!next()) fail("file ends after ITEM: TIME");
           time = std::strtod(line.c_str(), nullptr);
@@ -456,10 +517,14 @@ void read_lammps_dump_frames(const std::vector<std::filesystem::path>& files, co
           const long cvx = at("vx"), cvy = at("vy"), cvz = at("vz"), cwx = at("omegax"), cwy = at("omegay"), cwz = at("omegaz");
           for (std::size_t a = 0; a < expected; ++a) {
             if (!next()) fail("file ends inside the ATOMS block (" + std::to_string(a) + " of " + std::to_string(expected) + " atoms)");
+            if (a % 4096 == 0) throw_if_interrupted("reading " + name);
             if (!keep) continue;
             if (!numeric_row(line, row) || row.size() < count) fail("an atom line has fewer than " + std::to_string(count) + " numbers");
             auto v = [&](long c) { return c >= 0 ? row[static_cast<std::size_t>(c)] : 0.0; };
+            check_dump_atom(row, v(cr), v(cid), {v(cx), v(cy), v(cz), v(cvx), v(cvy), v(cvz), v(cwx), v(cwy), v(cwz)},
+                            [&](const std::string& why) { fail(why); });
             current.id.push_back(static_cast<std::int64_t>(v(cid)));
+            if (!(v(ct) >= 0 && v(ct) < 1e9 && v(ct) == std::floor(v(ct)))) fail("an atom type " + lammps_number(v(ct)) + " is not a whole number >= 0");
             current.type.push_back(static_cast<int>(v(ct)));
             current.position.push_back({v(cx), v(cy), v(cz)});
             current.velocity.push_back({v(cvx), v(cvy), v(cvz)});
@@ -475,6 +540,7 @@ void read_lammps_dump_frames(const std::vector<std::filesystem::path>& files, co
           }
         }
       }
+      if (too_long) fail("a line longer than " + std::to_string(kLongestLine) + " bytes: not a LAMMPS dump text file");
       gzclose(in);
       if (frames_seen == 0) throw Error(ErrorCategory::kIo, "LAMMPS dump '" + name + "' holds no ITEM: ATOMS block");
     }
@@ -485,11 +551,23 @@ std::vector<std::vector<double>> read_lammps_table(const std::vector<std::filesy
   std::map<double, std::vector<double>> rows;
   std::vector<double> row;
   for (const auto& file : files) {
+    require_regular_file(file, "LAMMPS output");
     std::ifstream in(file);
     if (!in) throw Error(ErrorCategory::kIo, "cannot read LAMMPS output '" + file.string() + "'");
+    int number = 0;
     for (std::string line; std::getline(in, line);) {
+      ++number;
+      if (number % 4096 == 0) throw_if_interrupted("reading " + file.string());
+      if (line.size() > kLongestLine) throw_located(Location{file.string(), number, 1}, "a line longer than 1 MiB: not a LAMMPS output table", {}, ErrorCategory::kIo);
       if (line.empty() || line[0] == '#') continue;
-      if (numeric_row(line, row)) rows[row[0]] = row;
+      if (!numeric_row(line, row)) continue;
+      // The same guard as every result: a NaN or inf of LAMMPS (an unstable run) is never measured.
+      for (std::size_t k = 0; k < row.size(); ++k)
+        if (!std::isfinite(row[k]))
+          throw_located(Location{file.string(), number, 1}, "column " + std::to_string(k + 1) + " is " + lammps_number(row[k]) +
+                                                               ": LAMMPS wrote a value that is not finite (did the run go unstable?)",
+                        {"see the LAMMPS log in the same directory; nothing of this run is stored as a result"}, ErrorCategory::kRuntime);
+      rows[row[0]] = row;
     }
   }
   std::vector<std::vector<double>> out;

@@ -13,6 +13,7 @@
 #include "vibroheap/ensemble/runner.hpp"
 #include "vibroheap/fitting/fitting_model.hpp"
 #include "vibroheap/io/output_file.hpp"
+#include "vibroheap/io/output_paths.hpp"
 #include "vibroheap/study/study.hpp"
 
 namespace vibroheap {
@@ -251,7 +252,15 @@ struct Loaded {
   StudyFile base;
   EnsembleSpec spec;
   std::vector<SweepPoint> points;
+  std::string engine = "vibroheap";
 };
+
+// The table's own columns and the first parts of the result columns read from the run files.
+bool is_result_name(const std::string& key) {
+  for (const char* reserved : {"point", "status", "wall_time", "fits", "heap", "analysis", "derived", "sweep"})
+    if (key == reserved) return true;
+  return false;
+}
 
 Loaded load_manifest(const std::filesystem::path& dir) {
   const auto path = dir / "sweep.json";
@@ -265,6 +274,8 @@ Loaded load_manifest(const std::filesystem::path& dir) {
     for (const auto& o : m.at("overrides")) apply_override(l.base, o.get<std::string>());
     l.spec = take_ensemble(l.base, m.at("sweeps").get<std::vector<std::string>>());
     l.points = sweep_points(l.spec);
+    if (m.contains("engine")) l.engine = m.at("engine").get<std::string>();
+    if (l.engine != "vibroheap" && l.engine != "lammps") throw Error(ErrorCategory::kIo, path.string() + " names an unknown engine");
     const auto& listed = m.at("points");
     bool same = listed.size() == l.points.size();
     for (std::size_t i = 0; same && i < l.points.size(); ++i) same = listed[i].at("name").get<std::string>() == l.points[i].name;
@@ -319,30 +330,57 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
   const ParameterSet first = resolve_study(point_study(sweep.base, points.front()), registry);
   std::vector<bool> done(points.size(), false);
   std::size_t done_count = 0;
+  std::size_t mismatched = 0;
   for (std::size_t row = 0; row < points.size(); ++row) {
     const SweepPoint& p = points[row];
     table.set(row, "point", double(p.index), "1");
     for (const auto& [key, value] : p.values) {
+      // A swept key that is also the name of a results group ("fits", "heap", ...) or a column
+      // of the table gets its own group, so neither hides the other.
+      const std::string column = is_result_name(key) ? "sweep/" + key : key;
       if (value.kind == ConfigNode::Kind::kInt || value.kind == ConfigNode::Kind::kReal)
-        table.set(row, key, value.kind == ConfigNode::Kind::kInt ? double(value.integer) : value.real,
+        table.set(row, column, value.kind == ConfigNode::Kind::kInt ? double(value.integer) : value.real,
                   key == "seed" ? "1" : key_unit(first, key, registry));
       else
-        table.set_text(row, key, value.kind == ConfigNode::Kind::kString ? value.string : toml_text(value));
+        table.set_text(row, column, value.kind == ConfigNode::Kind::kString ? value.string : toml_text(value));
     }
     const auto point_dir = dir / "points" / p.name;
+    // The status comes from the files, never from point.json alone: a point is done when its run
+    // file exists, is readable and was made with the parameters and engine the sweep gives it.
     std::string status = "missing";
     double wall = std::nan("");
     if (std::ifstream record(point_dir / "point.json"); record) {
       try {
         const json r = json::parse(record);
-        status = r.value("status", "missing");
-        wall = r.value("wall_time", std::nan(""));
+        const std::string said = r.value("status", "missing");
+        if (said == "failed" || said == "interrupted") status = said;
+        const json w = r.value("wall_time", json());
+        if (w.is_number() && std::isfinite(w.get<double>()) && w.get<double>() >= 0) wall = w.get<double>();
       } catch (const json::exception&) {
         status = "damaged";
       }
     }
     std::error_code ec;
     if (std::filesystem::exists(point_dir / "run.h5", ec)) {
+      std::string found;
+      bool matches = false;
+      try {
+        const std::string want = resolve_study(point_study(sweep.base, p), registry).to_json();
+        matches = run_file_fingerprint(point_dir / "run.h5", &found) == point_fingerprint(want, sweep.engine);
+        if (!matches && !quiet) {
+          const std::string differ = parameter_differences(want, found);
+          std::fprintf(stderr, "warning: sweep point %s: its run.h5 was made with other parameters (%s); left out\n", p.name.c_str(),
+                       differ.empty() ? ("not on the sweep's engine " + sweep.engine).c_str() : differ.c_str());
+        }
+      } catch (const Error& e) {
+        if (!quiet) std::fprintf(stderr, "warning: sweep point %s: %s; left out\n", p.name.c_str(), e.what());
+      }
+      if (!matches) {
+        ++mismatched;
+        table.set_text(row, "status", "mismatch");
+        table.set(row, "wall_time", wall, "s");
+        continue;
+      }
       // A failed fit leaves the measurements in run.h5: they go into the row, the point stays failed.
       const bool failed_fit = run_has_failed_fit(point_dir / "run.h5");
       status = failed_fit ? "failed" : "done";
@@ -361,7 +399,9 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
     table.set(row, "wall_time", wall, "s");
   }
   table.pad();
-  if (!quiet) std::fprintf(stderr, "collect: %zu of %zu points finished\n", done_count, points.size());
+  if (!quiet)
+    std::fprintf(stderr, "collect: %zu of %zu points finished%s\n", done_count, points.size(),
+                 mismatched ? (" (" + std::to_string(mismatched) + " hold runs of other parameters: status mismatch)").c_str() : "");
 
   std::vector<std::filesystem::path> written;
   OutputFile out(dir / "ensemble.h5");
@@ -377,6 +417,20 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
     // A key path with dots stays one dataset name; a result path with slashes nests like the point's file.
     if (c.text) out.write_strings("/results/" + name, c.texts);
     else out.write("/results/" + name, std::span<const double>(c.numbers), c.unit.empty() ? "?" : c.unit);
+  }
+  if (done_count == 0) {
+    // Nothing to fit or draw: the table (every point's status) is still written, and the command
+    // fails with what the points are waiting for instead of a fit's or figure's complaint.
+    out.commit();
+    write_csv(dir / "ensemble.csv", table);
+    std::map<std::string, std::size_t> states;
+    for (const std::string& status : table.at("status").texts) ++states[status];
+    std::string counts;
+    for (const auto& [status, n] : states) counts += (counts.empty() ? "" : ", ") + std::to_string(n) + " " + status;
+    throw Error(states.count("failed") ? ErrorCategory::kRuntime : ErrorCategory::kUsage,
+                "no point of the sweep in '" + dir.string() + "' has finished (" + counts + "): there is nothing to fit or draw; "
+                "the points' status is in " + (dir / "ensemble.csv").string() + "\n  run the sweep (the same `vibroheap run` command "
+                "resumes it), then collect again");
   }
   std::vector<Figure> figures;
   std::vector<SummaryEntry> summary;  // the ensemble fits' parameters: `vibroheap summary DIR`
@@ -487,6 +541,9 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
     const std::string path = "ensemble_figures." + std::to_string(i);
     TableKeys keys(node, path);
     const std::string name = keys.text("name", "ensemble_" + std::to_string(i));
+    if (const std::string problem = output_name_problem(name); !problem.empty())
+      refuse(node.get("name") ? node.get("name")->where : node.where, path + ".name " + problem,
+             {"it names the figure's files in DIR/figures: a name, not a path, e.g. name = \"c_vs_vvib\""});
     const std::string x = keys.text("x", ""), y = keys.text("y", "");
     const std::string y_sigma = keys.text("y_sigma", y + "_sigma");
     const double x_scale = keys.real("x_scale", 1.0), y_scale = keys.real("y_scale", 1.0);

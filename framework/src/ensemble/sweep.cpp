@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 
+#include "vibroheap/core/fingerprint.hpp"
 #include "vibroheap/study/study.hpp"
 
 namespace vibroheap {
@@ -73,7 +74,98 @@ std::string sanitised(const std::string& text) {
   return out.size() > 40 ? out.substr(0, 40) : out;
 }
 
+// A value as it stands in a point's name: numbers, words and flags as written; a table by its
+// `type` (or "table"), an array by its length, each with a short stable hash of the whole value,
+// so that names stay readable and two different tables never share one.
+std::string value_label(const ConfigNode& value) {
+  switch (value.kind) {
+    case ConfigNode::Kind::kString: return sanitised(value.string);
+    case ConfigNode::Kind::kTable: {
+      const ConfigNode* type = value.get("type");
+      const std::string head = type && type->kind == ConfigNode::Kind::kString && !sanitised(type->string).empty()
+                                   ? sanitised(type->string) : "table";
+      return head + "~" + fingerprint(toml_text(value)).substr(0, 6);
+    }
+    case ConfigNode::Kind::kArray:
+      return "list" + std::to_string(value.array.size()) + "~" + fingerprint(toml_text(value)).substr(0, 6);
+    default: return sanitised(toml_text(value));
+  }
+}
+
+// The longest label a point's name carries (a file name may have 255 bytes).
+constexpr std::size_t kLongestLabel = 150;
+
+[[noreturn]] void too_many_points(const EnsembleSpec& spec, double count) {
+  std::string axes;
+  for (const SweepAxis& a : spec.axes) axes += (axes.empty() ? "" : " × ") + std::to_string(a.values.size()) + " (" + a.key + ")";
+  if (spec.seeds > 0) axes += (axes.empty() ? "" : " × ") + std::to_string(spec.seeds) + " seeds";
+  char shown[32];
+  std::snprintf(shown, sizeof shown, "%.4g", count);
+  fail(spec.where, std::string("the sweep has ") + shown + " points (" + axes + "); one sweep directory holds at most " +
+                       std::to_string(kMostSweepPoints) + " (each point is a directory, a process and a row of the table)",
+       {"split it into several sweeps (e.g. one per value of the first axis), or coarsen an axis"});
+}
+
 }  // namespace
+
+std::size_t sweep_point_count(const EnsembleSpec& spec) {
+  double combos = 1;
+  if (spec.mode == EnsembleSpec::Mode::kZip && !spec.axes.empty()) {
+    const std::size_t n = spec.axes.front().values.size();
+    for (const SweepAxis& a : spec.axes)
+      if (a.values.size() != n)
+        fail(a.where, "zip sweep: '" + a.key + "' has " + std::to_string(a.values.size()) + " values but '" + spec.axes.front().key +
+                          "' has " + std::to_string(n),
+             {"zip runs the axes in lock-step, so every axis needs the same number of values; or use mode = \"grid\""});
+    combos = double(n);
+  } else {
+    for (const SweepAxis& a : spec.axes) combos *= double(a.values.size());
+  }
+  const double count = combos * double(std::max<std::int64_t>(spec.seeds, 1));
+  if (count > double(kMostSweepPoints)) too_many_points(spec, count);
+  return static_cast<std::size_t>(count);
+}
+
+SweepPoint sweep_point(const EnsembleSpec& spec, std::size_t index) {
+  const std::size_t count = sweep_point_count(spec);
+  const std::size_t seeds = static_cast<std::size_t>(std::max<std::int64_t>(spec.seeds, 1));
+  SweepPoint p;
+  p.index = index;
+  std::size_t combo = index / seeds;
+  if (spec.mode == EnsembleSpec::Mode::kZip) {
+    for (const SweepAxis& a : spec.axes) p.values.emplace_back(a.key, a.values[combo]);
+  } else {
+    // Mixed radix, the first axis the most significant digit (it varies slowest).
+    std::vector<std::size_t> digit(spec.axes.size());
+    for (std::size_t k = spec.axes.size(); k-- > 0;) {
+      digit[k] = combo % spec.axes[k].values.size();
+      combo /= spec.axes[k].values.size();
+    }
+    for (std::size_t k = 0; k < spec.axes.size(); ++k) p.values.emplace_back(spec.axes[k].key, spec.axes[k].values[digit[k]]);
+  }
+  if (spec.seeds > 0) {
+    ConfigNode s;
+    s.kind = ConfigNode::Kind::kInt;
+    s.integer = static_cast<std::int64_t>(index % seeds) + 1;
+    s.where = spec.where;
+    p.values.emplace_back("seed", s);
+  }
+  std::string label;
+  for (const auto& [key, value] : p.values) label += (label.empty() ? "" : ",") + key + "=" + value_label(value);
+  if (label.size() > kLongestLabel) label = label.substr(0, kLongestLabel - 7) + "~" + fingerprint(label).substr(0, 6);
+  const int width = count > 1000 ? 5 : 3;
+  const std::string number = std::to_string(p.index);
+  p.name = std::string(std::max(0, width - int(number.size())), '0') + number + (label.empty() ? "" : "-" + label);
+  return p;
+}
+
+std::vector<SweepPoint> sweep_points(const EnsembleSpec& spec) {
+  const std::size_t count = sweep_point_count(spec);
+  std::vector<SweepPoint> points;
+  points.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) points.push_back(sweep_point(spec, i));
+  return points;
+}
 
 std::vector<std::string> SweepPoint::assignments() const {
   std::vector<std::string> out;
@@ -134,66 +226,15 @@ EnsembleSpec take_ensemble(StudyFile& file, const std::vector<std::string>& comm
   return spec;
 }
 
-std::vector<SweepPoint> sweep_points(const EnsembleSpec& spec) {
-  using Values = std::vector<std::pair<std::string, ConfigNode>>;
-  std::vector<Values> combos{{}};
-  if (spec.mode == EnsembleSpec::Mode::kZip && !spec.axes.empty()) {
-    const std::size_t n = spec.axes.front().values.size();
-    for (const SweepAxis& a : spec.axes)
-      if (a.values.size() != n)
-        fail(a.where, "zip sweep: '" + a.key + "' has " + std::to_string(a.values.size()) + " values but '" + spec.axes.front().key +
-                          "' has " + std::to_string(n),
-             {"zip runs the axes in lock-step, so every axis needs the same number of values; or use mode = \"grid\""});
-    combos.assign(n, {});
-    for (std::size_t i = 0; i < n; ++i)
-      for (const SweepAxis& a : spec.axes) combos[i].emplace_back(a.key, a.values[i]);
-  } else {
-    for (const SweepAxis& a : spec.axes) {  // the first axis varies slowest
-      std::vector<Values> next;
-      for (const Values& c : combos)
-        for (const ConfigNode& v : a.values) {
-          next.push_back(c);
-          next.back().emplace_back(a.key, v);
-        }
-      combos = std::move(next);
-    }
-  }
-  std::vector<SweepPoint> points;
-  for (const Values& c : combos) {
-    for (std::int64_t seed = 1; seed <= std::max<std::int64_t>(spec.seeds, 1); ++seed) {
-      SweepPoint p;
-      p.index = points.size();
-      p.values = c;
-      if (spec.seeds > 0) {
-        ConfigNode s;
-        s.kind = ConfigNode::Kind::kInt;
-        s.integer = seed;
-        s.where = spec.where;
-        p.values.emplace_back("seed", s);
-      }
-      points.push_back(std::move(p));
-    }
-  }
-  const int width = points.size() > 1000 ? 5 : 3;
-  for (SweepPoint& p : points) {
-    std::string label;
-    for (const auto& [key, value] : p.values)
-      label += (label.empty() ? "" : ",") + key + "=" +
-               sanitised(value.kind == ConfigNode::Kind::kString ? value.string : toml_text(value));
-    std::string index = std::to_string(p.index);
-    p.name = std::string(std::max(0, width - int(index.size())), '0') + index + (label.empty() ? "" : "-" + label);
-  }
-  return points;
-}
-
 StudyFile point_study(const StudyFile& base, const SweepPoint& point) {
   StudyFile f = base;
   for (const auto& [key, value] : point.values) set_study_value(f, key, value, value.where);
   return f;
 }
 
-std::vector<ParameterSet> validate_points(const StudyFile& base, const std::vector<SweepPoint>& points,
-                                          const Registry& registry) {
+std::string validate_points(const StudyFile& base, const EnsembleSpec& spec, const Registry& registry,
+                            const std::function<bool(std::size_t)>& selected,
+                            const std::function<void(const SweepPoint&, const ParameterSet&)>& each) {
   // One problem usually repeats in every point (a mistyped key): report it once, naming the points.
   std::vector<std::pair<Diagnostic, std::vector<std::string>>> problems;
   auto add = [&](const Diagnostic& d, const std::string& point) {
@@ -204,21 +245,34 @@ std::vector<ParameterSet> validate_points(const StudyFile& base, const std::vect
       }
     problems.push_back({d, {point}});
   };
-  std::vector<ParameterSet> configs;
-  for (const SweepPoint& p : points) {
+  // Points are made one at a time and forgotten (bounded memory for any sweep size). Replicas that
+  // differ only in the seed build the same physics: the factories' checks run for the first seed
+  // of each point, the others are resolved (every key and constraint) but not built again.
+  const std::size_t count = sweep_point_count(spec), seeds = static_cast<std::size_t>(std::max<std::int64_t>(spec.seeds, 1));
+  std::size_t checked = 0, built_combination = SIZE_MAX;
+  std::string type;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (selected && !selected(i)) continue;
+    ++checked;
+    const SweepPoint p = sweep_point(spec, i);
     try {
-      configs.push_back(validate_study(point_study(base, p), registry));
+      const StudyFile file = point_study(base, p);
+      const bool first_seed = i / seeds != built_combination;
+      const ParameterSet config = first_seed ? validate_study(file, registry) : resolve_study(file, registry);
+      if (first_seed) built_combination = i / seeds;
+      if (type.empty()) type = config.type();
+      if (each) each(p, config);
     } catch (const ConfigError& e) {
       for (const Diagnostic& d : e.diagnostics().items()) add(d, p.name);
     }
   }
-  if (problems.empty()) return configs;
+  if (problems.empty()) return type;
   Diagnostics all;
   for (auto& [d, names] : problems) {
-    std::string which = names.size() == points.size() ? "every sweep point" : "sweep point" + std::string(names.size() > 1 ? "s " : " ");
-    if (names.size() != points.size())
+    std::string which = names.size() == checked ? "every sweep point" : "sweep point" + std::string(names.size() > 1 ? "s " : " ");
+    if (names.size() != checked)
       for (std::size_t i = 0; i < names.size() && i < 4; ++i) which += (i ? ", " : "") + names[i];
-    if (names.size() > 4 && names.size() != points.size()) which += " and " + std::to_string(names.size() - 4) + " more";
+    if (names.size() > 4 && names.size() != checked) which += " and " + std::to_string(names.size() - 4) + " more";
     Diagnostic located = d;
     located.message = "in " + which + ": " + d.message;
     all.add(std::move(located));

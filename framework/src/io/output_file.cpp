@@ -1,5 +1,6 @@
 #include "vibroheap/io/output_file.hpp"
 
+#include <atomic>
 #include <fcntl.h>
 #include <hdf5.h>
 #include <unistd.h>
@@ -304,9 +305,15 @@ std::vector<double> InputFile::read_reals(const std::string& path, std::vector<s
     total_d *= double(d);
     if (shape) shape->push_back(d);
   }
-  // A damaged header can claim any extent; refuse before allocating it.
+  // A damaged or hostile header can claim any extent; refuse before allocating it. A claim beyond
+  // the memory available now is refused, and so is one that the bytes stored cannot hold: no
+  // deflate stream expands more than ~1032:1, so a claim above 1100 × the storage is not data.
   if (!memory_problem(8 * total_d, "").empty())
-    io_fail("dataset '" + path + "' claims " + std::to_string(total_d) + " values, more than memory holds (a damaged file?)", path_);
+    io_fail("dataset '" + path + "' claims " + std::to_string(total_d) + " values, more than the memory available holds (a damaged file?)", path_);
+  const double stored = static_cast<double>(H5Dget_storage_size(dset));
+  if (8 * total_d > std::max(1100.0 * stored, double(1 << 20)))
+    io_fail("dataset '" + path + "' claims " + std::to_string(total_d) + " values in " + std::to_string(static_cast<long long>(stored)) +
+                " stored bytes (a damaged file?)", path_);
   const auto total = static_cast<std::size_t>(total_d);
   std::vector<double> out(total);
   if (total && H5Dread(dset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
@@ -382,6 +389,8 @@ std::vector<std::string> InputFile::read_strings(const std::string& path) const 
   const hssize_t n = H5Sget_simple_extent_npoints(space);
   Id file_type(H5Dget_type(dset), H5Tclose);
   if (n < 0 || H5Tis_variable_str(file_type) <= 0) io_fail("'" + path + "' is not a dataset of strings", path_);
+  if (!memory_problem(64.0 * double(n), "").empty())
+    io_fail("dataset '" + path + "' claims " + std::to_string(n) + " strings, more than memory holds (a damaged file?)", path_);
   std::vector<char*> ptrs(static_cast<std::size_t>(n), nullptr);
   if (n && H5Dread(dset, file_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0) io_fail("cannot read '" + path + "'", path_);
   std::vector<std::string> out;
@@ -391,17 +400,31 @@ std::vector<std::string> InputFile::read_strings(const std::string& path) const 
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& bytes) {
+  // A temporary name of this process alone: shards of one sweep started at the same moment, or two
+  // threads, never write through each other's file (rename then replaces the target atomically).
+  static std::atomic<unsigned> counter{0};
   std::filesystem::path tmp = path;
-  tmp += ".tmp";
+  tmp += "." + std::to_string(getpid()) + "." + std::to_string(counter++) + ".tmp";
+  register_partial_file(tmp.string());
+  std::error_code ec;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw Error(ErrorCategory::kIo, "cannot write '" + tmp.string() + "'");
+    if (!out) {
+      std::filesystem::remove(tmp, ec);
+      unregister_partial_file(tmp.string());
+      throw Error(ErrorCategory::kIo, "cannot write '" + tmp.string() + "'");
+    }
   }
   fsync_path(tmp, false);
-  std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(ErrorCategory::kIo, "cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    unregister_partial_file(tmp.string());
+    throw Error(ErrorCategory::kIo, "cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
+  }
+  unregister_partial_file(tmp.string());
   fsync_path(path.parent_path().empty() ? "." : path.parent_path(), true);
 }
 

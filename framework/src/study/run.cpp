@@ -4,6 +4,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <map>
 #include <optional>
 
@@ -14,6 +18,7 @@
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/core/version.hpp"
 #include "vibroheap/study/study.hpp"
+#include "vibroheap/io/output_paths.hpp"
 #include "vibroheap/study/shear_band.hpp"
 
 namespace vibroheap {
@@ -82,6 +87,33 @@ void RunContext::publish_profiles(const std::string& label, ProfileSequence seq)
 void RunContext::publish_depth_profiles(const std::string& label, DepthProfiles depth) {
   depth_profiles.emplace_back(label, std::move(depth));
 }
+
+namespace {
+
+// Runs a program with its arguments (no shell) and waits for it; returns its wait status.
+int run_program(const std::vector<std::string>& argv) {
+  const pid_t child = fork();
+  if (child < 0) throw Error(ErrorCategory::kIo, std::string("cannot start ") + argv[0] + ": " + std::strerror(errno));
+  if (child == 0) {
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execvp(args[0], args.data());
+    std::fprintf(stderr, "cannot run %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
+
+// The run file's companions, once it is committed (RunContext::companion_files).
+void write_companions(const RunContext& ctx, const std::filesystem::path& dir) {
+  for (const auto& [name, text] : ctx.companion_files) write_file_atomically(output_path(dir, name, "a companion file"), text);
+}
+
+}  // namespace
 
 namespace {
 
@@ -262,6 +294,7 @@ void export_study(const StudyFile& file, const Registry& registry, RunOptions op
   const ParameterSet config = resolve_study(file, registry);
   auto study = build(config, registry);
   check_engine(*study, config, "lammps");
+  const DirectoryLock lock(options.out_dir, options.directory_locked);
   OutputFile unused(options.out_dir / "run.h5");  // an export writes no run file: this one stays uncreated
   Progress progress(options.quiet);
   options.engine.name = "lammps";
@@ -275,6 +308,7 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
   auto study = build(config, registry);
   if (!options.resume) check_engine(*study, config, options.engine.name);
   install_interrupt_handlers();
+  const DirectoryLock lock(options.out_dir, options.directory_locked);
   prepare_out_dir(options);
 
   RunResult result;
@@ -311,6 +345,7 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
       out.set_attribute("/fits", "failed", std::string(e.what()));
       write_summary(out, ctx.summary);
       out.commit();
+      write_companions(ctx, options.out_dir);
       std::fprintf(stderr, "note: the run's measurements are saved in %s (without the failed fit); fit them again with "
                            "`vibroheap fit MODEL %s --set ...`\n", result.data_file.c_str(), result.data_file.c_str());
       throw;
@@ -318,6 +353,7 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
     write_summary(out, ctx.summary);
     if (!ctx.figures.empty()) out.set_attribute("/figures", "spec", figures_to_json(ctx.figures));
     out.commit();
+    write_companions(ctx, options.out_dir);
   }
   if (options.plot) result.figures = plot_run(options.out_dir, options.quiet, options.threads);
   return result;
@@ -327,6 +363,7 @@ RunResult analyze_file(const std::filesystem::path& file, const std::string& gro
                        const Registry& registry, const RunOptions& options) {
   const ProfileSequence seq = read_profiles(file, group);
   const auto analyzer = registry.create<Analysis>(analysis, 1);
+  const DirectoryLock lock(options.out_dir, options.directory_locked);
   prepare_out_dir(options);
   RunResult result;
   result.data_file = options.out_dir / "run.h5";
@@ -371,6 +408,7 @@ RunResult fit_file(const std::filesystem::path& file, const std::string& label, 
   if (table_needed) table = read_table(file, label);
   Progress progress(options.quiet);
   const FitData data{table ? &*table : nullptr, seq ? &*seq : nullptr, &progress};
+  const DirectoryLock lock(options.out_dir, options.directory_locked);
   prepare_out_dir(options);
   RunResult result;
   result.data_file = options.out_dir / "run.h5";
@@ -399,14 +437,11 @@ std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bo
   const char* script = std::getenv("VIBROHEAP_PLOT_SCRIPT");
   const std::string py = python ? python : VIBROHEAP_PYTHON;
   const std::string sc = script ? script : VIBROHEAP_PLOT_SCRIPT;
-  auto quote = [](const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  };
   const auto fig_dir = dir / "figures";
-  const std::string cmd = quote(py) + " " + quote(sc) + " " + quote(data_file.string()) + " " + quote(fig_dir.string()) +
-                          (quiet ? " --quiet" : "") + (jobs > 0 ? " --jobs " + std::to_string(jobs) : "");
+  // Python is started directly, never through a shell: no path reaches a command line to be parsed.
+  std::vector<std::string> argv{py, sc, data_file.string(), fig_dir.string()};
+  if (quiet) argv.push_back("--quiet");
+  if (jobs > 0) argv.insert(argv.end(), {"--jobs", std::to_string(jobs)});
   // A truncated or damaged file is told before Python is started, in vibroheap's own words.
   try {
     InputFile check(data_file);
@@ -414,13 +449,16 @@ std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bo
     throw Error(ErrorCategory::kIo, "'" + data_file.string() + "' is not a readable HDF5 file (truncated or damaged?); "
                                     "nothing to plot\n  run the study again to rewrite it");
   }
-  const int status = std::system(cmd.c_str());
+  const int status = run_program(argv);
   throw_if_interrupted("plotting (" + data_file.string() + " is complete)");
   const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (rc == 3)
     throw Error(ErrorCategory::kIo, "plotting needs matplotlib, h5py and numpy for " + py + " (see its message above); '" +
                                         data_file.string() + "' is complete\n  install them with `bash scripts/setup.sh`, then run "
                                         "`vibroheap plot " + dir.string() + "`");
+  if (rc == 6)
+    throw Error(ErrorCategory::kIo, "'" + data_file.string() + "' describes a figure whose name is not a plain file name (its "
+                                        "message is above): nothing was drawn; the file may have been altered");
   if (rc != 0)
     throw Error(ErrorCategory::kIo, "plotting '" + data_file.string() + "' failed (" + sc + " exited with " +
                                         std::to_string(rc) + ", its message is above)");

@@ -84,8 +84,10 @@ std::string did_you_mean(const std::string& wanted, const std::vector<std::strin
 std::string join(const std::vector<std::string>& items, const std::string& separator = ", ");
 
 // Sizes that imply more memory than the machine has are refused before anything is allocated (a
-// `radius = 1e308` would otherwise end in bad_alloc after minutes). Returns "" when `bytes` fits in
-// the machine's physical memory, else "needs about X GiB for <what>; this machine has Y GiB".
+// `radius = 1e308` would otherwise end in bad_alloc after minutes), and so are sizes a file claims
+// (a damaged or hostile HDF5 header). Returns "" when `bytes` fits in the memory available now
+// (MemAvailable), else "needs about X GiB for <what>; this machine has Y GiB available".
 std::string memory_problem(double bytes, const std::string& what);
+double available_memory_bytes();
 
 }  // namespace vibroheap

@@ -61,6 +61,8 @@ struct ParameterSpec {
   PluginKind plugin_kind = PluginKind::kStudy;  // kPlugin, kPluginList: the kind of nested plugin
   std::string default_plugin;                   // used when the table (or array of tables) is absent
   std::vector<std::string> default_plugins;     // kPluginList: the tables an absent array stands for
+  bool default_every_registered = false;        // kPluginList: an absent array stands for one table of
+                                                // every registered plugin of plugin_kind (a new one joins by registering)
   // Derived values (docs/architecture.md, "Derived values"): a parameter that `follows` a quantity
   // takes it from the study when the study provides it (a fit's v_vib from the study's excitation);
   // a strict follower refuses a typed value that contradicts it. A study parameter that `shares`
@@ -70,7 +72,8 @@ struct ParameterSpec {
 
   bool required() const {
     const bool is_plugin = type == ParamType::kPlugin || type == ParamType::kPluginList;
-    return is_plugin ? default_plugin.empty() && default_plugins.empty() && !optional : !default_value && !optional;
+    return is_plugin ? default_plugin.empty() && default_plugins.empty() && !default_every_registered && !optional
+                     : !default_value && !optional;
   }
   std::string constraint_str() const;  // range or choices, "" when unconstrained
   std::string default_str() const;     // "required", "unset", or the default value

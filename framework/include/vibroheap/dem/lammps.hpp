@@ -38,6 +38,11 @@ struct LammpsDeck {
   double outflow_depth = 3;         // [d] below the base
 };
 
+// `text` as it may stand in a deck comment or the data file's title line: every character that
+// could end the comment or change its meaning to LAMMPS (control characters, '&', '$', quotes,
+// backslashes, non-ASCII) becomes '?'. docs/errors.md, "Security".
+std::string lammps_comment_text(const std::string& text);
+
 // The lines that move the base (group `base`) with the excitation from excitation time `start` [s]
 // at step 0, one step being dt [√(d/g)]: `fix move variable` with z(t) and ż(t) in d and √(g d).
 std::string lammps_drive_lines(const LammpsMotion& motion, int dimension, double start, double dt, const DemUnits& units);

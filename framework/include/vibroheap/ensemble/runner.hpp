@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "vibroheap/ensemble/sweep.hpp"
+#include "vibroheap/study/study.hpp"
 
 namespace vibroheap {
 
@@ -24,7 +25,18 @@ struct SweepOptions {
   std::size_t shard = 0, shards = 1;
   int threads = 0;                      // most threads per point; 0: the cores divided by the jobs
   bool quiet = false, plot = true, overwrite = false;
+  EngineOptions engine;                 // --engine, --np, --launcher: every point runs on it
 };
+
+// The fingerprint of a point's resolved parameters (ParameterSet::to_json) and engine: a point's
+// results are reused (a rerun skips it, `collect` takes it) only when the fingerprint of its run
+// file equals the one the sweep gives the point.
+std::string point_fingerprint(const std::string& config_json, const std::string& engine);
+// The same of a run file, from its /parameters@config and /engine (Error when it has none);
+// `config_json` receives the recorded parameters.
+std::string run_file_fingerprint(const std::filesystem::path& run_file, std::string* config_json = nullptr);
+// The keys in which two resolved configs differ ("key = A here, B there; ..."; "" when none).
+std::string parameter_differences(const std::string& expected_json, const std::string& found_json);
 
 // Validates every point, runs those of the shard that are not finished and, for an unsharded
 // sweep, collects. Returns the exit code: 0 when every point of the shard finished.

@@ -6,6 +6,7 @@
 // [[ensemble_fits]] and the [[ensemble_figures]] from whatever points exist.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -45,16 +46,30 @@ struct SweepPoint {
 // arguments added (KEY=V1,V2,...; values are TOML, a bare word is a string). Throws ConfigError.
 EnsembleSpec take_ensemble(StudyFile& file, const std::vector<std::string>& command_line_sweeps);
 
-// The points in order: grid (the first axis varies slowest) or zip, then each replicated over
-// the seeds. Throws ConfigError for zip axes of unequal length or an axis without values.
+// The most points one sweep directory holds: each is a directory, a process and a row of the
+// results table. A larger sweep is refused with its size before anything is built.
+inline constexpr std::size_t kMostSweepPoints = 100000;
+
+// How many points the sweep has (axes × seeds), without making them. Throws ConfigError for zip
+// axes of unequal length or more than kMostSweepPoints points.
+std::size_t sweep_point_count(const EnsembleSpec& spec);
+
+// Point `index` (0 ≤ index < sweep_point_count): grid (the first axis varies slowest) or zip, each
+// combination replicated over the seeds. Made on demand, so no caller holds every point at once.
+SweepPoint sweep_point(const EnsembleSpec& spec, std::size_t index);
+
+// Every point, in order (what `collect` and the tests list).
 std::vector<SweepPoint> sweep_points(const EnsembleSpec& spec);
 
 // The study file of one point: the base file with the point's values set, as --set would.
 StudyFile point_study(const StudyFile& base, const SweepPoint& point);
 
-// Resolves and builds every point (factories run their physics checks) and reports every problem
-// at once, each naming the point(s) it occurs in; throws ConfigError. Returns the resolved configs.
-std::vector<ParameterSet> validate_points(const StudyFile& base, const std::vector<SweepPoint>& points,
-                                          const Registry& registry);
+// Resolves and builds the points for which `selected(index)` holds (all when it is empty; a shard
+// passes its own), one at a time in bounded memory, hands each with its resolved config to `each`,
+// and reports every problem at once, each naming the point(s) it occurs in (throws ConfigError).
+// Returns the study type.
+std::string validate_points(const StudyFile& base, const EnsembleSpec& spec, const Registry& registry,
+                            const std::function<bool(std::size_t)>& selected = {},
+                            const std::function<void(const SweepPoint&, const ParameterSet&)>& each = {});
 
 }  // namespace vibroheap

@@ -58,6 +58,9 @@ struct RunContext {
   int threads = 0;                          // --threads: the team size asked for (0: the study's own choice)
   EngineOptions engine = {};                // --engine, export lammps, import lammps
   std::vector<SummaryEntry> summary = {};   // headline numbers, written to /summary with the fits'
+  // Files that describe the run file (run.xdmf), name → text: written into out_dir only once the
+  // run file is committed, so none ever points at a run file an interruption removed.
+  std::vector<std::pair<std::string, std::string>> companion_files = {};
 
   // Writes /profiles/<label>/{time, r, value} and hands the sequence to the study's [analysis].
   void publish_profiles(const std::string& label, ProfileSequence seq);
@@ -89,6 +92,7 @@ struct RunOptions {
   bool overwrite = false;  // discard an unfinished (resumable) run in out_dir
   int threads = 0;         // --threads, handed to the engine (0: the study's `threads` key, else all cores)
   EngineOptions engine = {};
+  bool directory_locked = false;  // the sweep that started this point holds out_dir's lock (run/resume --point)
 };
 
 // Before a run writes into `out_dir`: an unfinished checkpointed run there is never discarded

@@ -1,0 +1,34 @@
+#pragma once
+// Where outputs may go (docs/errors.md, "Security"): every file vibroheap writes lands under the
+// output directory the user chose (--out). A name that comes from a study file, a run file or a
+// sweep record — a figure's, a CSV's — is checked here before it is joined to that directory, and
+// an output directory is held by one vibroheap at a time.
+#include <filesystem>
+#include <string>
+
+namespace vibroheap {
+
+// The problem with `name` as the name of a file directly inside an output directory, or "" when
+// it is fine: 1–120 bytes of letters, digits and . _ - + = , ~ (no '/', no leading '.', so no
+// "..", no absolute path, no hidden file, no control character).
+std::string output_name_problem(const std::string& name);
+
+// `dir / name`, or Error kUsage naming `what` (e.g. "ensemble_figures.0.name") when the name is
+// not a plain output name.
+std::filesystem::path output_path(const std::filesystem::path& dir, const std::string& name, const std::string& what);
+
+// Holds DIR/.lock (flock) while it lives: a second vibroheap writing into the same directory is
+// refused at once (Error kUsage) instead of both failing later. A sweep holds each point's lock
+// for the process it starts, which then runs with `held_by_parent`.
+class DirectoryLock {
+ public:
+  DirectoryLock(const std::filesystem::path& dir, bool held_by_parent);
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace vibroheap

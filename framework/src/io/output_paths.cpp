@@ -1,0 +1,61 @@
+#include "vibroheap/io/output_paths.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "vibroheap/core/error.hpp"
+
+namespace vibroheap {
+
+std::string output_name_problem(const std::string& name) {
+  if (name.empty()) return "is empty";
+  if (name.size() > 120) return "is " + std::to_string(name.size()) + " bytes long; at most 120";
+  if (name.front() == '.') return "starts with '.' (a hidden file, or a way out of the output directory)";
+  for (const unsigned char c : name) {
+    const bool plain = std::isalnum(c) || c == '.' || c == '_' || c == '-' || c == '+' || c == '=' || c == ',' || c == '~';
+    if (plain) continue;
+    if (c == '/' || c == '\\') return "holds a '" + std::string(1, char(c)) + "': a name, not a path, lands in the output directory";
+    char shown[8];
+    std::snprintf(shown, sizeof shown, c >= 0x20 && c < 0x7f ? "'%c'" : "\\x%02x", c);
+    return std::string("holds ") + shown + "; names use letters, digits and . _ - + = , ~";
+  }
+  return "";
+}
+
+std::filesystem::path output_path(const std::filesystem::path& dir, const std::string& name, const std::string& what) {
+  if (const std::string problem = output_name_problem(name); !problem.empty()) {
+    std::string shown;
+    for (const unsigned char c : name.substr(0, 80)) shown += c >= 0x20 && c < 0x7f ? char(c) : '?';
+    throw Error(ErrorCategory::kUsage, what + " = \"" + shown + "\" " + problem + "\n  it names a file in " + dir.string() +
+                                           " (--out); e.g. \"c_vs_vvib\"");
+  }
+  return dir / name;
+}
+
+DirectoryLock::DirectoryLock(const std::filesystem::path& dir, bool held_by_parent) {
+  if (held_by_parent) return;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(ErrorCategory::kIo, "cannot create the output directory '" + dir.string() + "': " + ec.message());
+  const auto path = dir / ".lock";
+  fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error(ErrorCategory::kIo, "cannot create '" + path.string() + "': " + std::strerror(errno));
+  if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    close(fd_);
+    fd_ = -1;
+    throw Error(ErrorCategory::kUsage, "another vibroheap is writing into '" + dir.string() + "' (it holds " + path.string() +
+                                           ")\n  wait for it to finish, or choose another --out");
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) close(fd_);
+}
+
+}  // namespace vibroheap
