@@ -20,6 +20,7 @@ vibroheap_test(excitation_tests
   LIBS vibroheap_plugins vibroheap_excitations)
 vibroheap_test(cli_tests
   SOURCES cli/cli_test.cpp cli/dem_heap_test.cpp cli/reliability_test.cpp cli/ensemble_test.cpp cli/lammps_engine_test.cpp
+          cli/security_test.cpp
   LIBS vibroheap_framework)
 add_dependencies(cli_tests vibroheap)
 add_dependencies(unit_tests vibroheap)

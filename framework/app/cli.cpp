@@ -511,6 +511,8 @@ int run_cli(int argc, char** argv) {
                                                           : std::filesystem::path(out_dir))));
     }
     if (*resume) {
+      if (until_option->count() > 0 && !(std::isfinite(until) && until > 0))
+        throw Error(ErrorCategory::kUsage, "--until " + exact_number_str(until) + ": expected a finite time > 0 in seconds");
       const std::filesystem::path dir = resume_dir, checkpoint = dir / "checkpoint.h5";
       if (!std::filesystem::exists(checkpoint))
         throw Error(ErrorCategory::kIo, "no checkpoint in '" + resume_dir + "' (expected " + checkpoint.string() +
@@ -523,8 +525,6 @@ int run_cli(int argc, char** argv) {
       std::istringstream lines(in.string_attribute("/study/texts", "overrides"));
       for (std::string line; std::getline(lines, line);)
         if (!line.empty()) apply_override(file, line);
-      if (until_option->count() > 0 && !(std::isfinite(until) && until > 0))
-        throw Error(ErrorCategory::kUsage, "--until " + exact_number_str(until) + ": expected a finite time > 0 in seconds");
       if (until_option->count() > 0) {
         const ParameterSet config = resolve_study(file, registry);
         if (!config.values().count("vibration_time"))

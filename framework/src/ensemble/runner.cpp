@@ -106,9 +106,10 @@ void claim_directory(const SweepOptions& options, const json& wanted) {
                                             options.out_dir.string() + " afresh");
     }
     if (had == wanted) return;
-    if (!options.overwrite && had.is_object()) {
+    const auto differences = had.is_object() ? manifest_differences(had, wanted) : std::vector<std::string>{};
+    if (!options.overwrite && !differences.empty()) {  // the study's path alone may differ: the same sweep
       std::string lines;
-      for (const auto& d : manifest_differences(had, wanted)) lines += "\n    " + d;
+      for (const auto& d : differences) lines += "\n    " + d;
       throw Error(ErrorCategory::kUsage, "'" + options.out_dir.string() + "' holds a different sweep (" + path.string() +
                                              " differs in:" + lines + ")\n  its points' results belong to that sweep: choose another "
                                              "--out, or pass --overwrite to rerun the points whose parameters changed");

@@ -4,6 +4,7 @@
 #include <map>
 
 #include "vibroheap/core/fingerprint.hpp"
+#include "vibroheap/io/output_paths.hpp"
 #include "vibroheap/study/study.hpp"
 
 namespace vibroheap {
@@ -204,6 +205,10 @@ EnsembleSpec take_ensemble(StudyFile& file, const std::vector<std::string>& comm
         fail(node.where, key + ": expected an array of tables [[" + key + "]], got " + node.kind_str());
       for (const ConfigNode& element : node.array) {
         if (element.kind != ConfigNode::Kind::kTable) fail(element.where, key + ": each element must be a table");
+        // A figure's name becomes its files' names in DIR/figures: checked before anything runs.
+        if (const ConfigNode* name = element.get("name"); key == "ensemble_figures" && name && name->kind == ConfigNode::Kind::kString)
+          if (const std::string problem = output_name_problem(name->string); !problem.empty())
+            fail(name->where, "ensemble_figures.name " + problem, {"it names the figure's files in DIR/figures: a name, not a path, e.g. name = \"c_vs_vvib\""});
         (key == "ensemble_fits" ? spec.fits : spec.figures).push_back(element);
       }
     } else {

@@ -291,6 +291,14 @@ bool InputFile::exists(const std::string& path) const {
   }
 }
 
+namespace {
+std::string count_text(double n) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%.0f", n);
+  return text;
+}
+}  // namespace
+
 std::vector<double> InputFile::read_reals(const std::string& path, std::vector<std::size_t>* shape) const {
   const ReadDeadline deadline(path_.string());
   Id dset(H5Dopen2(file_->id, path.c_str(), H5P_DEFAULT), H5Dclose);
@@ -309,10 +317,10 @@ std::vector<double> InputFile::read_reals(const std::string& path, std::vector<s
   // the memory available now is refused, and so is one that the bytes stored cannot hold: no
   // deflate stream expands more than ~1032:1, so a claim above 1100 × the storage is not data.
   if (!memory_problem(8 * total_d, "").empty())
-    io_fail("dataset '" + path + "' claims " + std::to_string(total_d) + " values, more than the memory available holds (a damaged file?)", path_);
+    io_fail("dataset '" + path + "' claims " + count_text(total_d) + " values, more than the memory available holds (a damaged file?)", path_);
   const double stored = static_cast<double>(H5Dget_storage_size(dset));
   if (8 * total_d > std::max(1100.0 * stored, double(1 << 20)))
-    io_fail("dataset '" + path + "' claims " + std::to_string(total_d) + " values in " + std::to_string(static_cast<long long>(stored)) +
+    io_fail("dataset '" + path + "' claims " + count_text(total_d) + " values in " + count_text(stored) +
                 " stored bytes (a damaged file?)", path_);
   const auto total = static_cast<std::size_t>(total_d);
   std::vector<double> out(total);
