@@ -1,15 +1,20 @@
 #!/usr/bin/python3
 """Seeded fuzzing of vibroheap's inputs (issue 13): no input crashes vibroheap or passes as a result.
 
-Mutates every shipped study file, the shipped lab CSV, a table CSV, a small run file and a DEM
-checkpoint (bytes flipped, lines dropped, duplicated or swapped, keys renamed, numbers replaced by
-0, -1, 1e308, inf, nan and beyond 64 bits, huge strings, deep nesting, truncation, damaged HDF5
-datasets) and feeds each mutant to `validate`, `analyze`, `fit`, `plot` or `resume`.
+Mutates every shipped study file, the shipped lab CSV, a table CSV, a small run file, a DEM
+checkpoint, a finished sweep directory (sweep.json, point.json, the points' run files), LAMMPS
+dumps and the output tables of a LAMMPS run (bytes flipped, lines dropped, duplicated or swapped,
+keys renamed, numbers replaced by 0, -1, 1e308, inf, nan and beyond 64 bits, huge strings, strings
+with control characters, deep nesting, truncation, damaged HDF5 datasets) and feeds each mutant to
+`validate`, `export lammps`, `analyze`, `fit`, `plot`, `resume`, `collect`, `import lammps` or
+`run --engine lammps` (a stand-in `lmp` that hands back the mutated tables).
 
 The property, for every case: the process exits by itself within the time bound with a code that
 docs/errors.md documents (0, 2, 3, 4, 5), never by a signal; it says nothing "internal" (an
 exception vibroheap did not expect); it leaves no `*.partial` file; and a failed command leaves
-no run.h5 in its fresh output directory.
+no run.h5 in its fresh output directory; no command of a study string runs (no file PWNED appears,
+no line of an exported deck starts with `shell`); a `collect` that exits 0 lists a point as done
+only when its run file is there.
 
 usage: fuzz.py --binary build/vibroheap [--runner build/tests/fuzz_runner] [--cases N] [--seed S] [--jobs J]
                [--work DIR] [--timeout T]
@@ -28,6 +33,9 @@ import time
 
 DOCUMENTED = {0, 2, 3, 4, 5}
 WEIRD_NUMBERS = ["0", "-1", "1e308", "-1e308", "inf", "-inf", "nan", "1e-320", "99999999999999999999", "0.0", "1e5"]
+# TOML strings that would run `touch PWNED` if they reached a shell or a LAMMPS deck unescaped.
+CONTROL_STRINGS = ["a\\nshell touch PWNED\\n#", "x\\r\\nshell touch PWNED", "\\u0000\\u0001\\u001b[31m", "$(touch PWNED)",
+                   "; touch PWNED", "`touch PWNED`", "a&\\nshell touch PWNED", "../../PWNED", "/tmp/PWNED_abs"]
 SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
@@ -64,7 +72,7 @@ def mutate_toml(text, rng):
     lines = text.split("\n")
     for _ in range(rng.randint(1, 3)):
         kind = rng.choice(["flip", "drop", "dup", "swap", "rename", "number", "number", "string", "deep",
-                           "truncate", "bom", "crlf", "table"])
+                           "truncate", "bom", "crlf", "table", "control"])
         common = mutate_lines(lines, kind, rng, 256)
         if common is not None:
             lines = common
@@ -88,6 +96,12 @@ def mutate_toml(text, rng):
             if keyed:
                 i = rng.choice(keyed)
                 lines[i] = lines[i].split("=", 1)[0] + '= "' + "x" * rng.choice([1000, 100000]) + '"'
+        elif kind == "control":
+            # A string with control characters and a LAMMPS command after a newline, in any key.
+            keyed = [i for i, l in enumerate(lines) if "=" in l and not l.lstrip().startswith("[")]
+            if keyed:
+                i = rng.choice(keyed)
+                lines[i] = lines[i].split("=", 1)[0] + '= "' + rng.choice(CONTROL_STRINGS) + '"'
         elif kind == "deep":
             depth = rng.choice([70, 1000, 20000])
             opener, closer = rng.choice([("[", "]"), ("{a = ", "}")])
@@ -128,6 +142,74 @@ def mutate_csv(text, rng):
                 i = rng.choice(data)
                 lines[i] += ",1"
     return "\n".join(lines)
+
+
+def mutate_dump(text, rng):
+    """A LAMMPS dump: its lines, and numbers of its atom lines replaced."""
+    lines = text.split("\n")
+    for _ in range(rng.randint(1, 3)):
+        kind = rng.choice(["flip", "drop", "dup", "swap", "truncate", "atom", "atom", "atom", "count", "columns"])
+        common = mutate_lines(lines, kind, rng, 128)
+        if common is not None:
+            lines = common
+        elif kind == "atom":
+            atoms = [i for i, l in enumerate(lines) if l and l[0].isdigit() and len(l.split()) >= 5]
+            if atoms:
+                i = rng.choice(atoms)
+                cells = lines[i].split()
+                cells[rng.randrange(len(cells))] = rng.choice(WEIRD_NUMBERS + ["1e300", "-0.5", "abc", "0x10"])
+                lines[i] = " ".join(cells)
+        elif kind == "count":
+            counts = [i + 1 for i, l in enumerate(lines) if l.startswith("ITEM: NUMBER OF ATOMS") and i + 1 < len(lines)]
+            if counts:
+                lines[rng.choice(counts)] = rng.choice(["0", "-1", "1e12", "nan", "99999999", "3"])
+        elif kind == "columns":
+            heads = [i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS")]
+            if heads:
+                lines[rng.choice(heads)] = rng.choice(["ITEM: ATOMS id type x y", "ITEM: ATOMS id type x y z radius",
+                                                       "ITEM: ATOMS radius id type x y", "ITEM: ATOMS"])
+    return "\n".join(lines)
+
+
+def mutate_table(text, rng):
+    """A LAMMPS output table (# comments, rows of space-separated numbers)."""
+    lines = text.split("\n")
+    kind = rng.choice(["flip", "drop", "dup", "truncate", "cell", "cell", "cell"])
+    common = mutate_lines(lines, kind, rng, 128)
+    if common is not None:
+        return "\n".join(common)
+    rows = [i for i, l in enumerate(lines) if l and not l.startswith("#")]
+    if rows:
+        i = rng.choice(rows)
+        cells = lines[i].split()
+        if cells:
+            cells[rng.randrange(len(cells))] = rng.choice(WEIRD_NUMBERS + ["-nan", "1e300", "x"])
+            lines[i] = " ".join(cells)
+    return "\n".join(lines)
+
+
+def mutate_json(text, rng):
+    """sweep.json or point.json: a value replaced, a key dropped, or the text damaged."""
+    import json
+    try:
+        data = json.loads(text)
+    except ValueError:
+        return text[:rng.randrange(len(text) + 1)]
+    kind = rng.choice(["value", "value", "drop", "text", "point"])
+    if kind == "text":
+        return text[:rng.randrange(len(text) + 1)]
+    if not isinstance(data, dict) or not data:
+        return text
+    key = rng.choice(sorted(data))
+    if kind == "drop":
+        del data[key]
+    elif kind == "point" and isinstance(data.get("points"), list) and data["points"]:
+        p = rng.choice(data["points"])
+        p[rng.choice(["name", "index", "values"])] = rng.choice(["../../escape", "/", 7, None, {"a": 1}, "a" * 300])
+    else:
+        data[key] = rng.choice([None, 1e308, -1, "", "nan", [], {}, "x\nshell touch PWNED", "../../PWNED", True,
+                                "type = \"continuum_relaxation\"\nradius = 1e300\n"])
+    return json.dumps(data)
 
 
 def mutate_bytes(data, rng):
@@ -172,6 +254,23 @@ def mutate_checkpoint(path, out, rng):
 
 
 # ---------------------------------------------------------------- the corpus
+# The CLI tests' reduced 2D heap (cli_fixture.hpp), with μ fixed: three points after 0.1 s often
+# do not curve enough for a free fit, which then refuses them (exit 4).
+REDUCED_DEM = [os.path.join(SOURCE, "studies", "dem_heap_2d", "study.toml"), "--quiet", "--no-plot",
+               "--set", "radius=8", "--set", "settle_time=40", "--set", "vibration_time=0.1",
+               "--set", "excitation.ramp_time=0.05", "--set", "snapshot_interval=0.02", "--set", "positions=[2.0,4.0,6.0]",
+               "--set", "analysis.positions=[2.0,4.0,6.0]", "--set", "analysis.slope_window=3.0", "--set", "threads=1",
+               "--set", "fits.0.fix_friction=true", "--set", "fits.0.friction=1.0"]
+
+# The stand-in lmp of `run --engine lammps` cases: it runs in CASE/out/lammps and hands back the
+# outputs the case left in CASE/lammps_outputs (a real run's, one file mutated).
+STAND_IN_LMP = """#!/bin/sh
+cp ../../lammps_outputs/* . 2>/dev/null
+echo 'LAMMPS (stand-in)'
+exit 0
+"""
+
+
 def make_corpus(binary, work):
     corpus = {"study": [], "csv": [], "table": [], "run": [], "checkpoint": []}
     studies = os.path.join(SOURCE, "studies")
@@ -193,15 +292,31 @@ def make_corpus(binary, work):
                     os.path.join(seed_dir, "relax"), "--quiet", "--no-plot", "--set", "cell_size=2.0",
                     "--set", "output_times=[0.0, 0.5, 1.0]"], check=True, stdout=subprocess.DEVNULL)
     corpus["run"].append(open(os.path.join(seed_dir, "relax", "run.h5"), "rb").read())
-    subprocess.run([binary, "run", os.path.join(studies, "dem_heap_2d", "study.toml"), "--out", os.path.join(seed_dir, "dem"),
-                    "--quiet", "--no-plot", "--set", "radius=8", "--set", "settle_time=40", "--set", "vibration_time=0.1",
-                    "--set", "excitation.ramp_time=0.05", "--set", "snapshot_interval=0.02", "--set", "positions=[2.0,4.0,6.0]",
-                    "--set", "analysis.positions=[2.0,4.0,6.0]", "--set", "analysis.slope_window=3.0", "--set", "threads=1",
-                    # μ fixed, as in the CLI tests' reduced heap (cli_fixture.hpp): three points after
-                    # 0.1 s often do not curve enough for a free fit, which then refuses them (exit 4).
-                    "--set", "fits.0.fix_friction=true", "--set", "fits.0.friction=1.0"],
-                   check=True, stdout=subprocess.DEVNULL)
+    subprocess.run([binary, "run", *REDUCED_DEM, "--out", os.path.join(seed_dir, "dem")], check=True, stdout=subprocess.DEVNULL)
     corpus["checkpoint"].append(os.path.join(seed_dir, "dem"))
+    # A finished sweep of two points (the small relaxation), to tamper with and collect.
+    subprocess.run([binary, "run", os.path.join(studies, "continuum_relaxation", "study.toml"), "--out",
+                    os.path.join(seed_dir, "sweep"), "--quiet", "--no-plot", "--set", "cell_size=2.0",
+                    "--set", "output_times=[0.0, 0.5, 1.0]", "--sweep", "excitation.amplitude=0.04,0.05"],
+                   check=True, stdout=subprocess.DEVNULL)
+    corpus["sweep"] = os.path.join(seed_dir, "sweep")
+    # LAMMPS dumps: two frames of three layers of grains on a base, as `import lammps` reads them.
+    frames = []
+    for frame in range(2):
+        atoms = [f"{i + 1} 2 {-9.5 + i} 0 0.5 0 0" for i in range(20)]
+        atoms += [f"{len(atoms) + 20 * (layer - 1) + i + 1} 1 {-9.5 + i} {layer + 0.01 * frame} 0.5 0.001 -0.002"
+                  for layer in (1, 2, 3) for i in range(20)]
+        frames.append(f"ITEM: TIME\n{0.5 * frame}\nITEM: TIMESTEP\n{1000 * frame}\nITEM: NUMBER OF ATOMS\n{len(atoms)}\n"
+                      "ITEM: BOX BOUNDS ff ff pp\n-10 10\n-4 10\n-0.5 0.5\nITEM: ATOMS id type x y radius vx vy\n" + "\n".join(atoms))
+    corpus["dump"] = "\n".join(frames) + "\n"
+    # A LAMMPS run of the reduced heap: its outputs are what the stand-in lmp hands back, mutated.
+    corpus["lammps"] = None
+    if shutil.which("lmp"):
+        subprocess.run([binary, "run", *REDUCED_DEM, "--out", os.path.join(seed_dir, "lammps"), "--engine", "lammps"],
+                       check=True, stdout=subprocess.DEVNULL)
+        ldir = os.path.join(seed_dir, "lammps", "lammps")
+        corpus["lammps"] = {f: open(os.path.join(ldir, f), "rb").read() for f in sorted(os.listdir(ldir))
+                            if f.endswith((".txt", ".dump")) and not f.startswith("log")}
     return corpus
 
 
@@ -210,13 +325,73 @@ def make_case(index, rng, corpus, work):
     case_dir = os.path.join(work, "cases", str(index))
     os.makedirs(case_dir)
     out = os.path.join(case_dir, "out")
-    kind = rng.choices(["study", "csv", "table", "run", "checkpoint"], weights=[78, 5, 10, 5, 2])[0]
+    kinds, weights = ["study", "csv", "table", "run", "checkpoint", "sweep", "dump", "lammps"], [70, 5, 9, 5, 2, 4, 4, 1]
+    if corpus["lammps"] is None:
+        weights[-1] = 0
+    kind = rng.choices(kinds, weights=weights)[0]
     if kind == "study":
         folder, text = rng.choice(corpus["study"])
+        mutant = mutate_toml(text, rng)
+        if "dem_heap" in os.path.basename(folder) and "initial_state" not in text and rng.random() < 0.2:
+            # Exported as a LAMMPS deck from a folder whose name holds a newline and a command; the
+            # study itself valid, or with one string made of control characters and commands.
+            mutant = text
+            if rng.random() < 0.5:
+                keyed = [l for l in text.split("\n") if re.match(r'\s*\w+\s*=\s*"', l)]
+                if keyed:
+                    line = rng.choice(keyed)
+                    mutant = text.replace(line, line.split("=", 1)[0] + '= "' + rng.choice(CONTROL_STRINGS) + '"', 1)
+            evil = os.path.join(case_dir, "x\nshell touch PWNED\n#")
+            shutil.copytree(folder, evil, ignore=shutil.ignore_patterns("fuzz_*"))
+            path = os.path.join(evil, "study.toml")
+            with open(path, "w", encoding="utf-8", errors="surrogateescape") as f:
+                f.write(mutant)
+            return (f"export lammps {os.path.basename(folder)} mutant", ["export", "lammps", path, "--out", out],
+                    case_dir, out, None)
         path = os.path.join(folder, f"fuzz_{index}.toml")
         with open(path, "w", encoding="utf-8", errors="surrogateescape") as f:
-            f.write(mutate_toml(text, rng))
+            f.write(mutant)
         return f"validate {os.path.basename(folder)} mutant", ["validate", path], case_dir, out, path
+    if kind == "sweep":
+        # A copy of the finished sweep with its record, a point's record or a point's run file damaged.
+        shutil.copytree(corpus["sweep"], out)
+        points = sorted(os.listdir(os.path.join(out, "points")))
+        target = rng.choice(["sweep.json", "sweep.json", "point.json", "run.h5", "swap", "delete"])
+        point = os.path.join(out, "points", rng.choice(points))
+        if target == "sweep.json" or target == "point.json":
+            path = os.path.join(out, "sweep.json") if target == "sweep.json" else os.path.join(point, "point.json")
+            text = open(path).read()
+            with open(path, "w") as f:
+                f.write(mutate_json(text, rng))
+        elif target == "run.h5":
+            path = os.path.join(point, "run.h5")
+            data = open(path, "rb").read()
+            with open(path, "wb") as f:
+                f.write(mutate_bytes(data, rng))
+        elif target == "swap":  # another point's run file in its place
+            other = [p for p in points if os.path.join(out, "points", p) != point][0]
+            shutil.copy(os.path.join(out, "points", other, "run.h5"), os.path.join(point, "run.h5"))
+        else:
+            os.remove(os.path.join(point, "run.h5"))
+        return f"collect sweep mutant ({target})", ["collect", out, "--no-plot", "--quiet"], case_dir, out, None
+    if kind == "dump":
+        path = os.path.join(case_dir, "frames.dump")
+        with open(path, "w") as f:
+            f.write(mutate_dump(corpus["dump"], rng))
+        return "import lammps dump mutant", ["import", "lammps", path, "--out", out, "--no-plot", "--quiet"], case_dir, out, None
+    if kind == "lammps":
+        outputs = os.path.join(case_dir, "lammps_outputs")
+        os.makedirs(outputs)
+        files = corpus["lammps"]
+        victim = rng.choice(sorted(files))
+        for name, data in files.items():
+            if name == victim:
+                text = data.decode("utf-8", "replace")
+                data = (mutate_dump(text, rng) if name.endswith(".dump") else mutate_table(text, rng)).encode("utf-8", "surrogateescape")
+            with open(os.path.join(outputs, name), "wb") as f:
+                f.write(data)
+        return (f"run --engine lammps output mutant ({victim})", ["run", *REDUCED_DEM, "--out", out, "--engine", "lammps"],
+                case_dir, out, None)
     if kind == "csv":
         path = os.path.join(case_dir, "profiles.csv")
         with open(path, "w") as f:
@@ -275,7 +450,7 @@ def run_in_process(runner, cases, timeout, work):
     manifest, results = os.path.join(work, "manifest.tsv"), os.path.join(work, "results.txt")
     with open(manifest, "w", encoding="utf-8", errors="surrogateescape") as f:
         for _, args, cwd, _, _ in cases:
-            f.write("\t".join([cwd, *args]) + "\n")
+            f.write("\t".join(x.replace("\\", "\\\\").replace("\n", "\\n") for x in [cwd, *args]) + "\n")
     open(results, "w").close()
     outcomes, first = {}, 0
     while first < len(cases):
@@ -321,8 +496,28 @@ def check(case, result, timeout):
     partial = [os.path.join(d, f) for d, _, fs in os.walk(cwd) for f in fs if f.endswith(".partial")]
     if partial:
         problems.append(f"left {partial[0]}")
-    if code != 0 and args[0] in ("analyze", "fit") and os.path.exists(os.path.join(out, "run.h5")):
+    if code != 0 and args[0] in ("analyze", "fit", "import") and os.path.exists(os.path.join(out, "run.h5")):
         problems.append("failed but left run.h5")
+    if code != 0 and args[0] == "run" and os.path.exists(os.path.join(out, "run.h5")) and "fit" not in err:
+        problems.append("failed but left run.h5")
+    pwned = [os.path.join(d, f) for d, _, fs in os.walk(cwd) for f in fs if "PWNED" in f]
+    if pwned or os.path.exists("/tmp/PWNED_abs"):
+        problems.append(f"a command from data ran or a file landed outside --out ({(pwned or ['/tmp/PWNED_abs'])[0]})")
+    deck = os.path.join(out, "lammps", "in.vibroheap")
+    if os.path.exists(deck):
+        for path in (deck, os.path.join(out, "lammps", "heap.data")):
+            if os.path.exists(path) and any(l.startswith("shell") for l in open(path, encoding="utf-8", errors="replace")):
+                problems.append(f"{path} holds a shell line")
+    if code == 0 and args[0] == "collect":
+        csv = os.path.join(out, "ensemble.csv")
+        rows = [l.split(",") for l in open(csv).read().split("\n") if l and not l.startswith("#")] if os.path.exists(csv) else []
+        if rows:
+            header, names = rows[0], sorted(os.listdir(os.path.join(out, "points")))
+            status = header.index("status") if "status" in header else None
+            for k, row in enumerate(rows[1:]):
+                if status is not None and status < len(row) and row[status] == "done" and k < len(names) and \
+                        not os.path.exists(os.path.join(out, "points", names[k], "run.h5")):
+                    problems.append(f"point {names[k]} listed as done without its run.h5")
     if problems:
         return f"{description}: {', '.join(problems)} after {seconds:.1f} s\n  command: vibroheap {' '.join(args)}\n  stderr: {err.strip()[:400]}"
     return None
@@ -346,6 +541,11 @@ def main():
     os.makedirs(work, exist_ok=True)
     started = time.monotonic()
     corpus = make_corpus(binary, work)
+    stand_in = os.path.join(work, "stand_in_lmp")
+    with open(stand_in, "w") as f:
+        f.write(STAND_IN_LMP)
+    os.chmod(stand_in, 0o755)
+    os.environ["VIBROHEAP_LMP"] = stand_in  # the `run --engine lammps` cases' lmp (after the corpus's real run)
     rng = random.Random(a.seed)
     cases = [make_case(i, rng, corpus, work) for i in range(a.cases)]
     if a.runner:

@@ -61,13 +61,27 @@ int main(int argc, char** argv) {
   }
   std::vector<std::pair<std::string, std::vector<std::string>>> cases;
   std::ifstream manifest(argv[1]);
+  // One case a line, fields by tab; a newline or backslash inside a field comes as \n or \\ (fuzz.py
+  // puts both into paths and strings on purpose).
+  auto unescape = [](const std::string& field) {
+    std::string out;
+    for (std::size_t i = 0; i < field.size(); ++i) {
+      if (field[i] == '\\' && i + 1 < field.size()) {
+        out += field[i + 1] == 'n' ? '\n' : field[i + 1];
+        ++i;
+      } else {
+        out += field[i];
+      }
+    }
+    return out;
+  };
   for (std::string line; std::getline(manifest, line);) {
     std::istringstream fields(line);
     std::string cwd;
     std::getline(fields, cwd, '\t');
     std::vector<std::string> args;
-    for (std::string a; std::getline(fields, a, '\t');) args.push_back(a);
-    cases.emplace_back(cwd, std::move(args));
+    for (std::string a; std::getline(fields, a, '\t');) args.push_back(unescape(a));
+    cases.emplace_back(unescape(cwd), std::move(args));
   }
   g_results = std::fopen(argv[2], "a");
   if (!g_results) return 2;
