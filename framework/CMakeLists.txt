@@ -19,7 +19,7 @@ add_library(vibroheap_framework
   src/config/study_file.cpp
   src/io/frame_store.cpp
   src/io/output_file.cpp
-  src/io/output_paths.cpp
+  src/io/paths.cpp
   src/analysis/data_table.cpp
   src/analysis/depth_profiles.cpp
   src/analysis/profile_analysis.cpp

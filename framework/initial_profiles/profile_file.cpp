@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "vibroheap/continuum/initial_profile.hpp"
+#include "vibroheap/io/paths.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/analysis/profile_sequence.hpp"
 #include "vibroheap/io/output_file.hpp"
@@ -37,6 +38,8 @@ class TabulatedProfile final : public InitialProfile {
 
 // Two columns r, h (a header line of names is skipped), lengths in `unit_scale` metres.
 std::unique_ptr<InitialProfile> read_csv(const std::string& path, double unit_scale) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) require_regular_file(path, "profile file");
   std::ifstream in(path);
   if (!in) fail(path, 0, 0, "cannot open profile file", {"hint: paths are relative to the directory vibroheap runs in"});
   std::vector<double> r, h;

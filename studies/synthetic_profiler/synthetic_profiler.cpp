@@ -15,7 +15,7 @@
 #include "vibroheap/continuum/solver.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/io/output_file.hpp"
-#include "vibroheap/io/output_paths.hpp"
+#include "vibroheap/io/paths.hpp"
 #include "vibroheap/study/study.hpp"
 
 namespace vibroheap {
@@ -143,6 +143,14 @@ VIBROHEAP_PLUGIN(study, synthetic_profiler) {
                  .parameters = std::move(s),
                  .check = check_continuum_grid},
       Factory<Study>([](const ParameterSet& p, const PluginContext& ctx) {
+        // The CSV lands in --out under this name (docs/errors.md, "Security"): refused before the run.
+        if (p.has("csv"))
+          if (const std::string problem = output_name_problem(p.text("csv")); !problem.empty()) {
+            Diagnostics problems;
+            problems.add(value_problem(p, "csv", "csv = \"" + p.text("csv") + "\" " + problem + "; it names a file in the output directory "
+                                                 "(--out), e.g. csv = \"sample_profiles.csv\""));
+            throw ConfigError(problems);
+          }
         return std::make_unique<SyntheticProfiler>(p, ctx.registry.create<Excitation>(p.plugin("excitation"), ctx.seed),
                                                    ctx.registry.create<InitialProfile>(p.plugin("initial"), ctx.seed));
       }));

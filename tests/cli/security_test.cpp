@@ -271,7 +271,15 @@ TEST_F(Security, AProfileFileRunWithDecreasingRIsRefused) {
 TEST_F(Security, ReadersRefuseDevicesPipesAndFilesWithoutLines) {
   // Was: `import lammps /dev/zero` (or a FIFO) spun for ever and ignored SIGTERM.
   ASSERT_EQ(::mkfifo((dir_ / "fifo").c_str(), 0644), 0);
+  ASSERT_EQ(::mkfifo((dir_ / "fifo.h5").c_str(), 0644), 0);
   write("one_line.dump", std::string(3 << 20, 'a'));
+  // Every reader: study files, lab and table CSVs, run files.
+  for (const std::string command : {"validate fifo", "validate /dev/zero", "analyze fifo --out a", "fit ndt fifo --out f",
+                                    "analyze fifo.h5 --out a", "export csv /dev/zero /profiles/h"}) {
+    const Result r = run(command);
+    EXPECT_EQ(r.code, 5) << command << "\n" << r.err;
+    EXPECT_TRUE(contains(r.err, "not a regular file")) << command << "\n" << r.err;
+  }
   for (const std::string input : {"/dev/zero", "fifo", "one_line.dump", "."}) {
     const auto started = std::chrono::steady_clock::now();
     const Result r = run("import lammps " + input + " --out imp --no-plot --quiet");

@@ -1,4 +1,5 @@
 #include "vibroheap/analysis/data_table.hpp"
+#include "vibroheap/io/paths.hpp"
 #include "vibroheap/core/units.hpp"
 
 #include <cerrno>
@@ -66,6 +67,8 @@ DataTable read_analysis_table(const std::filesystem::path& file, const std::stri
 
 DataTable read_table_csv(const std::filesystem::path& path) {
   const std::string file = path.string();
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) require_regular_file(path, "data file");
   std::ifstream in(path);
   if (!in) fail(file, 0, 0, "cannot open data file", {}, ErrorCategory::kIo);
   DataTable t;

@@ -1,4 +1,5 @@
 #include "vibroheap/analysis/profile_sequence.hpp"
+#include "vibroheap/io/paths.hpp"
 #include "vibroheap/core/units.hpp"
 
 #include <cerrno>
@@ -95,6 +96,8 @@ class CsvReader {
   }
 
   ProfileSequence read() {
+    std::error_code ec;
+    if (std::filesystem::exists(file_, ec) && !std::filesystem::is_regular_file(file_, ec)) require_regular_file(file_, "profile file");
     std::ifstream in(file_);
     if (!in) throw_located(Location{file_.string(), 0, 0}, "cannot open profile file", {}, ErrorCategory::kIo);
     ProfileSequence seq;

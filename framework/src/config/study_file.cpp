@@ -1,4 +1,5 @@
 #include "vibroheap/config/study_file.hpp"
+#include "vibroheap/io/paths.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -206,6 +207,8 @@ StudyFile load_study_file(const std::filesystem::path& path) {
     else if (std::filesystem::exists(path / "checkpoint.h5", kind_ec)) hint = "a run directory: continue it with `vibroheap resume " + path.string() + "`";
     throw_located(Location{path.string(), 0, 0}, "is a directory, not a study file", {hint}, ErrorCategory::kIo);
   }
+  if (std::filesystem::exists(path, kind_ec) && !std::filesystem::is_regular_file(path, kind_ec))
+    require_regular_file(path, "study file");  // a FIFO or device would block or never end
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     Diagnostic d;

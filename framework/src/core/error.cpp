@@ -10,7 +10,10 @@
 namespace vibroheap {
 
 std::string Location::str() const {
-  std::string s = file;
+  // A file name may hold control characters (a newline, a terminal escape): shown as '?', so a
+  // message's location is one line that cannot rewrite the user's terminal.
+  std::string s;
+  for (const unsigned char c : file) s += c < 0x20 || c == 0x7f ? '?' : char(c);
   if (line > 0) s.append(":").append(std::to_string(line));
   if (line > 0 && column > 0) s.append(":").append(std::to_string(column));
   return s;

@@ -23,6 +23,7 @@
 #include "vibroheap/core/error.hpp"
 #include "vibroheap/core/version.hpp"
 #include "vibroheap/io/output_file.hpp"
+#include "vibroheap/io/paths.hpp"
 
 namespace vibroheap {
 
@@ -400,17 +401,8 @@ LammpsRunReport run_lammps(const std::filesystem::path& dir, const std::string& 
 
 namespace {
 
-// Dumps and LAMMPS's tables are read in passes and to their end: a FIFO, a device (/dev/zero) or
-// a directory would never end or cannot be read again, so only regular files are taken.
-void require_regular_file(const std::filesystem::path& file, const char* what) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(file, ec);
-  if (ec || !std::filesystem::exists(status))
-    throw Error(ErrorCategory::kIo, std::string("cannot read ") + what + " '" + file.string() + "': no such file");
-  if (!std::filesystem::is_regular_file(status))
-    throw Error(ErrorCategory::kIo, std::string("cannot read ") + what + " '" + file.string() +
-                                        "': not a regular file (a directory, device or pipe); give the file itself");
-}
+// Dumps and LAMMPS's tables are read in passes and to their end: only regular files are taken
+// (require_regular_file, io/paths.hpp).
 
 // The longest line a dump or table may have: an atom row is a few hundred bytes; a file with no
 // newline in its first megabytes is not a LAMMPS text file.

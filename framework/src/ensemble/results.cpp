@@ -13,7 +13,7 @@
 #include "vibroheap/ensemble/runner.hpp"
 #include "vibroheap/fitting/fitting_model.hpp"
 #include "vibroheap/io/output_file.hpp"
-#include "vibroheap/io/output_paths.hpp"
+#include "vibroheap/io/paths.hpp"
 #include "vibroheap/study/study.hpp"
 
 namespace vibroheap {

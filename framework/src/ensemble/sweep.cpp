@@ -4,7 +4,7 @@
 #include <map>
 
 #include "vibroheap/core/fingerprint.hpp"
-#include "vibroheap/io/output_paths.hpp"
+#include "vibroheap/io/paths.hpp"
 #include "vibroheap/study/study.hpp"
 
 namespace vibroheap {

@@ -1,4 +1,5 @@
 #include "vibroheap/io/output_file.hpp"
+#include "vibroheap/io/paths.hpp"
 
 #include <atomic>
 #include <fcntl.h>
@@ -269,6 +270,8 @@ void OutputFile::commit() {
 
 InputFile::InputFile(const std::filesystem::path& path) : file_(std::make_unique<Handle>()), path_(path) {
   ensure_hdf5();
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) require_regular_file(path, "HDF5 file");
   const ReadDeadline deadline(path.string());
   file_->id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file_->id < 0) throw Error(ErrorCategory::kIo, "cannot open HDF5 file '" + path.string() + "'");

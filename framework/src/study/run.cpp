@@ -18,7 +18,7 @@
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/core/version.hpp"
 #include "vibroheap/study/study.hpp"
-#include "vibroheap/io/output_paths.hpp"
+#include "vibroheap/io/paths.hpp"
 #include "vibroheap/study/shear_band.hpp"
 
 namespace vibroheap {

@@ -1,4 +1,4 @@
-#include "vibroheap/io/output_paths.hpp"
+#include "vibroheap/io/paths.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -36,6 +36,16 @@ std::filesystem::path output_path(const std::filesystem::path& dir, const std::s
                                            " (--out); e.g. \"c_vs_vvib\"");
   }
   return dir / name;
+}
+
+void require_regular_file(const std::filesystem::path& path, const std::string& what) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status))
+    throw Error(ErrorCategory::kIo, "cannot read " + what + " '" + path.string() + "': no such file");
+  if (!std::filesystem::is_regular_file(status))
+    throw Error(ErrorCategory::kIo, "cannot read " + what + " '" + path.string() +
+                                        "': not a regular file (a directory, device or pipe); give the file itself");
 }
 
 DirectoryLock::DirectoryLock(const std::filesystem::path& dir, bool held_by_parent) {

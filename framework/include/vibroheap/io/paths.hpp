@@ -1,8 +1,9 @@
 #pragma once
-// Where outputs may go (docs/errors.md, "Security"): every file vibroheap writes lands under the
-// output directory the user chose (--out). A name that comes from a study file, a run file or a
-// sweep record — a figure's, a CSV's — is checked here before it is joined to that directory, and
-// an output directory is held by one vibroheap at a time.
+// Where vibroheap reads and writes (docs/errors.md, "Security"). Every file it writes lands under
+// the output directory the user chose (--out): a name that comes from a study file, a run file or
+// a sweep record — a figure's, a CSV's — is checked here before it is joined to that directory,
+// and an output directory is held by one vibroheap at a time. Every file it reads to its end is a
+// regular file: a FIFO or a device (/dev/zero) could block or never end.
 #include <filesystem>
 #include <string>
 
@@ -16,6 +17,10 @@ std::string output_name_problem(const std::string& name);
 // `dir / name`, or Error kUsage naming `what` (e.g. "ensemble_figures.0.name") when the name is
 // not a plain output name.
 std::filesystem::path output_path(const std::filesystem::path& dir, const std::string& name, const std::string& what);
+
+// Error kIo naming `what` ("study file", "LAMMPS dump", ...) unless `path` is an existing regular
+// file (symbolic links are followed).
+void require_regular_file(const std::filesystem::path& path, const std::string& what);
 
 // Holds DIR/.lock (flock) while it lives: a second vibroheap writing into the same directory is
 // refused at once (Error kUsage) instead of both failing later. A sweep holds each point's lock
