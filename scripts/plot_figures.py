@@ -91,6 +91,8 @@ def draw(h5, fig_spec, out_dir):
     paths = []
     for ext in ("png", "svg"):
         path = os.path.join(out_dir, fig_spec["name"] + "." + ext)
+        if os.path.islink(path):  # a planted link would have savefig write through it, outside OUT_DIR
+            os.remove(path)
         fig.savefig(path, dpi=130)
         paths.append(path)
     plt.close(fig)

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "vibroheap/app/cli.hpp"
+#include "vibroheap/io/paths.hpp"
 #include "vibroheap/app/plugins.hpp"
 #include "vibroheap/config/study_file.hpp"
 #include "vibroheap/core/json.hpp"
@@ -169,10 +170,9 @@ StudyFile load_with_overrides(const std::string& path, const std::vector<std::st
   if (recorded.empty()) {
     file = load_study_file(path);
   } else {
-    std::ifstream in(recorded);
     Json sweep;
     try {
-      sweep = Json::parse(in);
+      sweep = Json::parse(read_text_file(recorded, "sweep record").value_or(""));
     } catch (const Json::exception& e) {
       throw Error(ErrorCategory::kIo, "cannot read the sweep record " + recorded + ": " + e.what());
     }

@@ -48,9 +48,13 @@ class Security : public Cli {
     std::string cells, line;
     while (std::getline(in, line)) {
       if (line.empty() || line[0] == '#') continue;
-      std::vector<std::string> row;
-      std::stringstream s(line);
-      for (std::string c; std::getline(s, c, ',');) row.push_back(c);
+      std::vector<std::string> row{""};  // cells split at commas outside "quotes"
+      bool quoted = false;
+      for (const char c : line) {
+        if (c == '"') quoted = !quoted;
+        else if (c == ',' && !quoted) row.emplace_back();
+        else row.back() += c;
+      }
       if (header.empty()) {
         header = row;
         continue;
@@ -111,6 +115,13 @@ TEST_F(Security, ResumeRunsNeitherTheLauncherNorTheDeckItFindsInTheRunDirectory)
   const std::string deck = slurp(dir_ / "deck_seen.txt");
   EXPECT_FALSE(contains(deck, "PWNED_DECK")) << "the deck LAMMPS ran is the study's";
   EXPECT_TRUE(contains(deck, "pair_style     granular"));
+  // A link planted where LAMMPS will write its next output: refused before LAMMPS starts.
+  write("precious.txt", "precious\n");
+  fs::create_symlink(dir_ / "precious.txt", dir_ / "shared/lammps/profiles.2.dump");
+  const Result linked = run_with("VIBROHEAP_LMP=" + (dir_ / "second_lmp").string(), "resume shared --quiet --no-plot");
+  EXPECT_EQ(linked.code, 5) << linked.err;
+  EXPECT_TRUE(contains(linked.err, "profiles.2.dump' is a symbolic link")) << linked.err;
+  EXPECT_EQ(slurp(dir_ / "precious.txt"), "precious\n");
 }
 
 // ---------------------------------------------------------------- writing outside --out
@@ -146,6 +157,37 @@ TEST_F(Security, ATamperedFigureSpecDrawsNothingOutsideTheRunDirectory) {
   EXPECT_TRUE(contains(r.err, "not a plain file name")) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "escaped.png"));
   EXPECT_FALSE(fs::exists(dir_.parent_path() / "escaped.png"));
+}
+
+TEST_F(Security, LinksAndPipesPlantedInARunDirectoryLeadNowhere) {
+  ASSERT_EQ(run("run " + kSmallRelax + " --out r --no-plot -q").code, 0);
+  fs::create_directories(dir_ / "elsewhere");
+  // A figures folder that is a link: nothing is drawn through it.
+  fs::create_directory_symlink(dir_ / "elsewhere", dir_ / "r/figures");
+  Result r = run("plot r");
+  EXPECT_EQ(r.code, 5) << r.err;
+  EXPECT_TRUE(contains(r.err, "is a symbolic link")) << r.err;
+  EXPECT_TRUE(fs::is_empty(dir_ / "elsewhere"));
+  // A figure file that is a link to a file outside: the link is replaced, the file is not.
+  fs::remove(dir_ / "r/figures");
+  fs::create_directories(dir_ / "r/figures");
+  write("elsewhere/precious.txt", "precious\n");
+  fs::create_symlink(dir_ / "elsewhere/precious.txt", dir_ / "r/figures/profiles.png");
+  r = run("plot r");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(slurp(dir_ / "elsewhere/precious.txt"), "precious\n");
+  EXPECT_FALSE(fs::is_symlink(dir_ / "r/figures/profiles.png"));
+  // A sweep record or point record that is a pipe: refused, not waited on.
+  ASSERT_EQ(run("run " + kSmallRelax + " --out sw --sweep excitation.amplitude=0.04,0.05 --no-plot -q").code, 0);
+  fs::remove(dir_ / "sw/points/000-excitation.amplitude=0.04/point.json");
+  ASSERT_EQ(::mkfifo((dir_ / "sw/points/000-excitation.amplitude=0.04/point.json").c_str(), 0644), 0);
+  r = run("collect sw --no-plot");
+  EXPECT_EQ(r.code, 0) << r.err;
+  fs::remove(dir_ / "sw/sweep.json");
+  ASSERT_EQ(::mkfifo((dir_ / "sw/sweep.json").c_str(), 0644), 0);
+  r = run("collect sw --no-plot");
+  EXPECT_EQ(r.code, 5) << r.err;
+  EXPECT_TRUE(contains(r.err, "not a regular file")) << r.err;
 }
 
 // ---------------------------------------------------------------- sweeps that return the wrong numbers
@@ -201,6 +243,21 @@ TEST_F(Security, TheEngineOfASweepReachesEveryPoint) {
   EXPECT_TRUE(contains(record, "\"--engine\",\n    \"lammps\",\n    \"--np\",\n    \"2\",\n    \"--launcher\",\n    \"env\"")) << record;
   EXPECT_TRUE(contains(slurp(dir_ / "sw/points/001-seed=2/log.txt"), "LAMMPS stopped: ERROR: stand-in stops here"));
   EXPECT_TRUE(contains(slurp(dir_ / "sw/sweep.json"), "\"engine\": \"lammps\""));
+}
+
+TEST_F(Security, SweepingTheFitsTableCollectsAndNoPointFinishedIsSaidPlainly) {
+  // Was: `cannot create group '/results/fits/...'` (the swept key's column against the fits' columns).
+  const Result r = run("run " + kSmallRelax + " --out sw --no-plot -q --sweep "
+                       "'fits=[{type = \"ndt\"}],[{type = \"ndt\", fix_friction = true, friction = 0.45}]'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(csv_column("sw/ensemble.csv", "status"), "done done");
+  EXPECT_TRUE(contains(slurp(dir_ / "sw/ensemble.csv"), ",sweep/fits,")) << slurp(dir_ / "sw/ensemble.csv");
+  // Was: a figure's x/y blamed when no point had finished.
+  const Result none = run("run " + kSmallRelax + " --out one --no-plot -q --sweep excitation.amplitude=0.04 --shard 1/2");
+  ASSERT_EQ(none.code, 0) << none.err;
+  const Result c = run("collect one --no-plot");
+  EXPECT_EQ(c.code, 2) << c.err;
+  EXPECT_TRUE(contains(c.err, "no point of the sweep in 'one' has finished (1 missing)")) << c.err;
 }
 
 // ---------------------------------------------------------------- races

@@ -87,6 +87,19 @@ TEST_F(DemMeasurements, ANewMeasurementIsOneFileAndOneRegistrationLine) {
   EXPECT_EQ(in.string_attribute("/heap", "measurements"), "potential_energy, centre_of_mass");
 }
 
+// Requirement (issue 36): "one file and one line" holds: a registered measurement joins the default
+// list of a study that leaves [[measurements]] out (the list once was typed into dem_heap.cpp).
+TEST_F(DemMeasurements, ARegisteredMeasurementJoinsTheDefaultList) {
+  Registry registry = make_registry();
+  register_example_measurement(registry);
+  const StudyFile f = load_study_file(VIBROHEAP_SOURCE_DIR "/studies/dem_heap_2d/study.toml");
+  const ParameterSet config = resolve_study(f, registry);
+  std::vector<std::string> types;
+  for (const ParameterSet& m : config.plugins("measurements")) types.push_back(m.type());
+  EXPECT_EQ(types, registry.names(PluginKind::kMeasurement));
+  EXPECT_NE(std::find(types.begin(), types.end(), "centre_of_mass"), types.end());
+}
+
 TEST_F(DemMeasurements, AMeasurementListedTwiceIsRefusedWhenTheStudyIsValidated) {
   const Registry registry = make_registry();
   try {

@@ -71,6 +71,44 @@ TEST(Sweep, PointNamesWriteNumbersAsAPhysicistWould) {
   EXPECT_EQ(exact_number_str(200.0), "200");
 }
 
+// Requirement (issue 36): a table-valued sweep names its points readably (was
+// `laws.0=type_____ndt____efficiency____0.068___fr`), two different tables never share a name, and
+// no name outgrows a file name's 255 bytes (a long one was an "internal" error).
+TEST(Sweep, PointNamesOfTablesAreReadableDistinctAndShort) {
+  const auto table = names("type = \"x\"\n[sweep]\n\"laws.0\" = [{type = \"ndt\", efficiency = 0.068, friction = 0.45}, "
+                           "{type = \"ndt\", efficiency = 0.07, friction = 0.45}, {efficiency = 0.1}]\npositions = [[1.0, 2.0]]\n");
+  ASSERT_EQ(table.size(), 3u);
+  EXPECT_EQ(table[0].rfind("000-laws.0=ndt~", 0), 0u) << table[0];
+  EXPECT_EQ(table[2].rfind("002-laws.0=table~", 0), 0u) << table[2];
+  EXPECT_NE(table[0].find(",positions=list2~"), std::string::npos) << table[0];
+  EXPECT_NE(table[0].substr(0, 22), table[1].substr(0, 22)) << "different tables, different hashes";
+  EXPECT_EQ(names("type = \"x\"\n[sweep]\n\"laws.0\" = [{type = \"ndt\", efficiency = 0.068}]\n"),
+            names("type = \"x\"\n[sweep]\n\"laws.0\" = [{type = \"ndt\", efficiency = 0.068}]\n"))
+      << "the hash is stable";
+  std::string many = "type = \"x\"\n[sweep]\nmode = \"zip\"\n";
+  for (int k = 0; k < 30; ++k) many += "a_rather_long_key_name_" + std::to_string(k) + " = [\"" + std::string(30, 'v') + "\", \"w\"]\n";
+  const auto long_names = names(many);
+  ASSERT_EQ(long_names.size(), 2u);
+  for (const auto& n : long_names) {
+    EXPECT_LE(n.size(), 160u) << n;
+    EXPECT_EQ(n[n.size() - 7], '~') << n;
+  }
+  EXPECT_NE(long_names[0].substr(4), long_names[1].substr(4));
+}
+
+TEST(Sweep, PointsAreMadeOnDemandAndASweepBeyondTheBoundIsRefusedWithItsSize) {
+  StudyFile f = parse_study_text("type = \"x\"\n[sweep]\na = [1, 2, 3]\nb = [4, 5]\nseeds = 2\n", "s.toml");
+  const EnsembleSpec spec = take_ensemble(f, {});
+  ASSERT_EQ(sweep_point_count(spec), 12u);
+  const auto all = sweep_points(spec);
+  for (std::size_t i = 0; i < all.size(); ++i) EXPECT_EQ(sweep_point(spec, i).name, all[i].name);
+  EXPECT_EQ(all[7].name, "007-a=2,b=5,seed=2");
+  EXPECT_EQ(error_of("type = \"x\"\n[sweep]\na = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\nseeds = 100000\n"),
+            "error: s.toml:2:1: the sweep has 1e+06 points (10 (a) × 100000 seeds); one sweep directory holds at most 100000 "
+            "(each point is a directory, a process and a row of the table)\n"
+            "  split it into several sweeps (e.g. one per value of the first axis), or coarsen an axis\n");
+}
+
 TEST(Sweep, MalformedSweepsAreRefusedWithTheirPlace) {
   EXPECT_EQ(error_of("type = \"x\"\n[sweep]\nmode = \"zip\"\na = [1, 2]\nb = [1, 2, 3]\n"),
             "error: s.toml:5:1: zip sweep: 'b' has 3 values but 'a' has 2\n"

@@ -1,6 +1,7 @@
 // The DEM run driver (dem/dem_run.hpp, docs/dem.md): phases, time steps, checkpoints and resume,
 // the frame store, the LAMMPS engine and dump import, and the events that feed the measurements.
 #include "vibroheap/dem/dem_run.hpp"
+#include "vibroheap/io/paths.hpp"
 
 #include <omp.h>
 
@@ -104,7 +105,7 @@ class Driver {
   std::unique_ptr<DemSimulation<D>> fresh() {
     std::error_code ec;
     fs::remove(checkpoint_path_, ec);
-    fs::remove_all(dir_ / "segments", ec);
+    fs::remove_all(dir_ / "segments", ec);  // a link there is removed, not followed
     Grains<D> g = initial_grains();
     DemSettings ds;
     ds.dt = settle_dt_;
@@ -464,6 +465,7 @@ class Driver {
     run_state(named, true);
     const double dt_now = st.values("dt_now", 1)[0];
     if (!(dt_now > 0)) throw Error(ErrorCategory::kIo, "checkpoint " + checkpoint_path_.string() + " is damaged: a time step is not > 0");
+    require_no_symlink(dir_ / "segments");
     // Segments written after this checkpoint are re-measured, bit for bit, from here.
     for (std::int64_t k = segments_;; ++k) {
       std::error_code ec;
@@ -576,8 +578,11 @@ class Driver {
       // The deck is the study's, made again from the study and the checkpoint's time steps: a deck
       // found in the directory is never run as it stands.
       const std::string deck = lammps_deck_text(lammps_deck());
-      std::ifstream found_deck(ldir / LammpsFiles::kDeck);
-      const std::string found{std::istreambuf_iterator<char>(found_deck), {}};
+      // Nothing in the LAMMPS folder may lead elsewhere: LAMMPS opens its outputs through links.
+      require_no_symlink(ldir);
+      std::error_code ec;
+      for (const auto& entry : fs::directory_iterator(ldir, ec)) require_no_symlink(entry.path());
+      const std::string found = read_text_file(ldir / LammpsFiles::kDeck, "LAMMPS deck").value_or("");
       auto body = [](const std::string& text) { return text.substr(std::min(text.size(), text.find('\n'))); };  // past the version line
       if (found != deck) {
         if (!found.empty() && body(found) != body(deck))
@@ -615,7 +620,7 @@ class Driver {
     } else {
       std::error_code ec;
       fs::remove(checkpoint_path_, ec);
-      fs::remove_all(ldir, ec);
+      fs::remove_all(ldir, ec);  // a link there is removed, not followed
       fs::create_directories(ldir);
       Grains<D> g = initial_grains();
       if (!s_.lammps_settle) {  // vibroheap settles; LAMMPS vibrates what it left
@@ -656,7 +661,7 @@ class Driver {
       }
       write_file_atomically(ldir / "done", report_.version + "\n" + report_.command + "\n");
     } else {
-      std::ifstream done(ldir / "done");
+      std::istringstream done(read_text_file(ldir / "done", "LAMMPS run record", 1 << 20).value_or(""));
       std::getline(done, report_.version);
       std::getline(done, report_.command);
     }
@@ -784,8 +789,7 @@ class Driver {
     out.set_attribute("/engine", "command", report_.command);
     out.set_attribute("/engine", "ranks", static_cast<std::int64_t>(launch.ranks));
     out.set_attribute("/engine", "settled_by", std::string(s_.lammps_settle ? "lammps" : "vibroheap"));
-    std::ifstream deck(ldir / LammpsFiles::kDeck);
-    out.set_attribute("/engine", "deck", std::string(std::istreambuf_iterator<char>(deck), {}));
+    out.set_attribute("/engine", "deck", read_text_file(ldir / LammpsFiles::kDeck, "LAMMPS deck").value_or(""));
     out.set_attribute("/engine", "depth_profile_samples", std::string("one instantaneous sample per profile frame"));
     finish(EndState{static_cast<std::int64_t>(left), static_cast<std::size_t>(remaining), launch.ranks, weight});
   }

@@ -476,7 +476,9 @@ void read_lammps_dump_frames(const std::vector<std::filesystem::path>& files, co
         if (line_no % 4096 == 0) throw_if_interrupted("reading " + name);
         if (line.rfind("ITEM: TIME", 0) == 0 && line.rfind("ITEM: TIMESTEP", 0) != 0) {
           if (!next()) fail("file ends after ITEM: TIME");
-          time = std::strtod(line.c_str(), nullptr);
+          char* end = nullptr;
+          time = std::strtod(line.c_str(), &end);
+          if (end == line.c_str() || !std::isfinite(time)) fail("ITEM: TIME is not a finite number: '" + line.substr(0, 80) + "'");
         } else if (line.rfind("ITEM: TIMESTEP", 0) == 0) {
           if (!next()) fail("file ends after ITEM: TIMESTEP");
           current = DumpFrame{};

@@ -264,12 +264,12 @@ bool is_result_name(const std::string& key) {
 
 Loaded load_manifest(const std::filesystem::path& dir) {
   const auto path = dir / "sweep.json";
-  std::ifstream in(path);
-  if (!in) throw Error(ErrorCategory::kIo, "no sweep in '" + dir.string() + "' (expected " + path.string() +
-                                               ", written by `vibroheap run SWEEP.toml --out " + dir.string() + "`)");
+  const auto text = read_text_file(path, "sweep record");
+  if (!text) throw Error(ErrorCategory::kIo, "no sweep in '" + dir.string() + "' (expected " + path.string() +
+                                                 ", written by `vibroheap run SWEEP.toml --out " + dir.string() + "`)");
   json m;
   try {
-    m = json::parse(in);
+    m = json::parse(*text);
     Loaded l{parse_study_text(m.at("study_text").get<std::string>(), m.at("study").get<std::string>()), {}, {}};
     for (const auto& o : m.at("overrides")) apply_override(l.base, o.get<std::string>());
     l.spec = take_ensemble(l.base, m.at("sweeps").get<std::vector<std::string>>());
@@ -323,6 +323,8 @@ std::string axis_label(const std::string& name, const std::string& unit, double 
 
 std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path& dir, const Registry& registry, bool quiet,
                                                     bool plot) {
+  // Two collects of one sweep (or a sweep's own at its end) take turns: ensemble.h5 has one writer.
+  const DirectoryLock lock(dir, false, /*wait=*/true);
   const Loaded sweep = load_manifest(dir);
   const auto& points = sweep.points;
   ResultsTable table;
@@ -349,9 +351,15 @@ std::vector<std::filesystem::path> collect_ensemble(const std::filesystem::path&
     // file exists, is readable and was made with the parameters and engine the sweep gives it.
     std::string status = "missing";
     double wall = std::nan("");
-    if (std::ifstream record(point_dir / "point.json"); record) {
+    std::optional<std::string> record;
+    try {
+      record = read_text_file(point_dir / "point.json", "point record", 1 << 20);
+    } catch (const Error&) {
+      status = "damaged";  // not a regular file, or far too large for one
+    }
+    if (record) {
       try {
-        const json r = json::parse(record);
+        const json r = json::parse(*record);
         const std::string said = r.value("status", "missing");
         if (said == "failed" || said == "interrupted") status = said;
         const json w = r.value("wall_time", json());

@@ -1,4 +1,5 @@
 #include "vibroheap/ensemble/runner.hpp"
+#include "vibroheap/io/paths.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -97,8 +98,7 @@ void claim_directory(const SweepOptions& options, const json& wanted) {
   if (std::filesystem::exists(path, ec)) {
     json had;
     try {
-      std::ifstream in(path);
-      had = json::parse(in);
+      had = json::parse(read_text_file(path, "sweep record").value_or(""));
       if (!had.is_object()) throw json::type_error::create(302, "not an object", nullptr);
     } catch (const json::exception&) {
       if (!options.overwrite)
@@ -271,7 +271,7 @@ pid_t spawn(const std::vector<std::string>& command, const std::filesystem::path
     // write its checkpoint, so rerunning the sweep resumes it.
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(143);
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW, 0644);  // never through a planted link
     if (fd >= 0) {
       dup2(fd, 1);
       dup2(fd, 2);
@@ -290,7 +290,7 @@ pid_t spawn(const std::vector<std::string>& command, const std::filesystem::path
 }
 
 std::string last_error_line(const std::filesystem::path& log) {
-  std::ifstream in(log);
+  std::istringstream in(read_text_file(log, "point log").value_or(""));
   std::string line, last;
   while (std::getline(in, line))
     if (line.rfind("error", 0) == 0) last = line;
@@ -408,6 +408,7 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
       const SweepPoint p = sweep_point(spec, waiting.front());
       waiting.erase(waiting.begin());
       const auto dir = point_dir(p);
+      require_no_symlink(dir);
       std::filesystem::create_directories(dir);
       const int lock = open((dir / ".lock").c_str(), O_RDWR | O_CREAT, 0644);
       if (lock < 0) throw Error(ErrorCategory::kIo, "cannot create " + (dir / ".lock").string() + ": " + std::strerror(errno));

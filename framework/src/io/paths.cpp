@@ -8,8 +8,11 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 
 #include "vibroheap/core/error.hpp"
+#include "vibroheap/core/progress.hpp"
 
 namespace vibroheap {
 
@@ -48,7 +51,27 @@ void require_regular_file(const std::filesystem::path& path, const std::string& 
                                         "': not a regular file (a directory, device or pipe); give the file itself");
 }
 
-DirectoryLock::DirectoryLock(const std::filesystem::path& dir, bool held_by_parent) {
+std::optional<std::string> read_text_file(const std::filesystem::path& path, const std::string& what, std::size_t most_bytes) {
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) return std::nullopt;
+  require_regular_file(path, what);
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > most_bytes)
+    throw Error(ErrorCategory::kIo, "cannot read " + what + " '" + path.string() + "': " +
+                                        (ec ? ec.message() : std::to_string(size) + " bytes, more than such a file holds"));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorCategory::kIo, "cannot read " + what + " '" + path.string() + "': " + std::strerror(errno));
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void require_no_symlink(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_symlink(path, ec))
+    throw Error(ErrorCategory::kIo, "'" + path.string() + "' is a symbolic link: vibroheap writes only into folders of its own below "
+                                    "--out\n  remove the link (the run directory may come from someone else), then run the command again");
+}
+
+DirectoryLock::DirectoryLock(const std::filesystem::path& dir, bool held_by_parent, bool wait) {
   if (held_by_parent) return;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -56,7 +79,15 @@ DirectoryLock::DirectoryLock(const std::filesystem::path& dir, bool held_by_pare
   const auto path = dir / ".lock";
   fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw Error(ErrorCategory::kIo, "cannot create '" + path.string() + "': " + std::strerror(errno));
-  if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+  int locked;
+  while ((locked = flock(fd_, LOCK_EX | (wait ? 0 : LOCK_NB))) != 0 && errno == EINTR && wait && !interrupt_requested()) {
+  }
+  if (locked != 0 && wait) {
+    close(fd_);
+    fd_ = -1;
+    throw_if_interrupted("waiting for " + path.string());
+  }
+  if (locked != 0) {
     close(fd_);
     fd_ = -1;
     throw Error(ErrorCategory::kUsage, "another vibroheap is writing into '" + dir.string() + "' (it holds " + path.string() +

@@ -438,6 +438,7 @@ std::vector<std::filesystem::path> plot_run(const std::filesystem::path& dir, bo
   const std::string py = python ? python : VIBROHEAP_PYTHON;
   const std::string sc = script ? script : VIBROHEAP_PLOT_SCRIPT;
   const auto fig_dir = dir / "figures";
+  require_no_symlink(fig_dir);
   // Python is started directly, never through a shell: no path reaches a command line to be parsed.
   std::vector<std::string> argv{py, sc, data_file.string(), fig_dir.string()};
   if (quiet) argv.push_back("--quiet");
