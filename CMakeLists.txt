@@ -44,6 +44,7 @@ find_package(CLI11 2.1 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Math (distributions of the fit statistics)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 

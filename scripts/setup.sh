@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 
 packages=(
   build-essential cmake git pkg-config
-  libeigen3-dev libhdf5-dev hdf5-tools libceres-dev libtoml11-dev libcli11-dev
+  libeigen3-dev libboost-dev libhdf5-dev hdf5-tools libceres-dev libtoml11-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py python3-pandas
   lammps openmpi-bin zlib1g-dev

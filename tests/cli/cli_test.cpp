@@ -514,3 +514,22 @@ TEST_F(Cli, WritingPluginsShowsTheShippedExamples) {
 }
 
 }  // namespace
+
+namespace {
+// Requirement (issue 37, item 4): fits of several models to the same data are set side by side by
+// AIC and BIC, in the output and in the run file.
+TEST_F(Cli, FitsOfTheSameDataAreComparedByTheirInformationCriteria) {
+  const Result r = run("run '" VIBROHEAP_SOURCE_DIR "/studies/continuum_relaxation/study.toml' --set cell_size=2.0 "
+                       "--set 'output_times=[0.0, 0.5, 1.0]' --out cmp --no-plot "
+                       "--set 'fits=[{type = \"ndt\"}, {type = \"ndt\", fix_friction = true, friction = 0.5}]'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("model comparison on h_ndt (the same"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ndt_1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("95 % = ±"), std::string::npos) << r.out;
+  write("check.py", "import h5py\nf = h5py.File('cmp/run.h5')\n"
+                    "assert f['fits/h_ndt'].attrs['preferred_by_aic'] == 'ndt', f['fits/h_ndt'].attrs['preferred_by_aic']\n"
+                    "a, b = (f['fits/h_ndt/' + m].attrs['aic'] for m in ('ndt', 'ndt_1'))\nassert a < b, (a, b)\n"
+                    "assert f['fits/h_ndt/ndt/interval95'].shape == (2,)\n");
+  EXPECT_EQ(std::system(("cd '" + dir_.string() + "' && '" VIBROHEAP_TEST_PYTHON "' check.py").c_str()), 0);
+}
+}  // namespace

@@ -178,6 +178,36 @@ std::string error_of(const std::string& toml, const DataTable& t, ErrorCategory*
   return "(no error)";
 }
 
+// Requirement (issue 37, item 4): every fit reports χ², χ²_ν, AIC, BIC and a Student-t 95 %
+// interval; checked against scipy on the same residuals (lmfit's definitions of AIC and BIC).
+TEST(Fitting, ModelComparisonStatisticsAgreeWithScipy) {
+  const auto all = cases();
+  const Case& c = all[7];  // the linear model
+  for (const std::size_t points : {std::size_t{6}, std::size_t{60}}) {
+    const DataTable t = synthetic(c, points, c.noise, 5);
+    const FitResult r = fit(c.toml, t);
+    const FitStatistics q = fit_statistics(r);
+    double rss = 0;
+    for (double e : r.residuals) rss += e * e;
+    EXPECT_EQ(q.points, points);
+    EXPECT_EQ(q.free, 2u);
+    EXPECT_NEAR(q.chi_square / rss, 1.0, 1e-9);
+    EXPECT_NEAR(q.reduced_chi_square, rss / double(points - 2), 1e-9 * rss);
+    const std::string cmd = std::string(VIBROHEAP_TEST_PYTHON) + " -c \"from scipy.stats import t; print('%.17g' % t.ppf(0.975, " +
+                            std::to_string(points - 2) + "))\"";
+    std::FILE* pipe = ::popen(cmd.c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    double t95 = 0;
+    ASSERT_EQ(std::fscanf(pipe, "%lf", &t95), 1);
+    ::pclose(pipe);
+    EXPECT_NEAR(q.t95, t95, 1e-8 * t95) << points << " points";  // Boost.Math and scipy's cephes agree to ~1e-9
+    const double m = double(points);
+    EXPECT_NEAR(q.aic, m * std::log(rss / m) + 4, 1e-9 * std::abs(q.aic));
+    EXPECT_NEAR(q.bic, m * std::log(rss / m) + 2 * std::log(m), 1e-9 * std::abs(q.bic));
+  }
+  EXPECT_NEAR(fit_statistics(fit(c.toml, synthetic(c, 12, c.noise, 5))).t95, 2.228138852, 1e-9);  // 10 dof, the tables' value
+}
+
 TEST(Fitting, BadDataIsAClearError) {
   DataTable empty;
   empty.columns["slope"];

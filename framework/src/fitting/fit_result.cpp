@@ -1,5 +1,7 @@
+#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "vibroheap/core/error.hpp"
 #include "vibroheap/fitting/fitting_model.hpp"
@@ -16,6 +18,23 @@ const ProfileSequence& FitData::require_profiles(const std::string& model) const
   if (profiles) return *profiles;
   throw Error(ErrorCategory::kUsage, model + " fits a sequence of profiles h(r, t) (a run file's /profiles, or a profile CSV), "
                                              "and none was given");
+}
+
+FitStatistics fit_statistics(const FitResult& r) {
+  FitStatistics s;
+  s.points = r.residuals.size();
+  for (bool f : r.fixed) s.free += !f;
+  s.chi_square = 2 * r.cost;
+  const double m = double(s.points), n = double(s.free);
+  if (s.points > s.free) {
+    s.reduced_chi_square = s.chi_square / (m - n);
+    s.t95 = boost::math::quantile(boost::math::students_t(m - n), 0.975);
+  }
+  // A perfect fit (χ² = 0) has no finite criterion; the smallest positive χ² stands for it.
+  const double per_point = std::max(s.chi_square, std::numeric_limits<double>::min()) / std::max(m, 1.0);
+  s.aic = m * std::log(per_point) + 2 * n;
+  s.bic = m * std::log(per_point) + n * std::log(std::max(m, 1.0));
+  return s;
 }
 
 std::string FitResult::table() const {
@@ -43,6 +62,10 @@ std::string FitResult::table() const {
     std::snprintf(line, sizeof line, "  %s = %.6g\n", name.c_str(), v);
     s += line;
   }
+  const FitStatistics q = fit_statistics(*this);
+  std::snprintf(line, sizeof line, "  χ² = %.4g, χ²_ν = %.4g, AIC = %.5g, BIC = %.5g (%zu points, %zu free); 95 %% = ±%.4gσ (Student t)\n",
+                q.chi_square, q.reduced_chi_square, q.aic, q.bic, q.points, q.free, q.t95);
+  s += line;
   return s;
 }
 
@@ -95,6 +118,18 @@ void write_fit(OutputFile& out, const std::string& group, const FitResult& r) {
   out.set_attribute(group, "solver_summary", r.summary);
   out.set_attribute(group, "uncertainty",
                     std::string("1 sigma: (J^T J)^-1 scaled by s^2 = 2 cost/(M - N_free), as scipy curve_fit (absolute_sigma=False)"));
+  // Model comparison (FitStatistics) and 95 % intervals value ± t95·σ (Student t, M − N dof).
+  const FitStatistics q = fit_statistics(r);
+  out.set_attribute(group, "points", static_cast<std::int64_t>(q.points));
+  out.set_attribute(group, "free_parameters", static_cast<std::int64_t>(q.free));
+  out.set_attribute(group, "chi_square", q.chi_square);
+  out.set_attribute(group, "reduced_chi_square", q.reduced_chi_square);
+  out.set_attribute(group, "aic", q.aic);
+  out.set_attribute(group, "bic", q.bic);
+  out.set_attribute(group, "t95", q.t95);
+  std::vector<double> half_width(n);
+  for (std::size_t i = 0; i < n; ++i) half_width[i] = r.fixed[i] ? 0.0 : q.t95 * r.stddev[i];
+  out.write(group + "/interval95", std::span<const double>(half_width), "see units");
   for (const auto& [name, v] : r.extras) out.set_attribute(group, name, v);
 }
 

@@ -144,12 +144,53 @@ std::pair<double, std::string> display(const std::string& unit) {
 
 }  // namespace
 
+namespace {
+
+// Models fitted to the same data (the same y column, the same values) side by side: which the data
+// prefer by AIC and BIC, and by how much (Δ, and the Akaike weights exp(−ΔAIC/2)/Σ). Printed and
+// kept as /fits/<label> attributes `comparison` and `preferred_by_aic`. Fits of different data
+// (v̄ for one model, q for another) are not compared: their criteria do not share a likelihood.
+void compare_fits(const std::vector<FitResult>& results, const std::vector<std::string>& names, const std::string& label,
+                  OutputFile& out) {
+  std::vector<std::size_t> same;
+  for (std::size_t i = 0; i < results.size(); ++i)
+    if (results[i].y_name == results.front().y_name && results[i].y == results.front().y) same.push_back(i);
+  if (same.size() < 2) return;
+  std::vector<FitStatistics> q;
+  double best_aic = INFINITY, best_bic = INFINITY, weights = 0;
+  for (std::size_t i : same) {
+    q.push_back(fit_statistics(results[i]));
+    best_aic = std::min(best_aic, q.back().aic);
+    best_bic = std::min(best_bic, q.back().bic);
+  }
+  for (const auto& s : q) weights += std::exp(-(s.aic - best_aic) / 2);
+  char line[256];
+  std::snprintf(line, sizeof line, "model comparison on %s (the same %zu values of %s):\n  %-20s %4s %12s %10s %8s %10s %8s\n",
+                label.c_str(), results.front().y.size(), results.front().y_name.c_str(), "model", "N", "χ²_ν", "AIC", "ΔAIC",
+                "weight", "ΔBIC");
+  std::string text = line;
+  std::string preferred;
+  for (std::size_t k = 0; k < same.size(); ++k) {
+    if (q[k].aic == best_aic) preferred = names[same[k]];
+    std::snprintf(line, sizeof line, "  %-20s %4zu %12.4g %10.5g %8.3g %10.3g %8.3g\n", names[same[k]].c_str(), q[k].free,
+                  q[k].reduced_chi_square, q[k].aic, q[k].aic - best_aic, std::exp(-(q[k].aic - best_aic) / 2) / weights,
+                  q[k].bic - best_bic);
+    text += line;
+  }
+  std::printf("%s", text.c_str());
+  out.set_attribute("/fits/" + label, "comparison", text);
+  out.set_attribute("/fits/" + label, "preferred_by_aic", preferred);
+}
+
+}  // namespace
+
 // Each fitting model on one table: /fits/<label>/<model>, a printed table, and a figure.
 std::vector<FitResult> run_fits(const std::vector<ParameterSet>& models, const FitData& data, const std::string& label,
                                 const Registry& registry, OutputFile& out, std::vector<Figure>& figures,
                                 std::vector<SummaryEntry>* summary) {
   throw_if_interrupted("the fits");
   std::vector<FitResult> results;
+  std::vector<std::string> names;
   std::map<std::string, int> seen;
   for (const ParameterSet& m : models) {
     const auto model = registry.create<FittingModel>(m, 1);
@@ -172,7 +213,9 @@ std::vector<FitResult> run_fits(const std::vector<ParameterSet>& models, const F
                                             .x_scale = xs, .y_scale = ys, .color = "black"}}}}};
     figures.push_back(std::move(fig));
     results.push_back(r);
+    names.push_back(name);
   }
+  compare_fits(results, names, label, out);
   return results;
 }
 

@@ -36,6 +36,19 @@ struct FitResult {
   std::string table() const;  // the short table printed after a fit
 };
 
+// How well a fit describes its data, for comparing models fitted to the same data (lmfit's
+// report): M points, N free parameters, χ² = 2·cost (Σ r², r weighted by 1/σ where the data carry
+// σ), χ²_ν = χ²/(M − N), and the information criteria of a Gaussian likelihood with its variance
+// estimated from the residuals, AIC = M ln(χ²/M) + 2N and BIC = M ln(χ²/M) + N ln M (lmfit's
+// definitions; their differences between models fitted to the same data are what matters).
+// t95: the Student-t quantile (Boost.Math) with M − N degrees of freedom, so that value ± t95·σ is
+// a 95 % interval — wider than ±1.96σ when the data are few.
+struct FitStatistics {
+  std::size_t points = 0, free = 0;
+  double chi_square = 0, reduced_chi_square = 0, aic = 0, bic = 0, t95 = 0;
+};
+FitStatistics fit_statistics(const FitResult& r);
+
 // What a fit may be given: a table (analysis results, a CSV) and/or the profile sequence itself.
 struct FitData {
   const DataTable* table = nullptr;
