@@ -3,6 +3,7 @@
 // (6.24) gives D_cra ~ c V_seis μ⁻² |∇H| T_seis; and the NDT continuum solver relaxes an actual
 // bowl-and-rim crater under the decaying shaking until Γ falls below Γ_c, for a sweep of impactors.
 
+#include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
 #include <cstdio>
 
@@ -112,20 +113,27 @@ class ItokawaCrater final : public Study {
     std::printf("a %.3g m crater (depth/diameter %.2g) keeps %.1f %% of its depth after the shaking\n", diameter,
                 p_.real("depth_ratio"), 100 * ref.remaining);
 
-    // Largest crater one impact erases (depth below erased_fraction of the initial), per impactor,
-    // by bisection in log D; the NDT law is scale-free, so the remaining fraction falls with D.
+    // Largest crater one impact erases (depth below erased_fraction of the initial), per impactor:
+    // the root in x = ln D of remaining(D) − erased_fraction, which falls with D (the NDT law is
+    // scale-free), by Boost.Math's bracketing TOMS 748 to 0.2 % in D (bisection took ~10 runs to 2 %).
     std::vector<double> impactors = p_.reals("impactor_diameters"), largest, estimates;
     for (double d_imp : impactors) {
       ParameterSet each = e;
       each.set("impactor_diameter", Value{d_imp});
       const auto s = registry_.create<Excitation>(each, seed_);
       const double until = t_seis * std::log(s->gamma(0.0) / gamma_c);
-      double lo = 1e-6, hi = 1e3;  // [m]: erased at lo, not at hi
-      for (int it = 0; it < 30 && hi / lo > 1.02; ++it) {
-        const double mid = std::sqrt(lo * hi);
-        (relax(*s, mid, until, false).remaining <= p_.real("erased_fraction") ? lo : hi) = mid;
-      }
-      largest.push_back(std::sqrt(lo * hi));
+      const double erased = p_.real("erased_fraction");
+      auto excess = [&](double x) { return relax(*s, std::exp(x), until, false).remaining - erased; };
+      const double lo = std::log(1e-6), hi = std::log(1e3);  // [ln m]: a micrometre crater is erased, a kilometre one not
+      const double f_lo = excess(lo), f_hi = excess(hi);
+      if (!(f_lo <= 0 && f_hi > 0))
+        throw Error(ErrorCategory::kRuntime, "itokawa_crater: impactor " + exact_number_str(d_imp) + " m: the largest erased crater lies "
+                                             "outside 1 µm – 1 km (a " + std::string(f_lo > 0 ? "1 µm crater keeps" : "1 km crater loses") +
+                                             " its depth), so it cannot be bracketed");
+      std::uintmax_t evaluations = 40;
+      const auto bracket = boost::math::tools::toms748_solve(
+          excess, lo, hi, f_lo, f_hi, [](double a, double b) { return std::abs(b - a) < 2e-3; }, evaluations);
+      largest.push_back(std::exp(0.5 * (bracket.first + bracket.second)));
       estimates.push_back(estimate(typical * s->vibration_velocity(0.0) / v0));
       ctx.summarize("largest_erased_diameter/impactor=" + exact_number_str(d_imp) + "m", largest.back(), std::nan(""), "m", std::nan(""),
                     "largest crater one impact erases (depth below erased_fraction), continuum NDT run");

@@ -51,8 +51,9 @@ class Cli : public ::testing::Test {
   }
 
   // Runs `vibroheap ARGS` inside the test directory, so paths in messages are short and stable.
-  Result run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" VIBROHEAP_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
+  Result run(const std::string& args) { return run_in_shell("", args); }
+  Result run_in_shell(const std::string& prefix, const std::string& args) {
+    const std::string cmd = "cd '" + dir_.string() + "' && " + prefix + "'" VIBROHEAP_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
     const int status = std::system(cmd.c_str());
     Result r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -60,6 +61,8 @@ class Cli : public ::testing::Test {
     r.err = slurp(dir_ / "stderr.txt");
     return r;
   }
+  // `vibroheap ARGS` with environment assignments in front (VAR=value ...).
+  Result run_with(const std::string& environment, const std::string& args) { return run_in_shell(environment + " ", args); }
   void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
   // A failed run must leave no run file, complete or partial.
   void expect_no_output(const std::string& out = "out") {

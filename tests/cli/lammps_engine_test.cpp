@@ -21,12 +21,6 @@ bool have_lammps() { return std::system("command -v lmp >/dev/null 2>&1") == 0; 
 
 class LammpsEngine : public Cli {
  protected:
-  // `vibroheap ARGS` with environment assignments in front (VAR=value ...).
-  Result run_with(const std::string& environment, const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && " + environment + " '" VIBROHEAP_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout.txt"), slurp(dir_ / "stderr.txt")};
-  }
   std::string datasets(const std::string& file) {
     const std::string cmd = "'" VIBROHEAP_TEST_PYTHON "' '" VIBROHEAP_SOURCE_DIR "/tests/cli/h5_datasets.py' '" + (dir_ / file).string() +
                             "' > '" + (dir_ / "datasets.txt").string() + "'";

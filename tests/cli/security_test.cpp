@@ -27,11 +27,6 @@ bool have_lammps() { return std::system("command -v lmp >/dev/null 2>&1") == 0; 
 
 class Security : public Cli {
  protected:
-  Result run_with(const std::string& environment, const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && " + environment + " '" VIBROHEAP_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout.txt"), slurp(dir_ / "stderr.txt")};
-  }
   // Runs a Python snippet (h5py) in the test directory; true when it succeeded.
   bool python(const std::string& script) {
     write("snippet.py", script);
