@@ -45,6 +45,17 @@ int main(int argc, char** argv) {
     r = model->fit(FitData{&table});
     best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
+  // The same fit through the generic law fit (fitting/law.cpp): the law built from each trial, central differences.
+  const StudyFile g = parse_study_text("type = \"law\"\nfree = \"efficiency\"\nlaw = {type = \"ndt\", efficiency = 0.05, friction = 0.45}\n",
+                                       "bench");
+  const auto generic = registry.create<FittingModel>(resolve_plugin(g.root, PluginKind::kFittingModel, "", registry, d), 1);
+  double best_generic = 1e300;
+  FitResult rg;
+  for (int k = 0; k < 7; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    rg = generic->fit(FitData{&table});
+    best_generic = std::min(best_generic, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
   const std::string cmd = "/usr/bin/python3 '" VIBROHEAP_SOURCE_DIR "/bench/fit_scipy_peer.py' '" + csv.string() + "'";
   FILE* pipe = popen(cmd.c_str(), "r");
   double scipy_seconds = 0, scipy_c = 0, scipy_sigma = 0;
@@ -53,6 +64,8 @@ int main(int argc, char** argv) {
   std::filesystem::remove(csv);
   std::printf("NDT fit of c (μ = 0.45 fixed) to %zu points\n", n);
   std::printf("  vibroheap (Ceres)   : %8.2f ms  c = %.8f ± %.3g\n", best * 1e3, r.value[0], r.stddev[0]);
+  std::printf("  vibroheap law fit   : %8.2f ms  c = %.8f ± %.3g   (generic/hand-written time %.2f)\n", best_generic * 1e3, rg.value[0],
+              rg.stddev[0], best_generic / best);
   if (got != 3) {
     std::printf("  scipy curve_fit     : not run (needs /usr/bin/python3 with python3-scipy)\n");
     return 1;

@@ -7,6 +7,7 @@ namespace vibroheap {
 void register_fitting_models(Registry& registry) {
   VIBROHEAP_REGISTER(fitting_model, aggregate);
   VIBROHEAP_REGISTER(fitting_model, exponential_profile);
+  VIBROHEAP_REGISTER(fitting_model, law);
   VIBROHEAP_REGISTER(fitting_model, linear);
   VIBROHEAP_REGISTER(fitting_model, ndt);
   VIBROHEAP_REGISTER(fitting_model, ndt_shear_band);

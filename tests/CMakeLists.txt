@@ -31,7 +31,7 @@ vibroheap_test(analysis_tests
   SOURCES analysis/estimators_test.cpp analysis/csv_test.cpp analysis/shear_band_test.cpp
   LIBS vibroheap_plugins vibroheap_transport_laws vibroheap_excitations)
 vibroheap_test(fitting_tests
-  SOURCES fitting/fitting_test.cpp fitting/dynamic_models_test.cpp
+  SOURCES fitting/fitting_test.cpp fitting/dynamic_models_test.cpp fitting/generic_fit_test.cpp
   LIBS vibroheap_plugins vibroheap_transport_laws vibroheap_excitations)
 vibroheap_test(lammps_tests
   SOURCES lammps/lammps_test.cpp

@@ -74,6 +74,7 @@ class ContinuumRelaxation final : public Study {
       const std::string label = "h_" + law.label, group = "/profiles/" + label;
       const double h_start = seq.frame(0)[0];
       ctx.publish_profiles(label, std::move(seq));
+      ctx.profile_laws.insert_or_assign(label, law.params);
       ctx.out.set_attribute(group, "transport_law", law.params.type());
       ctx.out.set_attribute(group, "transport_law_parameters", law.params.to_json());
       const ContinuumStats& st = solver.stats();

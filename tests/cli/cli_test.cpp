@@ -531,5 +531,21 @@ TEST_F(Cli, FitsOfTheSameDataAreComparedByTheirInformationCriteria) {
                     "a, b = (f['fits/h_ndt/' + m].attrs['aic'] for m in ('ndt', 'ndt_1'))\nassert a < b, (a, b)\n"
                     "assert f['fits/h_ndt/ndt/interval95'].shape == (2,)\n");
   EXPECT_EQ(std::system(("cd '" + dir_.string() + "' && '" VIBROHEAP_TEST_PYTHON "' check.py").c_str()), 0);
+  // Two laws fitted to the same flux by the generic law fit: keyed by law, compared side by side,
+  // NDT's own profiles preferring NDT; a critical slope the data leave open is refused (exit 4).
+  const std::string base = "run '" VIBROHEAP_SOURCE_DIR "/studies/continuum_relaxation/study.toml' --set cell_size=2.0 "
+                           "--set 'output_times=[0.0, 0.5, 1.0]' --no-plot ";
+  const Result laws = run(base + "--out laws --set 'fits=[{type = \"law\", free = \"efficiency, friction\", data = \"flux\", "
+                                 "law = {type = \"ndt\"}}, {type = \"law\", free = \"diffusivity\", data = \"flux\", "
+                                 "law = {type = \"roering1999\", critical_slope = 0.45}}]'");
+  ASSERT_EQ(laws.code, 0) << laws.err;
+  EXPECT_NE(laws.out.find("model comparison on h_ndt (the same"), std::string::npos) << laws.out;
+  write("laws.py", "import h5py\nf = h5py.File('laws/run.h5')\nassert f['fits/h_ndt'].attrs['preferred_by_aic'] == 'law_ndt'\n"
+                   "assert 'law_roering1999' in f['fits/h_ndt']\n");
+  EXPECT_EQ(std::system(("cd '" + dir_.string() + "' && '" VIBROHEAP_TEST_PYTHON "' laws.py").c_str()), 0);
+  const Result open = run(base + "--out open --set 'fits=[{type = \"law\", free = \"diffusivity, critical_slope\", data = \"flux\", "
+                                 "law = {type = \"roering1999\", critical_slope = 0.6}}]'");
+  EXPECT_EQ(open.code, 4) << open.err;
+  EXPECT_NE(open.err.find("the data do not determine critical_slope"), std::string::npos) << open.err;
 }
 }  // namespace

@@ -195,8 +195,10 @@ std::vector<FitResult> run_fits(const std::vector<ParameterSet>& models, const F
   for (const ParameterSet& m : models) {
     const auto model = registry.create<FittingModel>(m, 1);
     const FitResult r = model->fit(data);
-    const int repeat = seen[m.type()]++;
-    const std::string name = m.type() + (repeat ? "_" + std::to_string(repeat) : "");
+    // A fit of a law names its law (law_ndt, law_roering1999): two laws' fits of one analysis sit side by side.
+    const std::string base = m.children().count("law") ? m.type() + "_" + m.plugin("law").type() : m.type();
+    const int repeat = seen[base]++;
+    const std::string name = base + (repeat ? "_" + std::to_string(repeat) : "");
     const std::string group = "/fits/" + label + "/" + name;
     write_fit(out, group, r);
     if (summary) summarize_fit(*summary, "fits/" + label + "/" + name, r);
@@ -377,7 +379,9 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
         for (const auto& [label, seq] : ctx.profiles) {
           const DataTable table = analysis->analyze(seq, label, out, ctx.figures);
           if (config.has("fits"))
-            run_fits(config.plugins("fits"), FitData{&table, &seq, &progress}, label, registry, out, ctx.figures, &ctx.summary);
+            run_fits(config.plugins("fits"),
+                     FitData{&table, &seq, &progress, ctx.profile_laws.count(label) ? &ctx.profile_laws.at(label) : nullptr}, label,
+                     registry, out, ctx.figures, &ctx.summary);
           for (const auto& [depth_label, depth] : ctx.depth_profiles)
             if (depth_label == label)
               shear_band_if_asked(analysis_options, table, depth, derived, registry, out, ctx.figures, ctx.summary);

@@ -54,6 +54,7 @@ struct FitData {
   const DataTable* table = nullptr;
   const ProfileSequence* profiles = nullptr;
   Progress* progress = nullptr;  // long fits (relaxation_sequence) report their iterations here
+  const ParameterSet* law = nullptr;  // the transport law that made the profiles (a continuum run's), if any
   const DataTable& require_table(const std::string& model) const;
   const ProfileSequence& require_profiles(const std::string& model) const;
 };

@@ -1,6 +1,7 @@
 #pragma once
 // Studies: a study file's root plugin. One config file, one command, one HDF5 file, figures.
 
+#include <map>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -52,6 +53,7 @@ struct RunContext {
   std::vector<Figure> figures;  // drawn after the file is committed
   std::vector<std::pair<std::string, ProfileSequence>> profiles;  // published, for the [analysis]
   std::vector<std::pair<std::string, DepthProfiles>> depth_profiles = {};  // published, for the shear-band stage
+  std::map<std::string, ParameterSet> profile_laws = {};  // label → the transport law that made those profiles (fits link it)
   std::filesystem::path out_dir = {};       // the run directory (checkpoints live here)
   const StudyFile* study_file = nullptr;    // what `resume` needs to rebuild the study
   bool resume = false;                      // continue from out_dir's checkpoint (`vibroheap resume`)

@@ -1,0 +1,365 @@
+// fitting_model law — any registered transport law, any of its parameters, fitted without code of
+// its own (docs/fitting.md, "The generic law fit").
+//
+// The law comes as a [fits.law] table (its type and fixed parameters, as in a study's [[laws]]);
+// `free` names the parameters to fit, every other keeps the law's value. Start values, bounds and
+// units are the law's schema's. Two data forms:
+//   - curve: the flux q or the mean velocity v̄ = q/h of the analysis at each point's own inputs
+//     (|∇h| and h), so a law with a depth factor D(h) fits as it flows;
+//   - profiles: the relaxation itself, the continuum solver run with the trial law from the first
+//     profile and compared with every later one (PDE-constrained, as relaxation_sequence).
+// Derivatives are central differences of the law built anew from each trial parameter set (the
+// report says so): the laws' Dual derivatives are with respect to h and S, not their parameters.
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "model_helpers.hpp"
+#include "sinusoidal.hpp"
+#include "vibroheap/continuum/setup.hpp"
+#include "vibroheap/continuum/solver.hpp"
+#include "vibroheap/continuum/transport_law.hpp"
+
+namespace vibroheap {
+namespace {
+
+std::vector<std::string> split_names(const std::string& text) {
+  std::vector<std::string> names;
+  std::string current;
+  for (const char c : text + ",") {
+    if (c == ',' || c == ' ' || c == '\t') {
+      if (!current.empty()) names.push_back(current);
+      current.clear();
+    } else {
+      current += c;
+    }
+  }
+  return names;
+}
+
+// The law with the trial values of its free parameters (as written, in the schema's units); null
+// where its factory refuses them (a central difference stepping past an open bound).
+std::unique_ptr<TransportModel> trial_law(const Registry& registry, ParameterSet law, const std::vector<std::string>& free,
+                                          const double* p) {
+  for (std::size_t k = 0; k < free.size(); ++k) law.set(free[k], Value{p[k]}, law.where(free[k]), law.unit(free[k]), law.range(free[k]));
+  try {
+    return registry.create<TransportModel>(law, 1);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+double interpolate(const std::vector<double>& r, std::span<const double> h, double x) {
+  if (x <= r.front()) return h.front();
+  if (x >= r.back()) return h.back();
+  const std::size_t j = static_cast<std::size_t>(std::upper_bound(r.begin(), r.end(), x) - r.begin());
+  const double w = (x - r[j - 1]) / (r[j] - r[j - 1]);
+  return (1 - w) * h[j - 1] + w * h[j];
+}
+
+// The curve form: y_i = q(h_i, S_i) or q(h_i, S_i)/h_i.
+struct CurveModel {
+  const Registry& registry;
+  const ParameterSet& law;
+  const std::vector<std::string>& free;
+  std::vector<double> slope, height, y, inv_sigma;
+  bool mean_velocity;
+  double v_vib, steepest;
+
+  bool predict(const double* p, double* out) const {
+    const auto model = trial_law(registry, law, free, p);
+    if (!model || !(model->critical_slope() > steepest)) return false;  // the law must be finite at every slope of the data
+    for (std::size_t i = 0; i < slope.size(); ++i) {
+      const double q = model->flux(height[i], slope[i], v_vib);
+      out[i] = mean_velocity ? q / height[i] : q;
+      if (!std::isfinite(out[i])) return false;
+    }
+    return true;
+  }
+  bool operator()(double const* const* p, double* residuals) const {
+    if (!predict(p[0], residuals)) return false;
+    for (std::size_t i = 0; i < y.size(); ++i) residuals[i] = (y[i] - residuals[i]) * inv_sigma[i];
+    return true;
+  }
+};
+
+// The profile form: h_model(r, t_k) − h_data(r, t_k) at every later frame.
+struct SequenceModel {
+  const Registry& registry;
+  const ParameterSet& law;
+  const std::vector<std::string>& free;
+  const ProfileSequence& data;
+  ContinuumSetup setup;
+  double v_vib;
+
+  bool predict(const double* p, double* out) const {
+    const auto model = trial_law(registry, law, free, p);
+    if (!model) return false;
+    const Sinusoidal plate(v_vib / (2 * kPi * 200.0), 200.0, 0.0, kLabGravity);  // constant v_vib; Γ_c = 0 below
+    ContinuumSolver solver(setup, *model, plate);
+    std::vector<double> h(solver.centres().size());
+    for (std::size_t i = 0; i < h.size(); ++i) h[i] = interpolate(data.r, data.frame(0), solver.centres()[i]);
+    double t = data.times.front();
+    try {
+      for (std::size_t k = 1; k < data.frames(); ++k) {
+        solver.advance(h, t, data.times[k]);
+        for (std::size_t i = 0; i < data.r.size(); ++i) *out++ = interpolate(solver.centres(), h, data.r[i]);
+      }
+    } catch (const Error&) {
+      return false;  // Ceres treats the point as infeasible and shortens the step
+    }
+    return true;
+  }
+  bool operator()(double const* const* p, double* residuals) const {
+    if (!predict(p[0], residuals)) return false;
+    std::size_t at = 0;
+    for (std::size_t k = 1; k < data.frames(); ++k)
+      for (std::size_t i = 0; i < data.r.size(); ++i, ++at) residuals[at] -= data.frame(k)[i];
+    return true;
+  }
+};
+
+class LawFit final : public FittingModel {
+ public:
+  LawFit(const ParameterSet& p, const Registry& registry)
+      : options_(p), registry_(registry), law_(p.plugin("law")), free_(split_names(p.text("free"))) {}
+  bool needs_profiles() const override { return options_.text("data") == "profiles"; }
+
+  FitResult fit(const FitData& input) const override {
+    const ParameterSet law = linked_law(input);
+    const LawFit linked(options_, registry_, law);
+    return linked.fit_with(input);
+  }
+
+ private:
+  LawFit(const ParameterSet& options, const Registry& registry, ParameterSet law)
+      : options_(options), registry_(registry), law_(std::move(law)), free_(split_names(options.text("free"))) {}
+
+  // Profiles made by a law of the fit's type (a continuum run's [[laws]] entry): every parameter
+  // neither free nor written in [fits.law] is that law's (linked, never retyped), and a written one
+  // that contradicts it is refused. Free parameters start from [fits.law] or the schema's default.
+  ParameterSet linked_law(const FitData& input) const {
+    ParameterSet law = law_;
+    if (!input.law || input.law->type() != law_.type()) return law;
+    Diagnostics problems;
+    for (const auto& [key, value] : input.law->values()) {
+      if (std::find(free_.begin(), free_.end(), key) != free_.end()) continue;
+      if (!law_.given(key)) {
+        law.set(key, value, input.law->where(key), input.law->unit(key), input.law->range(key));
+        continue;
+      }
+      const auto* mine = std::get_if<double>(&law_.values().at(key));
+      const auto* theirs = std::get_if<double>(&value);
+      if (mine && theirs ? std::abs(*mine - *theirs) > 1e-6 * std::abs(*theirs) : law_.values().at(key) != value)
+        problems.add(value_problem(law_, key, "contradicts the law that made these profiles (" + input.law->key_path(key) + " = " +
+                                                  value_str(value) + "); remove it from the fit's law table: it follows from the study's law"));
+    }
+    if (!problems.empty()) throw ConfigError(problems);
+    return law;
+  }
+
+  FitResult fit_with(const FitData& input) const {
+    const std::string name = "law (" + law_.type() + ")";
+    const double v = options_.si("vibration_velocity");
+    std::vector<double> block;
+    for (const auto& f : free_) block.push_back(law_.as_written(f));
+    FitResult r;
+    r.model = "law";
+    ceres::Problem problem;
+    ceres::NumericDiffOptions diff;
+    diff.relative_step_size = options_.real("relative_step");
+    std::size_t m = 0;
+    std::unique_ptr<CurveModel> curve;
+    std::unique_ptr<SequenceModel> sequence;
+    if (options_.text("data") == "profiles") {
+      const ProfileSequence& data = input.require_profiles(name);
+      if (data.frames() < 2) throw_located(Location{}, name + ": needs at least two profiles (the first is the initial condition)", {}, ErrorCategory::kUsage);
+      const double spacing = (data.r.back() - data.r.front()) / double(data.r.size() - 1);
+      ContinuumSetup setup = continuum_grid(options_);
+      setup.geometry = data.geometry;
+      setup.cells = std::max(4, static_cast<int>(std::lround((data.r.back() + 0.5 * spacing) / spacing)));
+      setup.radius = setup.cells * spacing;
+      sequence = std::make_unique<SequenceModel>(SequenceModel{registry_, law_, free_, data, setup, v});
+      m = (data.frames() - 1) * data.r.size();
+      auto* cost = new ceres::DynamicNumericDiffCostFunction<SequenceModel, ceres::CENTRAL>(sequence.get(), ceres::DO_NOT_TAKE_OWNERSHIP, diff);
+      cost->AddParameterBlock(static_cast<int>(block.size()));
+      cost->SetNumResiduals(static_cast<int>(m));
+      problem.AddResidualBlock(cost, nullptr, block.data());
+      r.x_name = "sample";
+      r.y_name = "height";
+      r.x_unit = "1";
+      r.y_unit = "m";
+    } else {
+      const DataTable& table = input.require_table(name);
+      curve = std::make_unique<CurveModel>(curve_problem(table, v));
+      m = curve->y.size();
+      auto* cost = new ceres::DynamicNumericDiffCostFunction<CurveModel, ceres::CENTRAL>(curve.get(), ceres::DO_NOT_TAKE_OWNERSHIP, diff);
+      cost->AddParameterBlock(static_cast<int>(block.size()));
+      cost->SetNumResiduals(static_cast<int>(m));
+      problem.AddResidualBlock(cost, nullptr, block.data());
+      r.x_name = "slope";
+      r.y_name = curve->mean_velocity ? "mean_velocity" : "flux";
+      r.x_unit = "1";
+      r.y_unit = curve->mean_velocity ? "m/s" : "m^2/s";
+    }
+    if (m <= block.size())
+      throw_located(Location{}, name + ": " + std::to_string(m) + " data values for " + std::to_string(block.size()) +
+                                    " free parameters: a fit needs more", {}, ErrorCategory::kUsage);
+    for (std::size_t k = 0; k < free_.size(); ++k) {
+      const fitting::Parameter bounds = fitting::schema_parameter(law_, free_[k]);
+      if (std::isfinite(bounds.lower)) problem.SetParameterLowerBound(block.data(), int(k), bounds.lower);
+      if (std::isfinite(bounds.upper)) problem.SetParameterUpperBound(block.data(), int(k), bounds.upper);
+    }
+    // The start (the law's values) must be a law the data can be measured against.
+    std::vector<double> fitted(m);
+    const bool feasible = curve ? curve->predict(block.data(), fitted.data()) : sequence->predict(block.data(), fitted.data());
+    if (!feasible)
+      throw_located(Location{}, name + ": the law with its start values cannot be evaluated on these data (a critical slope at or "
+                                       "below the data's steepest slope, or a solver failure)",
+                    {"start the free parameters elsewhere: set them in the [fits.law] table"}, ErrorCategory::kPhysics);
+    ceres::Solver::Summary summary;
+    fitting::run_solver(name, problem, summary,
+                        {.max_iterations = static_cast<int>(options_.integer("max_iterations")),
+                         .max_seconds = options_.real("max_seconds"),
+                         .progress = input.progress});
+    for (const auto& f : free_) {
+      r.names.push_back(f);
+      r.units.push_back(law_.unit(f).empty() ? "1" : law_.unit(f));
+      r.fixed.push_back(false);
+    }
+    r.value = block;
+    if (curve) {
+      curve->predict(block.data(), fitted.data());
+      for (std::size_t i = 0; i < m; ++i) {
+        r.x.push_back(curve->slope[i]);
+        r.y.push_back(curve->y[i]);
+        r.fitted.push_back(fitted[i]);
+        r.residuals.push_back(curve->y[i] - fitted[i]);
+      }
+      // The law at the data's own inputs, in slope order (with a depth factor it is no single curve).
+      std::vector<std::size_t> order(m);
+      for (std::size_t i = 0; i < m; ++i) order[i] = i;
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return r.x[a] < r.x[b]; });
+      for (std::size_t i : order) r.curve_x.push_back(r.x[i]), r.curve_y.push_back(r.fitted[i]);
+    } else {
+      sequence->predict(block.data(), fitted.data());
+      std::size_t at = 0;
+      for (std::size_t k = 1; k < sequence->data.frames(); ++k)
+        for (std::size_t i = 0; i < sequence->data.r.size(); ++i, ++at) {
+          r.x.push_back(double(at));
+          r.y.push_back(sequence->data.frame(k)[i]);
+          r.fitted.push_back(fitted[at]);
+          r.residuals.push_back(r.y.back() - fitted[at]);
+        }
+      r.curve_x = r.x;
+      r.curve_y = r.fitted;
+    }
+    fitting::finish(r, problem, block.data(), summary, m, block.size());
+    // A parameter the data leave open (a critical slope far above every slope of the data, where
+    // the law is its linear limit) is no result, even where the Jacobian keeps full rank.
+    for (std::size_t k = 0; k < free_.size(); ++k)
+      if (!(r.stddev[k] < 10 * std::abs(r.value[k])))
+        throw Error(ErrorCategory::kRuntime, name + ": the data do not determine " + free_[k] + " (" + value_str(Value{r.value[k]}) +
+                                                 " ± " + value_str(Value{r.stddev[k]}) + ": 1σ above ten times the value)\n  fix it in "
+                                                 "[fits.law] and leave it out of free, or fit data that constrain it (for a critical "
+                                                 "slope: slopes closer to it)");
+    r.summary = "law " + law_.type() + ", free: " + options_.text("free") + "; derivatives: central differences (relative step " +
+                value_str(Value{diff.relative_step_size}) + ") of the law built from each trial; " + r.summary;
+    r.extras.emplace_back("vibration_velocity_m_per_s", v);
+    return r;
+  }
+
+  // The analysis table's points: slope, height (where the law depends on it) and q or v̄.
+  CurveModel curve_problem(const DataTable& table, double v) const {
+    const std::string name = "law (" + law_.type() + ")";
+    const auto probe = registry_.create<TransportModel>(law_, 1);
+    // Does q depend on h other than through a factor h (NDT family), and is v̄ or q the data?
+    const double q1 = probe->flux(1e-3, 0.1, v), q2 = probe->flux(2e-3, 0.1, v);
+    const bool proportional = std::abs(q2 - 2 * q1) <= 1e-12 * std::abs(q2), independent = std::abs(q2 - q1) <= 1e-12 * std::abs(q2);
+    std::string form = options_.text("data");
+    if (form == "auto") form = probe->depth_weighted() ? "mean_velocity" : "flux";
+    const bool mean_velocity = form == "mean_velocity";
+    const bool needs_height = mean_velocity ? !proportional : !independent;
+    const auto& slope = table.column("slope", name);
+    const auto& y = table.column(mean_velocity ? "mean_velocity" : "flux", name);
+    const std::vector<double>* height = table.columns.count("height") ? &table.columns.at("height") : nullptr;
+    if (needs_height && !height)
+      throw_located(Location{}, name + ": the law's " + form + " depends on the layer depth h, and the data have no 'height' column", {},
+                    ErrorCategory::kUsage);
+    const std::vector<double>* sigma = table.columns.count("sigma") ? &table.columns.at("sigma") : nullptr;
+    CurveModel c{registry_, law_, free_, {}, {}, {}, {}, mean_velocity, v, 0.0};
+    const bool drop = options_.text("missing") == "drop";
+    for (std::size_t i = 0; i < slope.size(); ++i) {
+      const double h = needs_height ? (*height)[i] : 1e-3;  // a law without a depth dependence of its own: any h
+      const double s = std::abs(slope[i]);
+      if (!std::isfinite(s) || !std::isfinite(y[i]) || !(h > 0) || (sigma && !((*sigma)[i] > 0))) {
+        if (drop) continue;
+        throw_located(Location{}, name + ": row " + std::to_string(i) + " has no usable value (slope, height, " + form + " or sigma)",
+                      {"set missing = \"drop\" to leave such rows out"}, ErrorCategory::kUsage);
+      }
+      c.slope.push_back(s);
+      c.height.push_back(h);
+      c.y.push_back(y[i]);
+      c.inv_sigma.push_back(sigma ? 1.0 / (*sigma)[i] : 1.0);
+      c.steepest = std::max(c.steepest, s);
+    }
+    if (c.y.empty()) throw_located(Location{}, name + ": no data points to fit", {}, ErrorCategory::kUsage);
+    return c;
+  }
+
+  ParameterSet options_;
+  const Registry& registry_;
+  ParameterSet law_;
+  std::vector<std::string> free_;
+};
+
+}  // namespace
+
+VIBROHEAP_PLUGIN(fitting_model, law) {
+  Schema s;
+  s.plugin("law", PluginKind::kTransportLaw, "the transport law to fit, with every parameter that stays fixed (a [fits.law] table "
+                                             "as in a study's [[laws]])").default_plugin = "ndt";
+  s.text("free", "the law's parameters to fit, by name, separated by commas (e.g. \"diffusivity, critical_slope\"); every other "
+                 "keeps the law's value").defaults(std::string("efficiency"));
+  s.choice("data", {"auto", "mean_velocity", "flux", "profiles"},
+           "what is fitted: the analysis's v̄ or q at each point's slope and depth (auto: v̄ for depth-weighted laws, q otherwise), "
+           "or the profile sequence itself through the continuum solver")
+      .defaults(std::string("auto"));
+  s.real("vibration_velocity", "mm/s", "v_vib of the data; follows the study's excitation, typed only for data without one (a lab CSV)")
+      .defaults(fitting::kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
+  s.choice("missing", {"error", "drop"}, "rows without a value (NaN): an error, or left out").defaults(std::string("error"));
+  s.real("relative_step", "1", "relative step of the central differences").defaults(1e-6).greater_than(0);
+  s.integer("max_iterations", "1", "Levenberg–Marquardt iterations at most; reaching it is a failed fit").defaults(std::int64_t{100}).at_least(1);
+  s.real("max_seconds", "s", "wall time the fit may take at most; reaching it is a failed fit (exit 4)").defaults(600.0).greater_than(0);
+  add_continuum_grid(s, {.edge_height = 1.0, .rtol = 1e-10, .atol = 1e-11, .fluidisation_threshold = 0.0, .grid = false});
+  registry.add<FittingModel>(
+      PluginInfo{.name = "law",
+                 .summary = "any registered transport law, any of its parameters: fitted to v̄ or q at each point's (S, h), or to "
+                            "the profile sequence through the continuum solver",
+                 .doc = "The law of [fits.law] with the parameters named in `free` fitted, every other kept; start values, bounds and\n"
+                        "units from the law's schema. data = mean_velocity/flux: y = q(h, S)/h or q(h, S) at each analysed point;\n"
+                        "data = profiles: the continuum solver from the first profile against every later one. Derivatives: central\n"
+                        "differences of the law built from each trial parameter set.",
+                 .source_file = __FILE__,
+                 .parameters = std::move(s)},
+      Factory<FittingModel>([](const ParameterSet& p, const PluginContext& ctx) -> std::unique_ptr<FittingModel> {
+        const ParameterSet& law = p.plugin("law");
+        Diagnostics problems;
+        const auto names = split_names(p.text("free"));
+        if (names.empty()) problems.add(value_problem(p, "free", "names no parameter: give the law's parameters to fit"));
+        std::vector<std::string> reals;
+        for (const auto& [key, value] : law.values())
+          if (std::holds_alternative<double>(value) && key != "singular_margin") reals.push_back(key);
+        for (const auto& n : names)
+          if (std::find(reals.begin(), reals.end(), n) == reals.end()) {
+            std::string message = "'" + n + "' is not a number parameter of the transport law '" + law.type() + "'";
+            if (auto hint = did_you_mean(n, reals); !hint.empty()) message += "; " + hint;
+            problems.add(value_problem(p, "free", message + " (its parameters: " + join(reals) + ")"));
+          }
+        if (!problems.empty()) throw ConfigError(problems);
+        return std::make_unique<LawFit>(p, ctx.registry);
+      }));
+}
+
+}  // namespace vibroheap

@@ -1,0 +1,184 @@
+// Requirement (issue 37): one fit for every law. A law written after the fitting code (a test
+// plugin, not shipped: the Andrews–Bucknam-type flux K S/(1 − (S/S_c)²) with a depth factor
+// 1 − e^{−h/h*}) is fitted from its own solver's profiles both ways with no fitting code — the curve
+// of q at each point's (S, h), and the relaxation itself — with h* linked from the study's law;
+// and the generic fit of a shipped law gives the hand-written model's numbers.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "vibroheap/app/plugins.hpp"
+#include "vibroheap/config/study_file.hpp"
+#include "vibroheap/continuum/transport_law.hpp"
+#include "vibroheap/core/registry.hpp"
+#include "vibroheap/io/output_file.hpp"
+#include "vibroheap/study/study.hpp"
+
+namespace vibroheap {
+namespace {
+
+namespace fs = std::filesystem;
+
+// q = K S/(1 − (S/S_c)²) · (1 − e^{−h/h*}): Roering's flux in a mobile layer of finite depth.
+struct DepthLimitedRoering {
+  static constexpr bool kDepthWeighted = true;  // q depends on h, through depth_factor
+  double diffusivity, critical, depth_scale;
+  template <class T>
+  T depth_factor(const T& h) const {
+    using std::exp;
+    return 1.0 - exp(-h / depth_scale);
+  }
+  template <class T>
+  T velocity(const T& slope, double) const {
+    const T s = slope / critical;
+    return diffusivity * slope / (1.0 - s * s);
+  }
+  double critical_slope() const { return critical; }
+};
+
+void register_test_law(Registry& registry) {
+  Schema s;
+  s.real("diffusivity", "mm^2/s", "K").defaults(50.0).greater_than(0);
+  s.real("critical_slope", "1", "S_c").defaults(0.6).greater_than(0);
+  s.real("depth_scale", "mm", "h*").defaults(1.0).greater_than(0);
+  registry.add<TransportModel>(PluginInfo{.name = "depth_limited_roering", .summary = "test law", .doc = "test law",
+                                          .source_file = __FILE__, .parameters = std::move(s)},
+                               Factory<TransportModel>([](const ParameterSet& p, const PluginContext&) {
+                                 return std::make_unique<TransportOperator<DepthLimitedRoering>>(
+                                     DepthLimitedRoering{p.si("diffusivity"), p.real("critical_slope"), p.si("depth_scale")}, 1e-3);
+                               }));
+}
+
+const std::string kStudy = R"(type = "continuum_relaxation"
+radius = 40.0
+cell_size = 0.5
+edge_height = 1.0
+output_times = [0.0, 0.5, 1.0, 2.0]
+frame_interval = 0.02
+[excitation]
+type = "sinusoidal"
+ramp_time = 0.0
+[initial]
+type = "power_law"
+peak_height = 10.0
+exponent = 1.6
+[analysis]
+type = "profile_analysis"
+positions = [5.0, 15.0, 25.0, 35.0]
+slope_window = 4.0
+surface_velocity = false
+shear_band = false
+)";
+
+class GenericFit : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("vibroheap_generic_fit_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  InputFile run(const Registry& registry, const std::string& extra) {
+    RunOptions options;
+    options.out_dir = dir_ / "run";
+    options.quiet = true;
+    options.plot = false;
+    run_study(parse_study_text(kStudy + extra, (dir_ / "study.toml").string()), registry, options);
+    return InputFile(dir_ / "run" / "run.h5");
+  }
+  fs::path dir_;
+};
+
+TEST_F(GenericFit, ALawWrittenAfterTheFittingCodeIsFittedBothWaysWithItsDepthScaleLinked) {
+  Registry registry = make_registry();
+  register_test_law(registry);
+  const InputFile in = run(registry, R"(
+[[laws]]
+type = "depth_limited_roering"
+diffusivity = 80.0
+critical_slope = 0.45
+depth_scale = 3.0
+[[fits]]
+type = "law"
+free = "diffusivity, critical_slope"
+data = "flux"
+law = {type = "depth_limited_roering"}
+[[fits]]
+type = "law"
+free = "diffusivity, critical_slope"
+data = "profiles"
+law = {type = "depth_limited_roering"}
+)");
+  const std::string g = "/fits/h_depth_limited_roering/";
+  const auto curve = in.read_reals(g + "law_depth_limited_roering/value"), relaxation = in.read_reals(g + "law_depth_limited_roering_1/value");
+  ASSERT_EQ(curve.size(), 2u);
+  // Curve: the analysis's flux estimates at each point's own (S, h) (windows and time bins).
+  EXPECT_NEAR(curve[0] / 80.0, 1.0, 0.02) << "K from the curve";
+  EXPECT_NEAR(curve[1] / 0.45, 1.0, 0.02) << "S_c from the curve";
+  // Relaxation: the same solver with the trial law against the profiles.
+  EXPECT_NEAR(relaxation[0] / 80.0, 1.0, 0.005) << "K from the relaxation";
+  EXPECT_NEAR(relaxation[1] / 0.45, 1.0, 0.005) << "S_c from the relaxation";
+  std::printf("curve: K = %.4g, S_c = %.4g; relaxation: K = %.6g, S_c = %.6g (truth 80, 0.45)\n", curve[0], curve[1], relaxation[0],
+              relaxation[1]);
+  // h* came from the study's law, not from defaults (1 mm) or a retyped value.
+  EXPECT_NE(in.string_attribute(g + "law_depth_limited_roering", "solver_summary").find("law depth_limited_roering"), std::string::npos);
+}
+
+TEST_F(GenericFit, ATypedValueThatContradictsTheStudysLawIsRefused) {
+  Registry registry = make_registry();
+  register_test_law(registry);
+  try {
+    run(registry, R"(
+[[laws]]
+type = "depth_limited_roering"
+depth_scale = 3.0
+[[fits]]
+type = "law"
+free = "diffusivity"
+data = "flux"
+law = {type = "depth_limited_roering", depth_scale = 2.0}
+)");
+    FAIL() << "a contradicting depth_scale was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("contradicts the law that made these profiles"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(GenericFit, TheGenericFitOfAShippedLawGivesTheHandWrittenModelsNumbers) {
+  const Registry registry = make_registry();
+  const InputFile in = run(registry, R"(
+[[laws]]
+type = "ndt"
+[[fits]]
+type = "ndt"
+fix_friction = false
+[[fits]]
+type = "law"
+free = "efficiency, friction"
+law = {type = "ndt"}
+)");
+  const auto model = in.read_reals("/fits/h_ndt/ndt/value"), generic = in.read_reals("/fits/h_ndt/law_ndt/value");
+  const auto model_sigma = in.read_reals("/fits/h_ndt/ndt/stddev"), generic_sigma = in.read_reals("/fits/h_ndt/law_ndt/stddev");
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_NEAR(generic[k] / model[k], 1.0, 1e-6) << k;  // the printed precision is 6 digits
+    EXPECT_NEAR(generic_sigma[k] / model_sigma[k], 1.0, 1e-3) << k;
+  }
+}
+
+TEST_F(GenericFit, AFreeNameThatIsNoParameterOfTheLawIsRefusedWithTheValidNames) {
+  const Registry registry = make_registry();
+  try {
+    run(registry, "[[laws]]\ntype = \"ndt\"\n[[fits]]\ntype = \"law\"\nfree = \"eficiency\"\nlaw = {type = \"ndt\"}\n");
+    FAIL() << "an unknown free parameter was accepted";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'eficiency' is not a number parameter of the transport law 'ndt'; did you mean 'efficiency'?"), std::string::npos)
+        << what;
+  }
+}
+
+}  // namespace
+}  // namespace vibroheap
