@@ -549,3 +549,23 @@ TEST_F(Cli, FitsOfTheSameDataAreComparedByTheirInformationCriteria) {
   EXPECT_NE(open.err.find("the data do not determine critical_slope"), std::string::npos) << open.err;
 }
 }  // namespace
+
+namespace {
+// Requirement (issue 37, item 3): a [[fits]] entry names the analyses it fits, by label or by law:
+// NDT and Roering in one run, each fitted to its own law's profiles (the generic law fit
+// recovers Roering's K = 80 mm²/s, S_c = 0.45 from its own profiles at their (S, h)); a name that is
+// no analysis of the run is refused with the run's analyses.
+TEST_F(Cli, FitsAimedAtTheirAnalysesFitEachLawToItsOwnProfiles) {
+  write("aim.toml", "type = \"continuum_relaxation\"\ncell_size = 1.0\noutput_times = [0.0, 0.5, 1.0, 2.0]\nframe_interval = 0.02\n[excitation]\ntype = \"sinusoidal\"\nramp_time = 0.0\n[[laws]]\ntype = \"ndt\"\n[[laws]]\ntype = \"roering1999\"\ndiffusivity = 80.0\ncritical_slope = 0.45\n[analysis]\ntype = \"profile_analysis\"\npositions = [5.0, 15.0, 25.0, 35.0]\nslope_window = 4.0\nsurface_velocity = false\nshear_band = false\n[[fits]]\ntype = \"law\"\nanalyses = \"ndt\"\nfree = \"efficiency, friction\"\ndata = \"flux\"\nlaw = {type = \"ndt\"}\n[[fits]]\ntype = \"law\"\nanalyses = \"h_roering1999\"\nfree = \"diffusivity, critical_slope\"\nlaw = {type = \"roering1999\"}\n");
+  const Result r = run("run aim.toml --out aim --no-plot");
+  ASSERT_EQ(r.code, 0) << r.err;
+  write("aim.py", "import h5py\nf = h5py.File('aim/run.h5')\n"
+                  "assert list(f['fits/h_ndt']) == ['law_ndt'] and list(f['fits/h_roering1999']) == ['law_roering1999']\n"
+                  "k, sc = f['fits/h_roering1999/law_roering1999/value'][:]\nassert abs(k / 80 - 1) < 0.02 and abs(sc / 0.45 - 1) < 0.02, (k, sc)\n");
+  EXPECT_EQ(std::system(("cd '" + dir_.string() + "' && '" VIBROHEAP_TEST_PYTHON "' aim.py").c_str()), 0);
+  const Result wrong = run("run aim.toml --out wrong --no-plot --set 'fits.1.analyses=\"h_roering\"'");
+  EXPECT_EQ(wrong.code, 2) << wrong.err;
+  EXPECT_NE(wrong.err.find("'h_roering' is no analysis of this run (its analyses: h_ndt, ndt, h_roering1999, roering1999)"),
+            std::string::npos) << wrong.err;
+}
+}  // namespace

@@ -96,6 +96,20 @@ std::string value_str(const Value& v) {
   return std::visit(Visitor{}, v);
 }
 
+std::vector<std::string> split_names(const std::string& text) {
+  std::vector<std::string> names;
+  std::string current;
+  for (const char c : text + ",") {
+    if (c == ',' || c == ' ' || c == '\t') {
+      if (!current.empty()) names.push_back(current);
+      current.clear();
+    } else {
+      current += c;
+    }
+  }
+  return names;
+}
+
 std::string ParameterSpec::constraint_str() const {
   if (type == ParamType::kChoice) return "one of " + join(choices);
   if (type == ParamType::kPlugin) return "[" + name + "] table";

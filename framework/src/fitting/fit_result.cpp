@@ -20,6 +20,20 @@ const ProfileSequence& FitData::require_profiles(const std::string& model) const
                                              "and none was given");
 }
 
+
+void FittingModel::add_kind_parameters(Schema& s) {
+  if (s.find("analyses")) return;
+  s.text("analyses", "in a study: the analyses this fit is aimed at, by label (\"h_ndt\") or by the law whose profiles were "
+                     "analysed (\"ndt\"), separated by commas; unset: every analysis").unset_by_default();
+}
+
+bool FittingModel::aims_at(const ParameterSet& fit, const std::string& label, const ParameterSet* law) {
+  if (!fit.has("analyses")) return true;
+  for (const auto& name : split_names(fit.text("analyses")))
+    if (name == label || (law && name == law->type())) return true;
+  return false;
+}
+
 FitStatistics fit_statistics(const FitResult& r) {
   FitStatistics s;
   s.points = r.residuals.size();

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <map>
 #include <optional>
+#include <sstream>
 
 #include "vibroheap/analysis/analysis.hpp"
 #include "vibroheap/fitting/fitting_model.hpp"
@@ -106,6 +107,27 @@ int run_program(const std::vector<std::string>& argv) {
   while (waitpid(child, &status, 0) < 0 && errno == EINTR) {
   }
   return status;
+}
+
+// Every name in a [[fits]] entry's `analyses` must be an analysis of this run (its profiles are
+// known once the study has run, before any analysis): a misspelt one would silently fit nothing.
+void check_fit_aims(const std::vector<ParameterSet>& fits, const RunContext& ctx) {
+  std::vector<std::string> known;
+  for (const auto& [label, seq] : ctx.profiles) {
+    known.push_back(label);
+    if (ctx.profile_laws.count(label)) known.push_back(ctx.profile_laws.at(label).type());
+  }
+  Diagnostics problems;
+  for (const ParameterSet& f : fits) {
+    if (!f.has("analyses")) continue;
+    for (const std::string& name : split_names(f.text("analyses"))) {
+      if (std::find(known.begin(), known.end(), name) != known.end()) continue;
+      std::string message = "'" + name + "' is no analysis of this run";
+      if (auto hint = did_you_mean(name, known); !hint.empty()) message += "; " + hint;
+      problems.add(value_problem(f, "analyses", message + " (its analyses: " + join(known) + ")"));
+    }
+  }
+  if (!problems.empty()) throw ConfigError(problems);
 }
 
 // The run file's companions, once it is committed (RunContext::companion_files).
@@ -376,12 +398,15 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
       if (config.has("analysis")) {
         const ParameterSet& analysis_options = config.plugin("analysis");
         const auto analysis = registry.create<Analysis>(analysis_options, ctx.seed);
+        const std::vector<ParameterSet> fits = config.has("fits") ? config.plugins("fits") : std::vector<ParameterSet>{};
+        check_fit_aims(fits, ctx);
         for (const auto& [label, seq] : ctx.profiles) {
           const DataTable table = analysis->analyze(seq, label, out, ctx.figures);
-          if (config.has("fits"))
-            run_fits(config.plugins("fits"),
-                     FitData{&table, &seq, &progress, ctx.profile_laws.count(label) ? &ctx.profile_laws.at(label) : nullptr}, label,
-                     registry, out, ctx.figures, &ctx.summary);
+          const ParameterSet* law = ctx.profile_laws.count(label) ? &ctx.profile_laws.at(label) : nullptr;
+          std::vector<ParameterSet> aimed;
+          for (const ParameterSet& f : fits)
+            if (FittingModel::aims_at(f, label, law)) aimed.push_back(f);
+          if (!aimed.empty()) run_fits(aimed, FitData{&table, &seq, &progress, law}, label, registry, out, ctx.figures, &ctx.summary);
           for (const auto& [depth_label, depth] : ctx.depth_profiles)
             if (depth_label == label)
               shear_band_if_asked(analysis_options, table, depth, derived, registry, out, ctx.figures, ctx.summary);

@@ -197,6 +197,10 @@ Diagnostic value_problem(const ParameterSet& params, const std::string& name, st
 
 std::string json_quote(const std::string& s);
 
+// The names of a text parameter that lists several ("diffusivity, critical_slope"): split at
+// commas and white space, empty ones dropped.
+std::vector<std::string> split_names(const std::string& text);
+
 // SI factor of a schema unit ("mm" → 1e-3, "mm/s" → 1e-3, "1" → 1); nullopt for a unit that has
 // no plain factor.
 std::optional<double> unit_si_factor(const std::string& unit);

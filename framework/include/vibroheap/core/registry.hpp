@@ -62,6 +62,8 @@ class Registry {
   template <class Interface>
   void add(PluginInfo info, Factory<Interface> factory) {
     info.kind = Interface::kKind;
+    // Parameters every plugin of a kind takes (every fitting model's `analyses`).
+    if constexpr (requires(Schema& s) { Interface::add_kind_parameters(s); }) Interface::add_kind_parameters(info.parameters);
     if constexpr (requires(const Interface& i) { Interface::derived_values(i); }) {
       info.derived = [factory](const ParameterSet& p, const PluginContext& ctx) {
         return Interface::derived_values(*factory(p, ctx));

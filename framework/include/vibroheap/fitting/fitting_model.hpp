@@ -68,6 +68,11 @@ class FittingModel {
   virtual FitResult fit(const FitData& data) const = 0;
   // True for models fitted to profiles h(r, t) rather than to a table.
   virtual bool needs_profiles() const { return false; }
+  // Every fitting model's `analyses`: the analyses of a study's [[fits]] entry is aimed at (by
+  // label, h_ndt, or by the law whose profiles were analysed, ndt); unset, every analysis.
+  static void add_kind_parameters(Schema& s);
+  // Whether the [[fits]] entry `fit` is aimed at the analysis `label` of profiles made by `law` (or none).
+  static bool aims_at(const ParameterSet& fit, const std::string& label, const ParameterSet* law);
 };
 
 // The one guard between a fit and its stored result: a non-finite value, cost, residual variance,
