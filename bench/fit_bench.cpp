@@ -38,24 +38,24 @@ int main(int argc, char** argv) {
   const StudyFile f = parse_study_text("type = \"ndt\"\nefficiency = 0.05\n", "bench");
   Diagnostics d;
   const auto model = registry.create<FittingModel>(resolve_plugin(f.root, PluginKind::kFittingModel, "", registry, d), 1);
-  double best = 1e300;
+  // The best of 7 wall times of a model's fit of the table, and its result.
+  auto timed = [&](const FittingModel& m, FitResult& result) {
+    double fastest = 1e300;
+    for (int k = 0; k < 7; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      result = m.fit(FitData{&table});
+      fastest = std::min(fastest, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    return fastest;
+  };
   FitResult r;
-  for (int k = 0; k < 7; ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
-    r = model->fit(FitData{&table});
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
+  const double best = timed(*model, r);
   // The same fit through the generic law fit (fitting/law.cpp): the law built from each trial, central differences.
   const StudyFile g = parse_study_text("type = \"law\"\nfree = \"efficiency\"\nlaw = {type = \"ndt\", efficiency = 0.05, friction = 0.45}\n",
                                        "bench");
   const auto generic = registry.create<FittingModel>(resolve_plugin(g.root, PluginKind::kFittingModel, "", registry, d), 1);
-  double best_generic = 1e300;
   FitResult rg;
-  for (int k = 0; k < 7; ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
-    rg = generic->fit(FitData{&table});
-    best_generic = std::min(best_generic, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
+  const double best_generic = timed(*generic, rg);
   const std::string cmd = "/usr/bin/python3 '" VIBROHEAP_SOURCE_DIR "/bench/fit_scipy_peer.py' '" + csv.string() + "'";
   FILE* pipe = popen(cmd.c_str(), "r");
   double scipy_seconds = 0, scipy_c = 0, scipy_sigma = 0;

@@ -16,27 +16,10 @@
 #include <sstream>
 
 #include "model_helpers.hpp"
-#include "sinusoidal.hpp"
-#include "vibroheap/continuum/setup.hpp"
-#include "vibroheap/continuum/solver.hpp"
-#include "vibroheap/continuum/transport_law.hpp"
+#include "sequence_residuals.hpp"
 
 namespace vibroheap {
 namespace {
-
-std::vector<std::string> split_names(const std::string& text) {
-  std::vector<std::string> names;
-  std::string current;
-  for (const char c : text + ",") {
-    if (c == ',' || c == ' ' || c == '\t') {
-      if (!current.empty()) names.push_back(current);
-      current.clear();
-    } else {
-      current += c;
-    }
-  }
-  return names;
-}
 
 // The law with the trial values of its free parameters (as written, in the schema's units); null
 // where its factory refuses them (a central difference stepping past an open bound).
@@ -48,14 +31,6 @@ std::unique_ptr<TransportModel> trial_law(const Registry& registry, ParameterSet
   } catch (const std::exception&) {
     return nullptr;
   }
-}
-
-double interpolate(const std::vector<double>& r, std::span<const double> h, double x) {
-  if (x <= r.front()) return h.front();
-  if (x >= r.back()) return h.back();
-  const std::size_t j = static_cast<std::size_t>(std::upper_bound(r.begin(), r.end(), x) - r.begin());
-  const double w = (x - r[j - 1]) / (r[j] - r[j - 1]);
-  return (1 - w) * h[j - 1] + w * h[j];
 }
 
 // The curve form: y_i = q(h_i, S_i) or q(h_i, S_i)/h_i.
@@ -80,42 +55,6 @@ struct CurveModel {
   bool operator()(double const* const* p, double* residuals) const {
     if (!predict(p[0], residuals)) return false;
     for (std::size_t i = 0; i < y.size(); ++i) residuals[i] = (y[i] - residuals[i]) * inv_sigma[i];
-    return true;
-  }
-};
-
-// The profile form: h_model(r, t_k) − h_data(r, t_k) at every later frame.
-struct SequenceModel {
-  const Registry& registry;
-  const ParameterSet& law;
-  const std::vector<std::string>& free;
-  const ProfileSequence& data;
-  ContinuumSetup setup;
-  double v_vib;
-
-  bool predict(const double* p, double* out) const {
-    const auto model = trial_law(registry, law, free, p);
-    if (!model) return false;
-    const Sinusoidal plate(v_vib / (2 * kPi * 200.0), 200.0, 0.0, kLabGravity);  // constant v_vib; Γ_c = 0 below
-    ContinuumSolver solver(setup, *model, plate);
-    std::vector<double> h(solver.centres().size());
-    for (std::size_t i = 0; i < h.size(); ++i) h[i] = interpolate(data.r, data.frame(0), solver.centres()[i]);
-    double t = data.times.front();
-    try {
-      for (std::size_t k = 1; k < data.frames(); ++k) {
-        solver.advance(h, t, data.times[k]);
-        for (std::size_t i = 0; i < data.r.size(); ++i) *out++ = interpolate(solver.centres(), h, data.r[i]);
-      }
-    } catch (const Error&) {
-      return false;  // Ceres treats the point as infeasible and shortens the step
-    }
-    return true;
-  }
-  bool operator()(double const* const* p, double* residuals) const {
-    if (!predict(p[0], residuals)) return false;
-    std::size_t at = 0;
-    for (std::size_t k = 1; k < data.frames(); ++k)
-      for (std::size_t i = 0; i < data.r.size(); ++i, ++at) residuals[at] -= data.frame(k)[i];
     return true;
   }
 };
@@ -171,7 +110,7 @@ class LawFit final : public FittingModel {
     diff.relative_step_size = options_.real("relative_step");
     std::size_t m = 0;
     std::unique_ptr<CurveModel> curve;
-    std::unique_ptr<SequenceModel> sequence;
+    std::unique_ptr<fitting::SequenceResiduals> sequence;
     if (options_.text("data") == "profiles") {
       const ProfileSequence& data = input.require_profiles(name);
       if (data.frames() < 2) throw_located(Location{}, name + ": needs at least two profiles (the first is the initial condition)", {}, ErrorCategory::kUsage);
@@ -180,9 +119,11 @@ class LawFit final : public FittingModel {
       setup.geometry = data.geometry;
       setup.cells = std::max(4, static_cast<int>(std::lround((data.r.back() + 0.5 * spacing) / spacing)));
       setup.radius = setup.cells * spacing;
-      sequence = std::make_unique<SequenceModel>(SequenceModel{registry_, law_, free_, data, setup, v});
+      sequence = std::make_unique<fitting::SequenceResiduals>(fitting::SequenceResiduals{
+          data, setup, v, [this](const double* p) { return trial_law(registry_, law_, free_, p); }});
       m = (data.frames() - 1) * data.r.size();
-      auto* cost = new ceres::DynamicNumericDiffCostFunction<SequenceModel, ceres::CENTRAL>(sequence.get(), ceres::DO_NOT_TAKE_OWNERSHIP, diff);
+      auto* cost = new ceres::DynamicNumericDiffCostFunction<fitting::SequenceResiduals, ceres::CENTRAL>(sequence.get(),
+                                                                                                       ceres::DO_NOT_TAKE_OWNERSHIP, diff);
       cost->AddParameterBlock(static_cast<int>(block.size()));
       cost->SetNumResiduals(static_cast<int>(m));
       problem.AddResidualBlock(cost, nullptr, block.data());

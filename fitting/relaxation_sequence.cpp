@@ -13,55 +13,10 @@
 #include "model_helpers.hpp"
 #include "ndt.hpp"
 #include "ndt_shear_band.hpp"
-#include "sinusoidal.hpp"
-#include "vibroheap/continuum/setup.hpp"
-#include "vibroheap/continuum/solver.hpp"
+#include "sequence_residuals.hpp"
 
 namespace vibroheap {
 namespace {
-
-double interpolate(const std::vector<double>& r, std::span<const double> h, double x) {
-  if (x <= r.front()) return h.front();
-  if (x >= r.back()) return h.back();
-  const std::size_t j = static_cast<std::size_t>(std::upper_bound(r.begin(), r.end(), x) - r.begin());
-  const double w = (x - r[j - 1]) / (r[j] - r[j - 1]);
-  return (1 - w) * h[j - 1] + w * h[j];
-}
-
-struct SequenceModel {
-  const ProfileSequence& data;
-  ContinuumSetup setup;
-  bool shear_band;
-  double v_vib;
-
-  // The model's profiles at the data's later frames and positions, for parameters (c, μ, a).
-  bool predict(const double* p, double* out) const {
-    const Sinusoidal plate(v_vib / (2 * kPi * 200.0), 200.0, 0.0, kLabGravity);  // constant v_vib; Γ_c = 0 below
-    std::unique_ptr<TransportModel> law;
-    if (shear_band) law = std::make_unique<TransportOperator<NdtShearBand>>(NdtShearBand{p[0], p[1], p[2]}, 1e-3);
-    else law = std::make_unique<TransportOperator<Ndt>>(Ndt{p[0], p[1]}, 1e-3);
-    ContinuumSolver solver(setup, *law, plate);
-    std::vector<double> h(solver.centres().size());
-    for (std::size_t i = 0; i < h.size(); ++i) h[i] = interpolate(data.r, data.frame(0), solver.centres()[i]);
-    double t = data.times.front();
-    try {
-      for (std::size_t k = 1; k < data.frames(); ++k) {
-        solver.advance(h, t, data.times[k]);
-        for (std::size_t i = 0; i < data.r.size(); ++i) *out++ = interpolate(solver.centres(), h, data.r[i]);
-      }
-    } catch (const Error&) {
-      return false;  // Ceres treats the point as infeasible and shortens the step
-    }
-    return true;
-  }
-  bool operator()(double const* const* p, double* residuals) const {
-    if (!predict(p[0], residuals)) return false;
-    std::size_t at = 0;
-    for (std::size_t k = 1; k < data.frames(); ++k)
-      for (std::size_t i = 0; i < data.r.size(); ++i, ++at) residuals[at] -= data.frame(k)[i];
-    return true;
-  }
-};
 
 class RelaxationSequenceFit final : public FittingModel {
  public:
@@ -94,7 +49,12 @@ class RelaxationSequenceFit final : public FittingModel {
     setup.geometry = data.geometry;
     setup.cells = std::max(4, static_cast<int>(std::lround((data.r.back() + 0.5 * spacing) / dr)));
     setup.radius = setup.cells * dr;
-    const SequenceModel model{data, setup, shear_band, options_.si("vibration_velocity")};
+    const fitting::SequenceResiduals model{data, setup, options_.si("vibration_velocity"), [shear_band](const double* p) {
+      std::unique_ptr<TransportModel> law;
+      if (shear_band) law = std::make_unique<TransportOperator<NdtShearBand>>(NdtShearBand{p[0], p[1], p[2]}, 1e-3);
+      else law = std::make_unique<TransportOperator<Ndt>>(Ndt{p[0], p[1]}, 1e-3);
+      return law;
+    }};
 
     double block[3] = {options_.real("efficiency"), options_.real("friction"), options_.real("shear_band")};
     const bool free[3] = {options_.flag("fit_efficiency"), options_.flag("fit_friction"), shear_band && options_.flag("fit_shear_band")};
@@ -116,8 +76,8 @@ class RelaxationSequenceFit final : public FittingModel {
     ceres::Problem problem;
     ceres::NumericDiffOptions diff;
     diff.relative_step_size = options_.real("relative_step");
-    auto* cost = new ceres::DynamicNumericDiffCostFunction<SequenceModel, ceres::CENTRAL>(
-        new SequenceModel(model), ceres::TAKE_OWNERSHIP, diff);
+    auto* cost = new ceres::DynamicNumericDiffCostFunction<fitting::SequenceResiduals, ceres::CENTRAL>(
+        new fitting::SequenceResiduals(model), ceres::TAKE_OWNERSHIP, diff);
     cost->AddParameterBlock(3);
     cost->SetNumResiduals(static_cast<int>(m));
     problem.AddResidualBlock(cost, nullptr, block);
