@@ -45,10 +45,11 @@ struct CurveModel {
   bool predict(const double* p, double* out) const {
     const auto model = trial_law(registry, law, free, p);
     if (!model || !(model->critical_slope() > steepest)) return false;  // the law must be finite at every slope of the data
-    for (std::size_t i = 0; i < slope.size(); ++i) {
-      const double q = model->flux(height[i], slope[i], v_vib);
-      out[i] = mean_velocity ? q / height[i] : q;
-      if (!std::isfinite(out[i])) return false;
+    const std::span<double> q(out, slope.size());
+    model->point_fluxes(height, slope, v_vib, q);  // one virtual call for every point
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      if (mean_velocity) q[i] /= height[i];
+      if (!std::isfinite(q[i])) return false;
     }
     return true;
   }

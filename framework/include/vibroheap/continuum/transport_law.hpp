@@ -56,6 +56,11 @@ class TransportModel {
   virtual double velocity(double slope, double v_vib) const = 0;
   virtual double critical_slope() const = 0;
   virtual bool depth_weighted() const = 0;
+  // q_i = D(h_i)·V(S_i) at many points at once, by the law itself (no continuation beyond S*: a fit
+  // must see the law), in one virtual call: what the generic law fit evaluates. [m²/s]
+  virtual void point_fluxes(std::span<const double> h, std::span<const double> slope, double v_vib, std::span<double> q) const {
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] = flux(h[i], slope[i], v_vib);
+  }
 };
 
 // A law with its own D(h) (template <class T> T depth_factor(const T& h) const).
@@ -124,6 +129,14 @@ class TransportOperator final : public TransportModel {
   }
   double critical_slope() const override { return law_.critical_slope(); }
   bool depth_weighted() const override { return HasDepthFactor<Law> || Law::kDepthWeighted; }
+  void point_fluxes(std::span<const double> h, std::span<const double> slope, double v_vib, std::span<double> q) const override {
+    for (std::size_t i = 0; i < q.size(); ++i) {  // the law inlined, in doubles
+      const double depth = std::max(h[i], 0.0);
+      double factor = Law::kDepthWeighted ? depth : 1.0;
+      if constexpr (HasDepthFactor<Law>) factor = law_.depth_factor(depth);
+      q[i] = factor * law_.velocity(slope[i], v_vib);
+    }
+  }
   const Law& law() const { return law_; }
 
  private:
