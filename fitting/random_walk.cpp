@@ -33,8 +33,7 @@ class RandomWalkFit final : public FittingModel {
     bound_critical_slope(pr, 1, options_, "friction", "μ", "fix_friction");
     WalkCurve curve{RandomWalkSlice{.gamma = options_.real("gamma"),
                                     .random_omega = options_.text("omega") == "random",
-                                    .seed = static_cast<std::uint64_t>(options_.integer("seed")),
-                                    .steps_per_cycle = static_cast<int>(options_.integer("steps_per_cycle"))},
+                                    .seed = static_cast<std::uint64_t>(options_.integer("seed"))},
                     options_.si("vibration_velocity"), static_cast<int>(options_.integer("transient_cycles")),
                     static_cast<int>(options_.integer("cycles"))};
     FitResult r = solve<2, WalkCurve, Derivatives::kCentralDifferences>(pr, curve);
@@ -74,7 +73,6 @@ VIBROHEAP_PLUGIN(fitting_model, random_walk) {
   s.integer("seed", "1", "seed of the random Ω").defaults(std::int64_t{1}).at_least(0);
   s.integer("transient_cycles", "1", "cycles discarded before averaging").defaults(std::int64_t{20}).at_least(0);
   s.integer("cycles", "1", "cycles averaged for ⟨v̂⟩").defaults(std::int64_t{100}).at_least(1);
-  s.integer("steps_per_cycle", "1", "RK4 steps per vibration cycle").defaults(std::int64_t{200}).at_least(10);
   s.text("x", "data column of slopes").defaults(std::string("slope"));
   s.text("y", "data column of mean velocities [m/s]").defaults(std::string("mean_velocity"));
   fitting::add_common_options(s);

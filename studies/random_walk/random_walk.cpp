@@ -111,7 +111,7 @@ VIBROHEAP_PLUGIN(study, random_walk) {
       .defaults(std::string("alternating"));
   s.integer("cycles", "1", "vibration cycles integrated").defaults(std::int64_t{40}).at_least(2);
   s.integer("transient_cycles", "1", "cycles left out of ⟨v̂⟩").defaults(std::int64_t{10}).at_least(0);
-  s.integer("steps_per_cycle", "1", "RK4 steps per cycle").defaults(std::int64_t{400}).at_least(10);
+  s.integer("steps_per_cycle", "1", "samples of v̂ per cycle in the velocity traces (the integration is adaptive, tolerance 1e-10)").defaults(std::int64_t{400}).at_least(10);
   registry.add<Study>(
       PluginInfo{.name = "random_walk",
                  .summary = "fig 6.6: the energy-balance random walk v̂(t̂) vs the NDT mean, and the time to 0.9 v̂₊",

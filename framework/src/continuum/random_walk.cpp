@@ -1,11 +1,16 @@
 #include "vibroheap/continuum/random_walk.hpp"
 
+#include <array>
+#include <boost/math/tools/toms748_solve.hpp>
+#include <boost/numeric/odeint.hpp>
 #include <cmath>
 
 namespace vibroheap {
 
 namespace {
 constexpr double kTwoPi = 6.283185307179586;
+// Absolute and relative error per step of the integration (Ê and v̂ are of order 1).
+constexpr double kTolerance = 1e-10;
 
 double velocity_of(double energy) { return std::copysign(std::sqrt(2 * std::abs(energy)), energy); }
 
@@ -16,11 +21,23 @@ double rate(const RandomWalkSlice& s, double energy, double omega) {
   return kTwoPi * kTwoPi / s.gamma * (omega * kTwoPi * s.efficiency - (s.friction - s.slope * sign) * v);
 }
 
-double rk4(const RandomWalkSlice& s, double e, double omega, double h) {
-  const double k1 = rate(s, e, omega), k2 = rate(s, e + 0.5 * h * k1, omega), k3 = rate(s, e + 0.5 * h * k2, omega),
-               k4 = rate(s, e + h * k3, omega);
-  return e + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+// (6.15) with the running integral of v̂ (for the mean) as a second component: Boost.Odeint's
+// Dormand–Prince 5(4) with step-size control, every integration ending exactly where Ω switches
+// (the right-hand side jumps there), to the stated tolerance.
+using State = std::array<double, 2>;  // Ê, ∫v̂ dt̂
+struct Rhs {
+  const RandomWalkSlice& s;
+  double omega;
+  void operator()(const State& x, State& dxdt, double) const {
+    dxdt[0] = rate(s, x[0], omega);
+    dxdt[1] = velocity_of(x[0]);
+  }
+};
+auto stepper() {
+  namespace odeint = boost::numeric::odeint;
+  return odeint::make_controlled(kTolerance, kTolerance, odeint::runge_kutta_dopri5<State>());
 }
+constexpr double kFirstStep = 1e-3;  // the controller's first try; it adapts from there
 
 // Ω of cycle n: alternating from +1, or splitmix64 bits of the seed and n.
 double omega(const RandomWalkSlice& s, long n) {
@@ -45,48 +62,53 @@ double RandomWalkSlice::rise_time_closed_form() const {
 
 std::vector<double> random_walk_velocity(const RandomWalkSlice& s, int cycles) {
   std::vector<double> v{0.0};
-  const double h = 1.0 / s.steps_per_cycle;
-  double e = 0;
+  State x{0.0, 0.0};
+  std::vector<double> times(static_cast<std::size_t>(s.steps_per_cycle) + 1);
   for (long n = 0; n < cycles; ++n) {
-    const double w = omega(s, n);
-    for (int k = 0; k < s.steps_per_cycle; ++k) {
-      e = rk4(s, e, w, h);
-      v.push_back(velocity_of(e));
-    }
+    // Samples at n + k/steps_per_cycle, k = 1 … steps_per_cycle; the integration ends at n + 1.
+    for (std::size_t k = 0; k < times.size(); ++k) times[k] = double(n) + double(k) / s.steps_per_cycle;
+    times.back() = double(n + 1);
+    boost::numeric::odeint::integrate_times(stepper(), Rhs{s, omega(s, n)}, x, times.begin(), times.end(), kFirstStep,
+                                            [&](const State& state, double t) {
+                                              if (t > double(n)) v.push_back(velocity_of(state[0]));
+                                            });
   }
   return v;
 }
 
 double random_walk_rise_time(const RandomWalkSlice& s) {
   const double target = 0.9 * s.terminal_plus();
-  const double h = 1.0 / s.steps_per_cycle;
-  double e = 0, t = 0;
-  for (long k = 0; k < 1000L * s.steps_per_cycle; ++k) {
-    const double next = rk4(s, e, 1.0, h);
-    if (velocity_of(next) >= target) {
-      // Linear interpolation in v̂ within the last step.
-      const double v0 = velocity_of(e), v1 = velocity_of(next);
-      return t + h * (target - v0) / (v1 - v0);
-    }
-    e = next;
-    t += h;
+  const Rhs rhs{s, 1.0};
+  auto control = stepper();
+  State x{0.0, 0.0};
+  double t = 0, dt = kFirstStep;
+  while (t < 1000.0) {
+    const State before = x;
+    const double t_before = t;
+    if (control.try_step(rhs, x, t, dt) != boost::numeric::odeint::success) continue;  // dt shrunk: try again
+    if (velocity_of(x[0]) < target) continue;
+    // The crossing within the last step, by Boost.Math's TOMS 748 on integrations from its start.
+    auto excess = [&](double at) {
+      State y = before;
+      if (at > t_before) boost::numeric::odeint::integrate_adaptive(stepper(), rhs, y, t_before, at, (at - t_before) / 4);
+      return velocity_of(y[0]) - target;
+    };
+    std::uintmax_t evaluations = 60;
+    const auto bracket = boost::math::tools::toms748_solve(excess, t_before, t, [](double a, double b) { return std::abs(b - a) < 1e-12; },
+                                                           evaluations);
+    return 0.5 * (bracket.first + bracket.second);
   }
   return INFINITY;
 }
 
 double random_walk_mean_velocity(const RandomWalkSlice& s, int transient, int cycles) {
-  const double h = 1.0 / s.steps_per_cycle;
-  double e = 0, sum = 0;
+  State x{0.0, 0.0};
+  double before = 0;
   for (long n = 0; n < transient + cycles; ++n) {
-    const double w = omega(s, n);
-    for (int k = 0; k < s.steps_per_cycle; ++k) {
-      // Trapezoidal average of v̂ over the step.
-      const double v0 = velocity_of(e);
-      e = rk4(s, e, w, h);
-      if (n >= transient) sum += 0.5 * (v0 + velocity_of(e)) * h;
-    }
+    if (n == transient) before = x[1];
+    boost::numeric::odeint::integrate_adaptive(stepper(), Rhs{s, omega(s, n)}, x, double(n), double(n + 1), kFirstStep);
   }
-  return sum / cycles;
+  return (x[1] - before) / cycles;
 }
 
 }  // namespace vibroheap

@@ -25,7 +25,7 @@ struct RandomWalkSlice {
   double slope = 0.2;         // S = |∇h|
   bool random_omega = false;  // false: Ω alternates +1, −1, +1, ... from +1; true: seeded ±1
   std::uint64_t seed = 1;
-  int steps_per_cycle = 400;  // RK4 steps per vibration cycle
+  int steps_per_cycle = 400;  // samples of v̂ per cycle in random_walk_velocity's trace (the integration is adaptive)
 
   double terminal_plus() const;   // v̂₊ (6.18)
   double terminal_minus() const;  // v̂₋ (6.19)
@@ -33,7 +33,11 @@ struct RandomWalkSlice {
   double rise_time_closed_form() const;  // T̂₀.₉ from rest with Ω = +1
 };
 
-// v̂(t̂) sampled every step from rest at t̂ = 0 to t̂ = cycles (Ω switching at integer t̂).
+// Integrated with Boost.Odeint's Dormand–Prince 5(4) with error control (tolerance 1e-10 absolute
+// and relative per step), every integration ending where Ω switches; the mean integrates v̂ with the
+// state. bench/random_walk_bench compares it with the fixed-step RK4 it replaced.
+//
+// v̂(t̂) sampled steps_per_cycle times a cycle from rest at t̂ = 0 to t̂ = cycles (Ω switching at integer t̂).
 std::vector<double> random_walk_velocity(const RandomWalkSlice& s, int cycles);
 // Time for v̂ to reach 0.9 v̂₊ from rest with Ω = +1 held, by integrating (6.15).
 double random_walk_rise_time(const RandomWalkSlice& s);
