@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <tuple>
+#include <vector>
 
 #include "vibroheap/app/plugins.hpp"
 #include "vibroheap/config/study_file.hpp"
@@ -166,6 +168,67 @@ law = {type = "ndt"}
     EXPECT_NEAR(generic[k] / model[k], 1.0, 1e-6) << k;  // the printed precision is 6 digits
     EXPECT_NEAR(generic_sigma[k] / model_sigma[k], 1.0, 1e-3) << k;
   }
+}
+
+// The hand-written models that are the same thing as a law fit give the same numbers through it
+// (docs/fitting.md, "The generic law fit": which models are presets and why they stay).
+TEST_F(GenericFit, Roering1999AndNdtShearBandFitsAreTheirLawsFits) {
+  const Registry registry = make_registry();
+  const InputFile in = run(registry, R"(
+[[laws]]
+type = "roering1999"
+diffusivity = 80.0
+critical_slope = 0.45
+[[laws]]
+type = "ndt_shear_band"
+[[fits]]
+type = "roering1999"
+analyses = "roering1999"
+[[fits]]
+type = "law"
+analyses = "roering1999"
+free = "diffusivity, critical_slope"
+law = {type = "roering1999"}
+[[fits]]
+type = "ndt_shear_band"
+analyses = "ndt_shear_band"
+[[fits]]
+type = "law"
+analyses = "ndt_shear_band"
+free = "shear_band"
+law = {type = "ndt_shear_band"}
+)");
+  for (const auto& [group, model, generic] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"/fits/h_roering1999/", "roering1999", "law_roering1999"}, {"/fits/h_ndt_shear_band/", "ndt_shear_band", "law_ndt_shear_band"}}) {
+    const auto a = in.read_reals(group + model + "/value"), b = in.read_reals(group + generic + "/value");
+    const auto fixed = in.read_reals(group + model + "/fixed");
+    std::vector<double> free_values;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      if (fixed[k] == 0) free_values.push_back(a[k]);
+    ASSERT_EQ(free_values.size(), b.size()) << model;
+    for (std::size_t k = 0; k < b.size(); ++k) EXPECT_NEAR(b[k] / free_values[k], 1.0, 1e-6) << model << " parameter " << k;
+  }
+}
+
+TEST_F(GenericFit, RelaxationSequenceIsTheLawFitOfTheProfiles) {
+  const Registry registry = make_registry();
+  const InputFile in = run(registry, R"(
+[[laws]]
+type = "ndt"
+[[fits]]
+type = "relaxation_sequence"
+efficiency = 0.05
+friction = 0.5
+[[fits]]
+type = "law"
+free = "efficiency, friction"
+data = "profiles"
+law = {type = "ndt", efficiency = 0.05, friction = 0.5}
+)");
+  const auto a = in.read_reals("/fits/h_ndt/relaxation_sequence/value"), b = in.read_reals("/fits/h_ndt/law_ndt/value");
+  for (std::size_t k = 0; k < 2; ++k) EXPECT_NEAR(b[k] / a[k], 1.0, 1e-6) << k;
+  EXPECT_NEAR(b[0] / 0.068, 1.0, 1e-4);
+  EXPECT_NEAR(b[1] / 0.45, 1.0, 1e-4);
 }
 
 TEST_F(GenericFit, AFreeNameThatIsNoParameterOfTheLawIsRefusedWithTheValidNames) {
