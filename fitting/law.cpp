@@ -12,6 +12,7 @@
 // report says so): the laws' Dual derivatives are with respect to h and S, not their parameters.
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -108,7 +109,10 @@ class LawFit final : public FittingModel {
     r.model = "law";
     ceres::Problem problem;
     ceres::NumericDiffOptions diff;
-    diff.relative_step_size = options_.real("relative_step");
+    // Through the adaptive solver the integrator's noise (~rtol/step) needs a larger step than a
+    // closed-form curve does (research/continuum.md §3.4, as relaxation_sequence).
+    diff.relative_step_size = options_.has("relative_step") ? options_.real("relative_step")
+                                                            : options_.text("data") == "profiles" ? 1e-4 : 1e-6;
     std::size_t m = 0;
     std::unique_ptr<CurveModel> curve;
     std::unique_ptr<fitting::SequenceResiduals> sequence;
@@ -161,6 +165,7 @@ class LawFit final : public FittingModel {
                                        "below the data's steepest slope, or a solver failure)",
                     {"start the free parameters elsewhere: set them in the [fits.law] table"}, ErrorCategory::kPhysics);
     ceres::Solver::Summary summary;
+    const auto started = std::chrono::steady_clock::now();
     fitting::run_solver(name, problem, summary,
                         {.max_iterations = static_cast<int>(options_.integer("max_iterations")),
                          .max_seconds = options_.real("max_seconds"),
@@ -209,6 +214,9 @@ class LawFit final : public FittingModel {
     r.summary = "law " + law_.type() + ", free: " + options_.text("free") + "; derivatives: central differences (relative step " +
                 value_str(Value{diff.relative_step_size}) + ") of the law built from each trial; " + r.summary;
     r.extras.emplace_back("vibration_velocity_m_per_s", v);
+    // What an iteration costs: 1 + 2N evaluations of the law (of the solver, for profiles).
+    r.extras.emplace_back("seconds_per_iteration",
+                          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() / std::max(1, r.iterations));
     return r;
   }
 
@@ -271,7 +279,8 @@ VIBROHEAP_PLUGIN(fitting_model, law) {
   s.real("vibration_velocity", "mm/s", "v_vib of the data; follows the study's excitation, typed only for data without one (a lab CSV)")
       .defaults(fitting::kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
   s.choice("missing", {"error", "drop"}, "rows without a value (NaN): an error, or left out").defaults(std::string("error"));
-  s.real("relative_step", "1", "relative step of the central differences").defaults(1e-6).greater_than(0);
+  s.real("relative_step", "1", "relative step of the central differences (unset: 1e-6 for a curve, 1e-4 through the solver)")
+      .unset_by_default().greater_than(0);
   s.integer("max_iterations", "1", "Levenberg–Marquardt iterations at most; reaching it is a failed fit").defaults(std::int64_t{100}).at_least(1);
   s.real("max_seconds", "s", "wall time the fit may take at most; reaching it is a failed fit (exit 4)").defaults(600.0).greater_than(0);
   add_continuum_grid(s, {.edge_height = 1.0, .rtol = 1e-10, .atol = 1e-11, .fluidisation_threshold = 0.0, .grid = false});

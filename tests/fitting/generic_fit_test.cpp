@@ -231,6 +231,43 @@ law = {type = "ndt", efficiency = 0.05, friction = 0.5}
   EXPECT_NEAR(b[1] / 0.45, 1.0, 1e-4);
 }
 
+// The relaxation form runs for every registered law (the list comes from the registry): each law
+// relaxes a heap with its defaults, and its first parameter, started 30 % off, comes back.
+TEST_F(GenericFit, TheRelaxationFormFitsEveryRegisteredLaw) {
+  const Registry registry = make_registry();
+  for (const PluginInfo* info : registry.list(PluginKind::kTransportLaw)) {
+    std::string first;
+    for (const ParameterSpec& spec : info->parameters.specs())
+      if (spec.type == ParamType::kReal && spec.name != "singular_margin" && spec.default_value) {
+        first = spec.name;
+        break;
+      }
+    ASSERT_FALSE(first.empty()) << info->name;
+    const double truth = std::get<double>(*info->parameters.find(first)->default_value);
+    char start[64];
+    std::snprintf(start, sizeof start, "%.17g", 1.3 * truth);
+    RunOptions options;
+    options.out_dir = dir_ / info->name;
+    options.quiet = true;
+    options.plot = false;
+    const std::string text = "type = \"continuum_relaxation\"\ncell_size = 2.0\noutput_times = [0.0, 0.25, 0.5]\nframe_interval = 0.05\n"
+                             "[excitation]\ntype = \"sinusoidal\"\nramp_time = 0.0\n[[laws]]\ntype = \"" + info->name + "\"\n"
+                             "[analysis]\ntype = \"profile_analysis\"\npositions = [10.0, 20.0, 30.0]\nslope_window = 6.0\n"
+                             "surface_velocity = false\nshear_band = false\n"
+                             "[[fits]]\ntype = \"law\"\ndata = \"profiles\"\nfree = \"" + first + "\"\n"
+                             "law = {type = \"" + info->name + "\", " + first + " = " + start + "}\n";
+    try {
+      run_study(parse_study_text(text, (dir_ / "study.toml").string()), registry, options);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << info->name << ": " << e.what();
+      continue;
+    }
+    const InputFile in(dir_ / info->name / "run.h5");
+    const auto value = in.read_reals("/fits/h_" + info->name + "/law_" + info->name + "/value");
+    EXPECT_NEAR(value[0] / truth, 1.0, 1e-3) << info->name << " " << first;
+  }
+}
+
 TEST_F(GenericFit, AFreeNameThatIsNoParameterOfTheLawIsRefusedWithTheValidNames) {
   const Registry registry = make_registry();
   try {
