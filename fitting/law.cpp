@@ -270,8 +270,8 @@ VIBROHEAP_PLUGIN(fitting_model, law) {
   Schema s;
   s.plugin("law", PluginKind::kTransportLaw, "the transport law to fit, with every parameter that stays fixed (a [fits.law] table "
                                              "as in a study's [[laws]])").default_plugin = "ndt";
-  s.text("free", "the law's parameters to fit, by name, separated by commas (e.g. \"diffusivity, critical_slope\"); every other "
-                 "keeps the law's value").defaults(std::string("efficiency"));
+  s.text("free", "the law's parameters to fit, by name (e.g. [\"diffusivity\", \"critical_slope\"]); every other keeps the law's value")
+      .defaults(std::string("efficiency")).names_list();
   s.choice("data", {"auto", "mean_velocity", "flux", "profiles"},
            "what is fitted: the analysis's v̄ or q at each point's slope and depth (auto: v̄ for depth-weighted laws, q otherwise), "
            "or the profile sequence itself through the continuum solver")

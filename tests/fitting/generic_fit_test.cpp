@@ -110,7 +110,7 @@ data = "flux"
 law = {type = "depth_limited_roering"}
 [[fits]]
 type = "law"
-free = "diffusivity, critical_slope"
+free = ["diffusivity", "critical_slope"]
 data = "profiles"
 law = {type = "depth_limited_roering"}
 )");

@@ -383,7 +383,7 @@ std::string expected_str(const ParameterSpec& spec) {
     case ParamType::kBool: return "true or false";
     case ParamType::kInt: return "an integer" + (spec.unit == "1" ? "" : " (" + spec.unit + ")");
     case ParamType::kReal: return "a number" + (spec.unit == "1" ? "" : " (" + spec.unit + ")");
-    case ParamType::kString: return "a string";
+    case ParamType::kString: return spec.lists_names ? "names: a string \"a, b\" or an array [\"a\", \"b\"]" : "a string";
     case ParamType::kChoice: {
       std::vector<std::string> quoted;
       for (const auto& c : spec.choices) quoted.push_back(json_quote(c));
@@ -442,6 +442,14 @@ std::optional<Value> convert_value(const ConfigNode& node, const ParameterSpec& 
       return Value{v};
     }
     case ParamType::kString:
+      if (spec.lists_names && node.kind == K::kArray) {  // ["a", "b"] is "a, b"
+        std::string names;
+        for (const auto& e : node.array) {
+          if (e.kind != K::kString) return wrong_type();
+          names += (names.empty() ? "" : ", ") + e.string;
+        }
+        return Value{names};
+      }
       if (node.kind != K::kString) return wrong_type();
       return Value{node.string};
     case ParamType::kChoice: {

@@ -24,7 +24,7 @@ const ProfileSequence& FitData::require_profiles(const std::string& model) const
 void FittingModel::add_kind_parameters(Schema& s) {
   if (s.find("analyses")) return;
   s.text("analyses", "in a study: the analyses this fit is aimed at, by label (\"h_ndt\") or by the law whose profiles were "
-                     "analysed (\"ndt\"), separated by commas; unset: every analysis").unset_by_default();
+                     "analysed (\"ndt\"), e.g. [\"h_ndt\", \"roering1999\"]; unset: every analysis").unset_by_default().names_list();
 }
 
 bool FittingModel::aims_at(const ParameterSet& fit, const std::string& label, const ParameterSet* law) {

@@ -57,6 +57,7 @@ struct ParameterSpec {
   bool optional = false;     // may stay unset with no default (checked by the plugin's own rule)
   Range range;
   bool infinite_allowed = false;     // kReal/kRealList: ±inf is a meaningful value (never NaN)
+  bool lists_names = false;          // kString: a list of names, a string or an array of strings (names_list())
   std::vector<std::string> choices;  // kChoice
   PluginKind plugin_kind = PluginKind::kStudy;  // kPlugin, kPluginList: the kind of nested plugin
   std::string default_plugin;                   // used when the table (or array of tables) is absent
@@ -81,6 +82,9 @@ struct ParameterSpec {
   // Fluent setters used in plugin declarations.
   ParameterSpec& defaults(Value v) { default_value = std::move(v); return *this; }
   ParameterSpec& unset_by_default() { optional = true; return *this; }
+  // kString: names, written as one string ("a, b") or an array of strings (["a", "b"]); read with
+  // split_names().
+  ParameterSpec& names_list() { lists_names = true; return *this; }
   ParameterSpec& greater_than(double x) { range.lo = x; range.lo_open = true; return *this; }
   ParameterSpec& at_least(double x) { range.lo = x; range.lo_open = false; return *this; }
   ParameterSpec& less_than(double x) { range.hi = x; range.hi_open = true; return *this; }
