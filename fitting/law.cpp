@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <sstream>
 
 #include "model_helpers.hpp"
 #include "sequence_residuals.hpp"
@@ -67,16 +66,9 @@ class LawFit final : public FittingModel {
       : options_(p), registry_(registry), law_(p.plugin("law")), free_(split_names(p.text("free"))) {}
   bool needs_profiles() const override { return options_.text("data") == "profiles"; }
 
-  FitResult fit(const FitData& input) const override {
-    const ParameterSet law = linked_law(input);
-    const LawFit linked(options_, registry_, law);
-    return linked.fit_with(input);
-  }
+  FitResult fit(const FitData& input) const override { return fit_law(input, linked_law(input)); }
 
  private:
-  LawFit(const ParameterSet& options, const Registry& registry, ParameterSet law)
-      : options_(options), registry_(registry), law_(std::move(law)), free_(split_names(options.text("free"))) {}
-
   // Profiles made by a law of the fit's type (a continuum run's [[laws]] entry): every parameter
   // neither free nor written in [fits.law] is that law's (linked, never retyped), and a written one
   // that contradicts it is refused. Free parameters start from [fits.law] or the schema's default.
@@ -100,11 +92,12 @@ class LawFit final : public FittingModel {
     return law;
   }
 
-  FitResult fit_with(const FitData& input) const {
-    const std::string name = "law (" + law_.type() + ")";
+  // The fit of `law` (the [fits.law] table with what it links from the data).
+  FitResult fit_law(const FitData& input, const ParameterSet& law) const {
+    const std::string name = "law (" + law.type() + ")";
     const double v = options_.si("vibration_velocity");
     std::vector<double> block;
-    for (const auto& f : free_) block.push_back(law_.as_written(f));
+    for (const auto& f : free_) block.push_back(law.as_written(f));
     FitResult r;
     r.model = "law";
     ceres::Problem problem;
@@ -125,7 +118,7 @@ class LawFit final : public FittingModel {
       setup.cells = std::max(4, static_cast<int>(std::lround((data.r.back() + 0.5 * spacing) / spacing)));
       setup.radius = setup.cells * spacing;
       sequence = std::make_unique<fitting::SequenceResiduals>(fitting::SequenceResiduals{
-          data, setup, v, [this](const double* p) { return trial_law(registry_, law_, free_, p); }});
+          data, setup, v, [this, &law](const double* p) { return trial_law(registry_, law, free_, p); }});
       m = (data.frames() - 1) * data.r.size();
       auto* cost = new ceres::DynamicNumericDiffCostFunction<fitting::SequenceResiduals, ceres::CENTRAL>(sequence.get(),
                                                                                                        ceres::DO_NOT_TAKE_OWNERSHIP, diff);
@@ -138,7 +131,7 @@ class LawFit final : public FittingModel {
       r.y_unit = "m";
     } else {
       const DataTable& table = input.require_table(name);
-      curve = std::make_unique<CurveModel>(curve_problem(table, v));
+      curve = std::make_unique<CurveModel>(curve_problem(table, v, law));
       m = curve->y.size();
       auto* cost = new ceres::DynamicNumericDiffCostFunction<CurveModel, ceres::CENTRAL>(curve.get(), ceres::DO_NOT_TAKE_OWNERSHIP, diff);
       cost->AddParameterBlock(static_cast<int>(block.size()));
@@ -153,7 +146,7 @@ class LawFit final : public FittingModel {
       throw_located(Location{}, name + ": " + std::to_string(m) + " data values for " + std::to_string(block.size()) +
                                     " free parameters: a fit needs more", {}, ErrorCategory::kUsage);
     for (std::size_t k = 0; k < free_.size(); ++k) {
-      const fitting::Parameter bounds = fitting::schema_parameter(law_, free_[k]);
+      const fitting::Parameter bounds = fitting::schema_parameter(law, free_[k]);
       if (std::isfinite(bounds.lower)) problem.SetParameterLowerBound(block.data(), int(k), bounds.lower);
       if (std::isfinite(bounds.upper)) problem.SetParameterUpperBound(block.data(), int(k), bounds.upper);
     }
@@ -172,7 +165,7 @@ class LawFit final : public FittingModel {
                          .progress = input.progress});
     for (const auto& f : free_) {
       r.names.push_back(f);
-      r.units.push_back(law_.unit(f).empty() ? "1" : law_.unit(f));
+      r.units.push_back(law.unit(f).empty() ? "1" : law.unit(f));
       r.fixed.push_back(false);
     }
     r.value = block;
@@ -211,7 +204,7 @@ class LawFit final : public FittingModel {
                                                  " ± " + value_str(Value{r.stddev[k]}) + ": 1σ above ten times the value)\n  fix it in "
                                                  "[fits.law] and leave it out of free, or fit data that constrain it (for a critical "
                                                  "slope: slopes closer to it)");
-    r.summary = "law " + law_.type() + ", free: " + options_.text("free") + "; derivatives: central differences (relative step " +
+    r.summary = "law " + law.type() + ", free: " + options_.text("free") + "; derivatives: central differences (relative step " +
                 value_str(Value{diff.relative_step_size}) + ") of the law built from each trial; " + r.summary;
     r.extras.emplace_back("vibration_velocity_m_per_s", v);
     // What an iteration costs: 1 + 2N evaluations of the law (of the solver, for profiles).
@@ -221,9 +214,9 @@ class LawFit final : public FittingModel {
   }
 
   // The analysis table's points: slope, height (where the law depends on it) and q or v̄.
-  CurveModel curve_problem(const DataTable& table, double v) const {
-    const std::string name = "law (" + law_.type() + ")";
-    const auto probe = registry_.create<TransportModel>(law_, 1);
+  CurveModel curve_problem(const DataTable& table, double v, const ParameterSet& law) const {
+    const std::string name = "law (" + law.type() + ")";
+    const auto probe = registry_.create<TransportModel>(law, 1);
     // Does q depend on h other than through a factor h (NDT family), and is v̄ or q the data?
     const double q1 = probe->flux(1e-3, 0.1, v), q2 = probe->flux(2e-3, 0.1, v);
     const bool proportional = std::abs(q2 - 2 * q1) <= 1e-12 * std::abs(q2), independent = std::abs(q2 - q1) <= 1e-12 * std::abs(q2);
@@ -238,7 +231,7 @@ class LawFit final : public FittingModel {
       throw_located(Location{}, name + ": the law's " + form + " depends on the layer depth h, and the data have no 'height' column", {},
                     ErrorCategory::kUsage);
     const std::vector<double>* sigma = table.columns.count("sigma") ? &table.columns.at("sigma") : nullptr;
-    CurveModel c{registry_, law_, free_, {}, {}, {}, {}, mean_velocity, v, 0.0};
+    CurveModel c{registry_, law, free_, {}, {}, {}, {}, mean_velocity, v, 0.0};
     const bool drop = options_.text("missing") == "drop";
     for (std::size_t i = 0; i < slope.size(); ++i) {
       const double h = needs_height ? (*height)[i] : 1e-3;  // a law without a depth dependence of its own: any h

@@ -401,24 +401,23 @@ LammpsRunReport run_lammps(const std::filesystem::path& dir, const std::string& 
 
 namespace {
 
-// Dumps and LAMMPS's tables are read in passes and to their end: only regular files are taken
-// (require_regular_file, io/paths.hpp).
-
 // The longest line a dump or table may have: an atom row is a few hundred bytes; a file with no
 // newline in its first megabytes is not a LAMMPS text file.
 constexpr std::size_t kLongestLine = 1 << 20;
 
 // One check of every grain read from a dump, for `initial_state` and `import lammps` alike:
-// finite numbers, a whole id, 0 < r <= d/2 (d, the unit of length, is the largest grain's
-// diameter) and coordinates within 10^6 d of the origin.
+// finite numbers, a whole id and type, 0 < r <= d/2 (d, the unit of length, is the largest
+// grain's diameter) and coordinates within 10^6 d of the origin.
 template <class Fail>
-void check_dump_atom(const std::vector<double>& row, double radius, double id, std::initializer_list<double> motion, const Fail& fail) {
+void check_dump_atom(const std::vector<double>& row, double radius, double id, double type, std::initializer_list<double> motion,
+                     const Fail& fail) {
   for (std::size_t k = 0; k < row.size(); ++k)
     if (!std::isfinite(row[k])) fail("column " + std::to_string(k + 1) + " of an atom line is " + lammps_number(row[k]) + ", not a finite number");
   if (!(radius > 0 && radius <= 0.5 * (1 + 1e-9)))
     fail("a grain of radius " + lammps_number(radius) + " d: grains must have 0 < r <= 1/2 d (the unit of length d is the largest "
          "grain's diameter: --grain-diameter, or the study's grain_diameter)");
   if (!(id >= 0 && id < 9e15 && id == std::floor(id))) fail("an atom id " + lammps_number(id) + " is not a whole number >= 0");
+  if (!(type >= 0 && type < 1e9 && type == std::floor(type))) fail("an atom type " + lammps_number(type) + " is not a whole number >= 0");
   for (const double x : motion)
     if (std::fabs(x) > 1e6) fail("a coordinate or velocity of " + lammps_number(x) + " d (or sqrt(g d)): beyond 10^6, not a heap's");
 }
@@ -426,6 +425,7 @@ void check_dump_atom(const std::vector<double>& row, double radius, double id, s
 }  // namespace
 
 void read_lammps_dump_frames(const std::vector<std::filesystem::path>& files, const std::function<void(const DumpFrame&)>& frame) {
+  // Read in passes and to the end: a FIFO or a device would block or never end.
   for (const auto& file : files) require_regular_file(file, "LAMMPS dump");
   // Steps of every file first, so a repeated step is read from the last file that has it.
   std::map<std::int64_t, std::size_t> owner;
@@ -515,10 +515,9 @@ void read_lammps_dump_frames(const std::vector<std::filesystem::path>& files, co
             if (!keep) continue;
             if (!numeric_row(line, row) || row.size() < count) fail("an atom line has fewer than " + std::to_string(count) + " numbers");
             auto v = [&](long c) { return c >= 0 ? row[static_cast<std::size_t>(c)] : 0.0; };
-            check_dump_atom(row, v(cr), v(cid), {v(cx), v(cy), v(cz), v(cvx), v(cvy), v(cvz), v(cwx), v(cwy), v(cwz)},
+            check_dump_atom(row, v(cr), v(cid), v(ct), {v(cx), v(cy), v(cz), v(cvx), v(cvy), v(cvz), v(cwx), v(cwy), v(cwz)},
                             [&](const std::string& why) { fail(why); });
             current.id.push_back(static_cast<std::int64_t>(v(cid)));
-            if (!(v(ct) >= 0 && v(ct) < 1e9 && v(ct) == std::floor(v(ct)))) fail("an atom type " + lammps_number(v(ct)) + " is not a whole number >= 0");
             current.type.push_back(static_cast<int>(v(ct)));
             current.position.push_back({v(cx), v(cy), v(cz)});
             current.velocity.push_back({v(cvx), v(cvy), v(cvz)});

@@ -428,7 +428,15 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
         changed = true;
         continue;
       }
-      if (state == PointState::kStale) {  // left by another sweep meanwhile: this one was told to overwrite or found it clean
+      if (state == PointState::kStale) {  // written by another process since this sweep looked
+        if (!options.overwrite) {
+          close(lock);
+          ++failed;
+          failures.push_back(p.name + ": now holds results made with other parameters (written by another process meanwhile); "
+                             "rerun with --overwrite to replace them");
+          changed = true;
+          continue;
+        }
         clear_point(dir);
         state = PointState::kRun;
       }
@@ -498,8 +506,9 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
   if (options.shards == 1) {
     try {
       for (const auto& f : collect_ensemble(options.out_dir, registry, options.quiet, options.plot)) std::printf("wrote %s\n", f.c_str());
-    } catch (const Error&) {
-      if (!failed) throw;  // with no point finished, the failed points (below) are the error to report
+    } catch (const Error& e) {
+      if (!failed) throw;
+      std::fprintf(stderr, "error: collect: %s\n", e.what());  // the failed points are the error the sweep exits with
     }
   } else if (!options.quiet) {
     std::fprintf(stderr, "sweep: shard %zu/%zu finished; once every shard has: vibroheap collect %s\n", options.shard,

@@ -135,10 +135,6 @@ void write_companions(const RunContext& ctx, const std::filesystem::path& dir) {
   for (const auto& [name, text] : ctx.companion_files) write_file_atomically(output_path(dir, name, "a companion file"), text);
 }
 
-}  // namespace
-
-namespace {
-
 std::unique_ptr<Study> build(const ParameterSet& config, const Registry& registry) {
   return registry.create<Study>(config, static_cast<std::uint64_t>(config.integer("seed")));
 }
@@ -163,10 +159,6 @@ std::pair<double, std::string> display(const std::string& unit) {
   if (unit == "m") return {1e3, "mm"};
   return {1.0, unit == "1" ? "" : unit};
 }
-
-}  // namespace
-
-namespace {
 
 // Models fitted to the same data (the same y column, the same values) side by side: which the data
 // prefer by AIC and BIC, and by how much (Δ, and the Akaike weights exp(−ΔAIC/2)/Σ). Printed and
