@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   };
   FitResult r;
   const double best = timed(*model, r);
-  // The same fit through the generic law fit (fitting/law.cpp): the law built from each trial, central differences.
+  // The same fit through the generic law fit (fitting/law.cpp): the law's exact Jacobian (Jets), blocks of 256 points.
   const StudyFile g = parse_study_text("type = \"law\"\nfree = \"efficiency\"\nlaw = {type = \"ndt\", efficiency = 0.05, friction = 0.45}\n",
                                        "bench");
   const auto generic = registry.create<FittingModel>(resolve_plugin(g.root, PluginKind::kFittingModel, "", registry, d), 1);
@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   std::printf("  vibroheap (Ceres)   : %8.2f ms  c = %.8f ± %.3g\n", best * 1e3, r.value[0], r.stddev[0]);
   std::printf("  vibroheap law fit   : %8.2f ms  c = %.8f ± %.3g   (generic/hand-written time %.2f)\n", best_generic * 1e3, rg.value[0],
               rg.stddev[0], best_generic / best);
+  std::printf("  iterations: hand-written %d, law fit %d (both start c at its linear least-squares value)\n", r.iterations, rg.iterations);
   if (got != 3) {
     std::printf("  scipy curve_fit     : not run (needs /usr/bin/python3 with python3-scipy)\n");
     return 1;

@@ -8,15 +8,19 @@
 //     (|∇h| and h), so a law with a depth factor D(h) fits as it flows;
 //   - profiles: the relaxation itself, the continuum solver run with the trial law from the first
 //     profile and compared with every later one (PDE-constrained, as relaxation_sequence).
-// Derivatives are central differences of the law built anew from each trial parameter set (the
-// report says so): the laws' Dual derivatives are with respect to h and S, not their parameters.
+// Derivatives: for the curve, exact (Ceres Jets through the law's own formula, templated on its
+// parameters' scalar); through the solver, central differences of the run with each trial (the
+// solver is differentiated with respect to h by its Dual laws, not with respect to the parameters).
+// The report says which.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "model_helpers.hpp"
 #include "sequence_residuals.hpp"
+#include "vibroheap/continuum/steady_profile.hpp"
 
 namespace vibroheap {
 namespace {
@@ -33,29 +37,151 @@ std::unique_ptr<TransportModel> trial_law(const Registry& registry, ParameterSet
   }
 }
 
-// The curve form: y_i = q(h_i, S_i) or q(h_i, S_i)/h_i.
+// The curve form: y_i = q(h_i, S_i) or q(h_i, S_i)/h_i. A law with a parameter list (every shipped
+// law, and any written as docs/writing-plugins.md shows) is evaluated with its exact parameter
+// derivatives in one call (Jets through its formula, TransportModel::point_fluxes_at); any other is
+// built anew from each trial and differenced.
 struct CurveModel {
   const Registry& registry;
   const ParameterSet& law;
   const std::vector<std::string>& free;
-  std::vector<double> slope, height, y, inv_sigma;
-  bool mean_velocity;
-  double v_vib, steepest;
+  std::unique_ptr<TransportModel> model;  // the law as linked: its parameter list and fixed values
+  std::vector<double> parameters{};         // every parameter of the law (SI), in model->parameter_names() order
+  std::vector<std::size_t> position{};      // free k → its place in `parameters`
+  std::vector<double> si_factor{};          // free k: SI per schema unit
+  std::vector<double> slope{}, height{}, y{}, inv_sigma{};
+  bool mean_velocity = false, needs_height = false;
+  double v_vib = 0, steepest = 0;
+  // Scratch of one evaluation: a cost's block is evaluated on one thread, one block at a time
+  // (Ceres's default of one thread; fitting::solver_options).
+  mutable std::vector<double> trial{}, dq{};
 
-  bool predict(const double* p, double* out) const {
-    const auto model = trial_law(registry, law, free, p);
-    if (!model || !(model->critical_slope() > steepest)) return false;  // the law must be finite at every slope of the data
-    const std::span<double> q(out, slope.size());
-    model->point_fluxes(height, slope, v_vib, q);  // one virtual call for every point
+  bool exact() const { return !position.empty(); }
+
+  // The predictions for points [first, first + count), and where `jacobian` is given,
+  // ∂prediction_i/∂p_k (free k, as written) in jacobian[(i − first)·n + k].
+  bool predict(const double* p, double* out, double* jacobian = nullptr, std::size_t first = 0,
+               std::size_t count = std::numeric_limits<std::size_t>::max()) const {
+    count = std::min(count, slope.size() - first);
+    return evaluate(p, {height.data() + first, count}, {slope.data() + first, count}, {out, count}, jacobian);
+  }
+  // The same at any (h, S) within the data's slopes (the fitted curve of the figure).
+  bool evaluate(const double* p, std::span<const double> h, std::span<const double> s, std::span<double> q,
+                double* jacobian = nullptr) const {
+    double critical;
+    if (exact()) {
+      trial = parameters;
+      for (std::size_t k = 0; k < free.size(); ++k) trial[position[k]] = p[k] * si_factor[k];
+      dq.resize(jacobian ? q.size() * trial.size() : 0);
+      critical = model->point_fluxes_at(trial, h, s, v_vib, q, dq);  // one virtual call for the whole block
+    } else {
+      const auto built = trial_law(registry, law, free, p);
+      if (!built) return false;
+      critical = built->critical_slope();
+      built->point_fluxes(h, s, v_vib, q);
+    }
+    if (!(critical > steepest)) return false;  // the law must be finite at every slope of the data
+    const std::size_t n = free.size(), all = trial.size();
     for (std::size_t i = 0; i < q.size(); ++i) {
-      if (mean_velocity) q[i] /= height[i];
+      const double scale = mean_velocity ? 1.0 / h[i] : 1.0;
+      q[i] *= scale;
       if (!std::isfinite(q[i])) return false;
+      if (jacobian)
+        for (std::size_t k = 0; k < n; ++k) jacobian[i * n + k] = dq[i * all + position[k]] * si_factor[k] * scale;
     }
     return true;
   }
-  bool operator()(double const* const* p, double* residuals) const {
+  // Every free parameter the law is proportional to (c, K_d, U: q ∝ p at every point) moves to its
+  // weighted linear least-squares value given the others' starts, within its bounds: the fit then
+  // starts at the best value along that direction, as the hand-written models start c, instead of
+  // iterating there from a typed guess. Returns the names so started.
+  std::vector<std::string> start_proportional(std::vector<double>& p, const std::vector<fitting::Parameter>& bounds) const {
+    std::vector<std::string> started;
+    std::vector<double> q1(y.size()), q2(y.size());
+    if (!predict(p.data(), q1.data())) return started;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const double start = p[k];
+      if (!(start != 0)) continue;
+      p[k] = 2 * start;
+      const bool doubled = predict(p.data(), q2.data());
+      p[k] = start;
+      if (!doubled) continue;
+      double num = 0, den = 0;
+      bool proportional = true;
+      for (std::size_t i = 0; i < y.size() && proportional; ++i) {
+        proportional = std::abs(q2[i] - 2 * q1[i]) <= 1e-12 * std::abs(q2[i]);
+        const double g = q1[i] / start, w2 = inv_sigma[i] * inv_sigma[i];
+        num += w2 * y[i] * g;
+        den += w2 * g * g;
+      }
+      const double best = num / den;
+      if (!proportional || !(den > 0) || !(best >= bounds[k].lower && best <= bounds[k].upper)) continue;
+      p[k] = best;
+      for (double& q : q1) q *= best / start;  // q ∝ p_k: the predictions at the new start
+      started.push_back(free[k]);
+    }
+    return started;
+  }
+  bool operator()(double const* const* p, double* residuals) const {  // for Ceres's numerical differences
     if (!predict(p[0], residuals)) return false;
     for (std::size_t i = 0; i < y.size(); ++i) residuals[i] = (y[i] - residuals[i]) * inv_sigma[i];
+    return true;
+  }
+};
+
+// The curve form's cost with the law's exact Jacobian, over a run of consecutive points: small
+// blocks keep the Jets and the Jacobian in the cache (as fitting::BatchResidual does).
+class ExactCurveCost final : public ceres::CostFunction {
+ public:
+  static constexpr std::size_t kBlock = 256;
+  ExactCurveCost(const CurveModel& curve, std::size_t first, std::size_t count) : curve_(curve), first_(first), count_(count) {
+    set_num_residuals(static_cast<int>(count));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(curve.free.size()));
+  }
+  bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
+    double* jacobian = jacobians ? jacobians[0] : nullptr;
+    if (!curve_.predict(p[0], residuals, jacobian, first_, count_)) return false;
+    const std::size_t n = curve_.free.size();
+    for (std::size_t i = 0; i < count_; ++i) {
+      const double w = curve_.inv_sigma[first_ + i];
+      residuals[i] = (curve_.y[first_ + i] - residuals[i]) * w;
+      if (jacobian)
+        for (std::size_t k = 0; k < n; ++k) jacobian[i * n + k] *= -w;
+    }
+    return true;
+  }
+
+ private:
+  const CurveModel& curve_;
+  std::size_t first_, count_;
+};
+
+// The steady-flow form: the global slope S(q) = (h(0) − h_b)/L of the trial law's steady planar flow
+// under each feed q of the data (SteadyLawFlow, §6.2), against the data's slopes.
+struct SteadySlopeModel {
+  const Registry& registry;
+  const ParameterSet& law;
+  const std::vector<std::string>& free;
+  std::vector<double> flux{}, slope{}, inv_sigma{};
+  double v_vib = 0, length = 0, outlet = 0;
+
+  bool global_slopes(const double* p, std::span<const double> q, double* out) const {
+    const auto built = trial_law(registry, law, free, p);
+    if (!built) return false;
+    try {
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        out[i] = SteadyLawFlow{*built, q[i], v_vib, outlet}.global_slope(length);
+        if (!std::isfinite(out[i])) return false;
+      }
+    } catch (const Error&) {
+      return false;  // no steady flow carries q under this trial law: Ceres shortens the step
+    }
+    return true;
+  }
+  bool predict(const double* p, double* out) const { return global_slopes(p, flux, out); }
+  bool operator()(double const* const* p, double* residuals) const {
+    if (!predict(p[0], residuals)) return false;
+    for (std::size_t i = 0; i < slope.size(); ++i) residuals[i] = (slope[i] - residuals[i]) * inv_sigma[i];
     return true;
   }
 };
@@ -109,7 +235,19 @@ class LawFit final : public FittingModel {
     std::size_t m = 0;
     std::unique_ptr<CurveModel> curve;
     std::unique_ptr<fitting::SequenceResiduals> sequence;
-    if (options_.text("data") == "profiles") {
+    std::unique_ptr<SteadySlopeModel> steady;
+    if (options_.text("data") == "steady_slope") {
+      steady = steady_problem(input.require_table(name), v, law);
+      m = steady->slope.size();
+      auto* cost = new ceres::DynamicNumericDiffCostFunction<SteadySlopeModel, ceres::CENTRAL>(steady.get(), ceres::DO_NOT_TAKE_OWNERSHIP, diff);
+      cost->AddParameterBlock(static_cast<int>(block.size()));
+      cost->SetNumResiduals(static_cast<int>(m));
+      problem.AddResidualBlock(cost, nullptr, block.data());
+      r.x_name = "flux";
+      r.y_name = "slope";
+      r.x_unit = "m^2/s";
+      r.y_unit = "1";
+    } else if (options_.text("data") == "profiles") {
       const ProfileSequence& data = input.require_profiles(name);
       if (data.frames() < 2) throw_located(Location{}, name + ": needs at least two profiles (the first is the initial condition)", {}, ErrorCategory::kUsage);
       const double spacing = (data.r.back() - data.r.front()) / double(data.r.size() - 1);
@@ -131,12 +269,17 @@ class LawFit final : public FittingModel {
       r.y_unit = "m";
     } else {
       const DataTable& table = input.require_table(name);
-      curve = std::make_unique<CurveModel>(curve_problem(table, v, law));
+      curve = curve_problem(table, v, law);
       m = curve->y.size();
-      auto* cost = new ceres::DynamicNumericDiffCostFunction<CurveModel, ceres::CENTRAL>(curve.get(), ceres::DO_NOT_TAKE_OWNERSHIP, diff);
-      cost->AddParameterBlock(static_cast<int>(block.size()));
-      cost->SetNumResiduals(static_cast<int>(m));
-      problem.AddResidualBlock(cost, nullptr, block.data());
+      if (curve->exact()) {
+        for (std::size_t first = 0; first < m; first += ExactCurveCost::kBlock)
+          problem.AddResidualBlock(new ExactCurveCost(*curve, first, std::min(ExactCurveCost::kBlock, m - first)), nullptr, block.data());
+      } else {
+        auto* cost = new ceres::DynamicNumericDiffCostFunction<CurveModel, ceres::CENTRAL>(curve.get(), ceres::DO_NOT_TAKE_OWNERSHIP, diff);
+        cost->AddParameterBlock(static_cast<int>(block.size()));
+        cost->SetNumResiduals(static_cast<int>(m));
+        problem.AddResidualBlock(cost, nullptr, block.data());
+      }
       r.x_name = "slope";
       r.y_name = curve->mean_velocity ? "mean_velocity" : "flux";
       r.x_unit = "1";
@@ -145,14 +288,19 @@ class LawFit final : public FittingModel {
     if (m <= block.size())
       throw_located(Location{}, name + ": " + std::to_string(m) + " data values for " + std::to_string(block.size()) +
                                     " free parameters: a fit needs more", {}, ErrorCategory::kUsage);
+    std::vector<fitting::Parameter> bounds;
     for (std::size_t k = 0; k < free_.size(); ++k) {
-      const fitting::Parameter bounds = fitting::schema_parameter(law, free_[k]);
-      if (std::isfinite(bounds.lower)) problem.SetParameterLowerBound(block.data(), int(k), bounds.lower);
-      if (std::isfinite(bounds.upper)) problem.SetParameterUpperBound(block.data(), int(k), bounds.upper);
+      bounds.push_back(fitting::schema_parameter(law, free_[k]));
+      if (std::isfinite(bounds[k].lower)) problem.SetParameterLowerBound(block.data(), int(k), bounds[k].lower);
+      if (std::isfinite(bounds[k].upper)) problem.SetParameterUpperBound(block.data(), int(k), bounds[k].upper);
     }
+    const std::vector<std::string> linear_starts = curve ? curve->start_proportional(block, bounds) : std::vector<std::string>{};
     // The start (the law's values) must be a law the data can be measured against.
     std::vector<double> fitted(m);
-    const bool feasible = curve ? curve->predict(block.data(), fitted.data()) : sequence->predict(block.data(), fitted.data());
+    auto predict = [&](double* out) {
+      return curve ? curve->predict(block.data(), out) : steady ? steady->predict(block.data(), out) : sequence->predict(block.data(), out);
+    };
+    const bool feasible = predict(fitted.data());
     if (!feasible)
       throw_located(Location{}, name + ": the law with its start values cannot be evaluated on these data (a critical slope at or "
                                        "below the data's steepest slope, or a solver failure)",
@@ -177,11 +325,32 @@ class LawFit final : public FittingModel {
         r.fitted.push_back(fitted[i]);
         r.residuals.push_back(curve->y[i] - fitted[i]);
       }
-      // The law at the data's own inputs, in slope order (with a depth factor it is no single curve).
-      std::vector<std::size_t> order(m);
-      for (std::size_t i = 0; i < m; ++i) order[i] = i;
-      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return r.x[a] < r.x[b]; });
-      for (std::size_t i : order) r.curve_x.push_back(r.x[i]), r.curve_y.push_back(r.fitted[i]);
+      if (curve->needs_height) {
+        // The law at the data's own inputs, in slope order (with a depth factor it is no single curve).
+        std::vector<std::size_t> order(m);
+        for (std::size_t i = 0; i < m; ++i) order[i] = i;
+        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return r.x[a] < r.x[b]; });
+        for (std::size_t i : order) r.curve_x.push_back(r.x[i]), r.curve_y.push_back(r.fitted[i]);
+      } else {
+        // One curve: the law on a fine grid over the data's slopes, as every curve model draws it.
+        const auto [lo, hi] = std::minmax_element(curve->slope.begin(), curve->slope.end());
+        for (int i = 0; i <= 200; ++i) r.curve_x.push_back(*lo + (*hi - *lo) * i / 200.0);
+        const std::vector<double> height(r.curve_x.size(), curve->height.front());  // any h: the curve does not depend on it
+        r.curve_y.resize(r.curve_x.size());
+        curve->evaluate(block.data(), height, r.curve_x, r.curve_y);
+      }
+    } else if (steady) {
+      steady->predict(block.data(), fitted.data());
+      for (std::size_t i = 0; i < m; ++i) {
+        r.x.push_back(steady->flux[i]);
+        r.y.push_back(steady->slope[i]);
+        r.fitted.push_back(fitted[i]);
+        r.residuals.push_back(steady->slope[i] - fitted[i]);
+      }
+      const auto [lo, hi] = std::minmax_element(steady->flux.begin(), steady->flux.end());
+      for (int i = 0; i <= 200; ++i) r.curve_x.push_back(*lo + (*hi - *lo) * i / 200.0);
+      r.curve_y.resize(r.curve_x.size());
+      steady->global_slopes(block.data(), r.curve_x, r.curve_y.data());
     } else {
       sequence->predict(block.data(), fitted.data());
       std::size_t at = 0;
@@ -204,19 +373,48 @@ class LawFit final : public FittingModel {
                                                  " ± " + value_str(Value{r.stddev[k]}) + ": 1σ above ten times the value)\n  fix it in "
                                                  "[fits.law] and leave it out of free, or fit data that constrain it (for a critical "
                                                  "slope: slopes closer to it)");
-    r.summary = "law " + law.type() + ", free: " + options_.text("free") + "; derivatives: central differences (relative step " +
-                value_str(Value{diff.relative_step_size}) + ") of the law built from each trial; " + r.summary;
+    const std::string derivatives = curve && curve->exact() ? "exact (Ceres Jets through the law's formula)"
+                                    : "central differences (relative step " + value_str(Value{diff.relative_step_size}) + ") of the " +
+                                          (curve ? "law" : steady ? "steady flow" : "solver run") + " with each trial";
+    r.summary = "law " + law.type() + ", free: " + options_.text("free") + "; derivatives: " + derivatives +
+                (linear_starts.empty() ? "" : "; started at the linear least-squares value: " + join(linear_starts)) + "; " + r.summary;
     r.extras.emplace_back("vibration_velocity_m_per_s", v);
-    // What an iteration costs: 1 + 2N evaluations of the law (of the solver, for profiles).
+    // What an iteration costs: one evaluation of the law with its Jacobian, or 1 + 2N of the law
+    // (of the solver, for profiles) where it is differenced.
     r.extras.emplace_back("seconds_per_iteration",
                           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() / std::max(1, r.iterations));
     return r;
   }
 
-  // The analysis table's points: slope, height (where the law depends on it) and q or v̄.
-  CurveModel curve_problem(const DataTable& table, double v, const ParameterSet& law) const {
+  // The (flux, slope) pairs of steady flows (columns flux and slope, optional sigma).
+  std::unique_ptr<SteadySlopeModel> steady_problem(const DataTable& table, double v, const ParameterSet& law) const {
     const std::string name = "law (" + law.type() + ")";
-    const auto probe = registry_.create<TransportModel>(law, 1);
+    auto c = std::make_unique<SteadySlopeModel>(SteadySlopeModel{.registry = registry_, .law = law, .free = free_, .v_vib = v,
+                                                                  .length = options_.si("length"), .outlet = options_.si("outlet_height")});
+    const auto& flux = table.column("flux", name);
+    const auto& slope = table.column("slope", name);
+    const std::vector<double>* sigma = table.columns.count("sigma") ? &table.columns.at("sigma") : nullptr;
+    const bool drop = options_.text("missing") == "drop";
+    for (std::size_t i = 0; i < flux.size(); ++i) {
+      if (!(flux[i] > 0) || !std::isfinite(flux[i]) || !std::isfinite(slope[i]) || (sigma && !((*sigma)[i] > 0))) {
+        if (drop) continue;
+        throw_located(Location{}, name + ": row " + std::to_string(i) + " has no usable value (a positive flux, a slope, or sigma)",
+                      {"set missing = \"drop\" to leave such rows out"}, ErrorCategory::kUsage);
+      }
+      c->flux.push_back(flux[i]);
+      c->slope.push_back(slope[i]);
+      c->inv_sigma.push_back(sigma ? 1.0 / (*sigma)[i] : 1.0);
+    }
+    if (c->slope.empty()) throw_located(Location{}, name + ": no data points to fit", {}, ErrorCategory::kUsage);
+    return c;
+  }
+
+  // The analysis table's points: slope, height (where the law depends on it) and q or v̄.
+  std::unique_ptr<CurveModel> curve_problem(const DataTable& table, double v, const ParameterSet& law) const {
+    const std::string name = "law (" + law.type() + ")";
+    auto c = std::make_unique<CurveModel>(CurveModel{.registry = registry_, .law = law, .free = free_,
+                                                      .model = registry_.create<TransportModel>(law, 1)});
+    const TransportModel* probe = c->model.get();
     // Does q depend on h other than through a factor h (NDT family), and is v̄ or q the data?
     const double q1 = probe->flux(1e-3, 0.1, v), q2 = probe->flux(2e-3, 0.1, v);
     const bool proportional = std::abs(q2 - 2 * q1) <= 1e-12 * std::abs(q2), independent = std::abs(q2 - q1) <= 1e-12 * std::abs(q2);
@@ -231,7 +429,20 @@ class LawFit final : public FittingModel {
       throw_located(Location{}, name + ": the law's " + form + " depends on the layer depth h, and the data have no 'height' column", {},
                     ErrorCategory::kUsage);
     const std::vector<double>* sigma = table.columns.count("sigma") ? &table.columns.at("sigma") : nullptr;
-    CurveModel c{registry_, law, free_, {}, {}, {}, {}, mean_velocity, v, 0.0};
+    c->mean_velocity = mean_velocity;
+    c->needs_height = needs_height;
+    c->v_vib = v;
+    const auto names = probe->parameter_names();
+    for (const auto& n : names) c->parameters.push_back(law.si(std::string(n)));
+    for (const auto& f : free_) {
+      const auto at = std::find(names.begin(), names.end(), f);
+      if (at == names.end()) {  // a law without a list (or one that does not list f): differenced
+        c->position.clear();
+        break;
+      }
+      c->position.push_back(static_cast<std::size_t>(at - names.begin()));
+      c->si_factor.push_back(unit_si_factor(law.unit(f)).value_or(1.0));
+    }
     const bool drop = options_.text("missing") == "drop";
     for (std::size_t i = 0; i < slope.size(); ++i) {
       const double h = needs_height ? (*height)[i] : 1e-3;  // a law without a depth dependence of its own: any h
@@ -241,13 +452,13 @@ class LawFit final : public FittingModel {
         throw_located(Location{}, name + ": row " + std::to_string(i) + " has no usable value (slope, height, " + form + " or sigma)",
                       {"set missing = \"drop\" to leave such rows out"}, ErrorCategory::kUsage);
       }
-      c.slope.push_back(s);
-      c.height.push_back(h);
-      c.y.push_back(y[i]);
-      c.inv_sigma.push_back(sigma ? 1.0 / (*sigma)[i] : 1.0);
-      c.steepest = std::max(c.steepest, s);
+      c->slope.push_back(s);
+      c->height.push_back(h);
+      c->y.push_back(y[i]);
+      c->inv_sigma.push_back(sigma ? 1.0 / (*sigma)[i] : 1.0);
+      c->steepest = std::max(c->steepest, s);
     }
-    if (c.y.empty()) throw_located(Location{}, name + ": no data points to fit", {}, ErrorCategory::kUsage);
+    if (c->y.empty()) throw_located(Location{}, name + ": no data points to fit", {}, ErrorCategory::kUsage);
     return c;
   }
 
@@ -265,10 +476,13 @@ VIBROHEAP_PLUGIN(fitting_model, law) {
                                              "as in a study's [[laws]])").default_plugin = "ndt";
   s.text("free", "the law's parameters to fit, by name (e.g. [\"diffusivity\", \"critical_slope\"]); every other keeps the law's value")
       .defaults(std::string("efficiency")).names_list();
-  s.choice("data", {"auto", "mean_velocity", "flux", "profiles"},
+  s.choice("data", {"auto", "mean_velocity", "flux", "profiles", "steady_slope"},
            "what is fitted: the analysis's v̄ or q at each point's slope and depth (auto: v̄ for depth-weighted laws, q otherwise), "
-           "or the profile sequence itself through the continuum solver")
+           "the profile sequence itself through the continuum solver, or the global slope S(q) of steady planar heap flows "
+           "(a table with columns flux, slope: §6.2, fig 6.4)")
       .defaults(std::string("auto"));
+  s.real("length", "mm", "steady_slope: L, the channel from the feed to the outlet (§6.2: 600 mm)").defaults(600.0).greater_than(0);
+  s.real("outlet_height", "mm", "steady_slope: h_b, the layer at the outlet (the thesis: 0)").defaults(0.0).at_least(0);
   s.real("vibration_velocity", "mm/s", "v_vib of the data; follows the study's excitation, typed only for data without one (a lab CSV)")
       .defaults(fitting::kStandardVibrationVelocity).greater_than(0).follow("vibration_velocity", true);
   s.choice("missing", {"error", "drop"}, "rows without a value (NaN): an error, or left out").defaults(std::string("error"));
@@ -283,8 +497,10 @@ VIBROHEAP_PLUGIN(fitting_model, law) {
                             "the profile sequence through the continuum solver",
                  .doc = "The law of [fits.law] with the parameters named in `free` fitted, every other kept; start values, bounds and\n"
                         "units from the law's schema. data = mean_velocity/flux: y = q(h, S)/h or q(h, S) at each analysed point;\n"
-                        "data = profiles: the continuum solver from the first profile against every later one. Derivatives: central\n"
-                        "differences of the law built from each trial parameter set.",
+                        "data = profiles: the continuum solver from the first profile against every later one; data = steady_slope:\n"
+                        "the global slope S(q) of the law's steady planar flow (SteadyLawFlow) against (flux, slope) pairs. Derivatives:\n"
+                        "exact (Ceres Jets through the law's formula) for the curve; central differences of the solver run or the\n"
+                        "steady flow otherwise.",
                  .source_file = __FILE__,
                  .parameters = std::move(s)},
       Factory<FittingModel>([](const ParameterSet& p, const PluginContext& ctx) -> std::unique_ptr<FittingModel> {

@@ -56,7 +56,9 @@ target_compile_definitions(vibroheap_framework PRIVATE
   VIBROHEAP_TOML11_VERSION="${toml11_VERSION}" VIBROHEAP_CERES_VERSION="${Ceres_VERSION}")
 # HDF5 and toml11 stay private: only src/io and src/config include them.
 target_include_directories(vibroheap_framework PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(vibroheap_framework PRIVATE ${HDF5_C_LIBRARIES} toml11::toml11 Eigen3::Eigen ZLIB::ZLIB Boost::headers)
+target_link_libraries(vibroheap_framework PRIVATE ${HDF5_C_LIBRARIES} toml11::toml11 ZLIB::ZLIB Boost::headers)
+# Public: transport_law.hpp differentiates the laws by their parameters with Ceres's header-only Jets (on Eigen).
+target_link_libraries(vibroheap_framework PUBLIC Eigen3::Eigen)
 target_link_libraries(vibroheap_framework PUBLIC OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 # The DEM's kicks and drift are loops over each thread's range of grains that the compiler
 # vectorises, with a scalar remainder; where it fuses a multiply and an add differs between the

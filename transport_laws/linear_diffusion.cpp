@@ -14,8 +14,7 @@ VIBROHEAP_PLUGIN(transport_law, linear_diffusion) {
                  .doc = "q = K·S, the linear (Fickian) limit of the Roering law; ∂h/∂t = K∇²h. The law of most crater\n"
                         "degradation models (Fassett & Thomson 2014).",
                  .source_file = __FILE__,
-                 .parameters = std::move(s)},
-      [](const ParameterSet& p) { return LinearDiffusion{p.si("diffusivity")}; });
+                 .parameters = std::move(s)});
 }
 
 }  // namespace vibroheap

@@ -6,17 +6,25 @@
 
 #include <limits>
 
+#include <array>
+#include <string_view>
+
 namespace vibroheap {
 
-struct LinearDiffusion {
+template <class P = double>
+struct BasicLinearDiffusion {
   static constexpr bool kDepthWeighted = false;
-  double diffusivity = 1.0e-3;  // K [m²/s]
+  static constexpr std::array<std::string_view, 1> kParameters{"diffusivity"};
+  template <class Q>
+  using Rebind = BasicLinearDiffusion<Q>;
+  P diffusivity{1.0e-3};  // K [m²/s]
 
   template <class T>
   T velocity(const T& slope, double) const {
-    return diffusivity * slope;
+    return T(diffusivity) * slope;
   }
   double critical_slope() const { return std::numeric_limits<double>::infinity(); }
 };
+using LinearDiffusion = BasicLinearDiffusion<double>;
 
 }  // namespace vibroheap

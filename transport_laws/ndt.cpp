@@ -17,8 +17,7 @@ VIBROHEAP_PLUGIN(transport_law, ndt) {
                         "energy balance of a sliding block driven by W = c·m·g·v_vib (3.4)–(3.6). v_vib comes from the\n"
                         "study's excitation. Small-slope limit: ∂h/∂t = U∇²(h²), U = c v_vib/(2μ²).",
                  .source_file = __FILE__,
-                 .parameters = std::move(s)},
-      [](const ParameterSet& p) { return Ndt{p.real("efficiency"), p.real("friction")}; });
+                 .parameters = std::move(s)});
 }
 
 }  // namespace vibroheap

@@ -8,12 +8,19 @@
 // layers fluidised (Γ > Γ_c, (3.7)) and the sliding-block energy balance (3.4)–(3.6); diverges at
 // S = μ. For S ≪ μ it is the porous-medium equation ∂h/∂t = U∇²(h²), U = c v_vib/(2μ²).
 
+#include <array>
+#include <string_view>
+
 namespace vibroheap {
 
-struct Ndt {
+template <class P = double>
+struct BasicNdt {
   static constexpr bool kDepthWeighted = true;
-  double efficiency = 0.068;  // c
-  double friction = 0.45;     // μ
+  static constexpr std::array<std::string_view, 2> kParameters{"efficiency", "friction"};
+  template <class Q>
+  using Rebind = BasicNdt<Q>;
+  P efficiency{0.068};  // c
+  P friction{0.45};     // μ
 
   template <class T>
   static T mean_velocity(const T& slope, const T& c, const T& mu, double v_vib) {
@@ -26,5 +33,6 @@ struct Ndt {
   }
   double critical_slope() const { return friction; }
 };
+using Ndt = BasicNdt<double>;
 
 }  // namespace vibroheap

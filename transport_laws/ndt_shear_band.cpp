@@ -18,10 +18,7 @@ VIBROHEAP_PLUGIN(transport_law, ndt_shear_band) {
                         "The depth average of the exponential velocity profile (5.5) with h_s/h = aS (5.6).\n"
                         "Fig 6.1: μ = 0.45, c₀ = 0.12, a = 3.6. For aS ≪ 1, q ≈ a h S²·c₀v_vib/μ² (flat parts freeze).",
                  .source_file = __FILE__,
-                 .parameters = std::move(s)},
-      [](const ParameterSet& p) {
-        return NdtShearBand{p.real("surface_efficiency"), p.real("friction"), p.real("shear_band")};
-      });
+                 .parameters = std::move(s)});
 }
 
 }  // namespace vibroheap

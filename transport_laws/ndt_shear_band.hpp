@@ -11,13 +11,20 @@
 
 #include "ndt.hpp"
 
+#include <array>
+#include <string_view>
+
 namespace vibroheap {
 
-struct NdtShearBand {
+template <class P = double>
+struct BasicNdtShearBand {
   static constexpr bool kDepthWeighted = true;
-  double surface_efficiency = 0.12;  // c₀
-  double friction = 0.45;            // μ
-  double shear_band = 3.6;           // a
+  static constexpr std::array<std::string_view, 3> kParameters{"surface_efficiency", "friction", "shear_band"};
+  template <class Q>
+  using Rebind = BasicNdtShearBand<Q>;
+  P surface_efficiency{0.12};  // c₀
+  P friction{0.45};            // μ
+  P shear_band{3.6};           // a
 
   template <class T>
   static T chi(const T& slope, const T& a) {
@@ -38,5 +45,6 @@ struct NdtShearBand {
   }
   double critical_slope() const { return friction; }
 };
+using NdtShearBand = BasicNdtShearBand<double>;
 
 }  // namespace vibroheap

@@ -17,10 +17,7 @@ VIBROHEAP_PLUGIN(transport_law, ndt_surface) {
                  .doc = "v_t0 = (c₀ v_vib/μ²)·S/(1 − (S/μ)²) (thesis 3.10), the velocity of the surface grains measured by\n"
                         "profile pattern matching. As a transport law the flux is q = h·r·v_t0 with r = v̄/v_t0 ≈ 1/2 (3.12).",
                  .source_file = __FILE__,
-                 .parameters = std::move(s)},
-      [](const ParameterSet& p) {
-        return NdtSurface{p.real("surface_efficiency"), p.real("friction"), p.real("depth_average_ratio")};
-      });
+                 .parameters = std::move(s)});
 }
 
 }  // namespace vibroheap

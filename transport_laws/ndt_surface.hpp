@@ -8,13 +8,20 @@
 
 #include "ndt.hpp"
 
+#include <array>
+#include <string_view>
+
 namespace vibroheap {
 
-struct NdtSurface {
+template <class P = double>
+struct BasicNdtSurface {
   static constexpr bool kDepthWeighted = true;
-  double surface_efficiency = 0.11;  // c₀
-  double friction = 0.45;            // μ
-  double depth_average_ratio = 0.5;  // v̄/v_t0
+  static constexpr std::array<std::string_view, 3> kParameters{"surface_efficiency", "friction", "depth_average_ratio"};
+  template <class Q>
+  using Rebind = BasicNdtSurface<Q>;
+  P surface_efficiency{0.11};  // c₀
+  P friction{0.45};            // μ
+  P depth_average_ratio{0.5};  // v̄/v_t0
 
   // (3.10) is (3.8) with c₀ for c: the surface grains move as NDT's mean.
   template <class T>
@@ -23,9 +30,10 @@ struct NdtSurface {
   }
   template <class T>
   T velocity(const T& slope, double v_vib) const {
-    return depth_average_ratio * surface_velocity(slope, T(surface_efficiency), T(friction), v_vib);
+    return T(depth_average_ratio) * surface_velocity(slope, T(surface_efficiency), T(friction), v_vib);
   }
   double critical_slope() const { return friction; }
 };
+using NdtSurface = BasicNdtSurface<double>;
 
 }  // namespace vibroheap

@@ -3,32 +3,40 @@
 // e.g. Dietrich et al. 2003). m = 1, n = 1 is linear diffusion weighted by depth; the NDT law is the
 // singular, slope-limited member of the depth-weighted family. The example law of
 // docs/writing-plugins.md: one file and one line in register.cpp.
+#include <array>
 #include <limits>
+#include <string_view>
 
 #include "law_registration.hpp"
 
 namespace vibroheap {
 namespace {
 
-struct PowerLawCreep {
+template <class P = double>
+struct BasicPowerLawCreep {
   static constexpr bool kDepthWeighted = true;  // q depends on h, through depth_factor below
-  double coefficient;      // K [m²/s]: the flux at h = h_ref, |∇h| = 1
-  double reference_depth;  // h_ref [m]
-  double depth_exponent;   // m
-  double slope_exponent;   // n
+  // The fields, in this order, by their names in the schema below (SI).
+  static constexpr std::array<std::string_view, 4> kParameters{"coefficient", "reference_depth", "depth_exponent", "slope_exponent"};
+  template <class Q>
+  using Rebind = BasicPowerLawCreep<Q>;
+  P coefficient;      // K [m²/s]: the flux at h = h_ref, |∇h| = 1
+  P reference_depth;  // h_ref [m]
+  P depth_exponent;   // m
+  P slope_exponent;   // n
 
   template <class T>
   T depth_factor(const T& h) const {  // D(h) = (h/h_ref)^m
     using std::pow;
-    return pow(h / reference_depth, depth_exponent);
+    return pow(h / T(reference_depth), depth_exponent);
   }
   template <class T>
   T velocity(const T& slope, double) const {  // V(S) = K S^n; v_vib does not enter
     using std::pow;
-    return coefficient * pow(slope, slope_exponent);
+    return T(coefficient) * pow(slope, slope_exponent);
   }
   double critical_slope() const { return std::numeric_limits<double>::infinity(); }  // never diverges
 };
+using PowerLawCreep = BasicPowerLawCreep<double>;
 
 }  // namespace
 
@@ -46,10 +54,7 @@ VIBROHEAP_PLUGIN(transport_law, power_law_creep) {
                         "2003, Geophys. Monogr. 135): m = n = 1 is depth-weighted linear diffusion; no critical slope, and\n"
                         "v_vib does not enter (the study's fluidisation threshold Γ_c still switches transport off).",
                  .source_file = __FILE__,
-                 .parameters = std::move(s)},
-      [](const ParameterSet& p) {
-        return PowerLawCreep{p.si("coefficient"), p.si("reference_depth"), p.real("depth_exponent"), p.real("slope_exponent")};
-      });
+                 .parameters = std::move(s)});
 }
 
 }  // namespace vibroheap

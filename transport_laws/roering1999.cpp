@@ -17,8 +17,7 @@ VIBROHEAP_PLUGIN(transport_law, roering1999) {
                         "Energy equipartition of a constant-thickness sliding block; q does not depend on h. v_vib does not\n"
                         "enter; the fluidisation threshold Γ_c of the study still switches transport off.",
                  .source_file = __FILE__,
-                 .parameters = std::move(s)},
-      [](const ParameterSet& p) { return Roering1999{p.si("diffusivity"), p.real("critical_slope")}; });
+                 .parameters = std::move(s)});
 }
 
 }  // namespace vibroheap

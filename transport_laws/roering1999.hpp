@@ -8,12 +8,19 @@
 // Roering et al. (2001) acoustic experiments: K_d = 0.77 g cm⁻¹ s⁻¹ (mass flux), S_c = 0.56;
 // thesis fig 6.4 fit to NDT steady flows: K_d = 1.0×10³ mm²/s, S_c = 0.38.
 
+#include <array>
+#include <string_view>
+
 namespace vibroheap {
 
-struct Roering1999 {
+template <class P = double>
+struct BasicRoering1999 {
   static constexpr bool kDepthWeighted = false;
-  double diffusivity = 1.0e-3;  // K_d [m²/s]
-  double critical = 0.38;       // S_c
+  static constexpr std::array<std::string_view, 2> kParameters{"diffusivity", "critical_slope"};
+  template <class Q>
+  using Rebind = BasicRoering1999<Q>;
+  P diffusivity{1.0e-3};  // K_d [m²/s]
+  P critical{0.38};       // S_c
 
   template <class T>
   static T flux(const T& slope, const T& kd, const T& sc) {
@@ -26,5 +33,6 @@ struct Roering1999 {
   }
   double critical_slope() const { return critical; }
 };
+using Roering1999 = BasicRoering1999<double>;
 
 }  // namespace vibroheap

@@ -15,8 +15,7 @@ VIBROHEAP_PLUGIN(transport_law, sanchez2007) {
                         "Sánchez, Raynaud, Lanuza, Andreotti, Clément & Aranson, PRE 76, 060301, 2007). Self-similar\n"
                         "Barenblatt solutions. U = A(2πf)α(Γ/μ)/(2μ) is given directly.",
                  .source_file = __FILE__,
-                 .parameters = std::move(s)},
-      [](const ParameterSet& p) { return Sanchez2007{p.si("speed")}; });
+                 .parameters = std::move(s)});
 }
 
 }  // namespace vibroheap

@@ -9,17 +9,25 @@
 
 #include <limits>
 
+#include <array>
+#include <string_view>
+
 namespace vibroheap {
 
-struct Sanchez2007 {
+template <class P = double>
+struct BasicSanchez2007 {
   static constexpr bool kDepthWeighted = true;
-  double speed = 0.01;  // U [m/s]
+  static constexpr std::array<std::string_view, 1> kParameters{"speed"};
+  template <class Q>
+  using Rebind = BasicSanchez2007<Q>;
+  P speed{0.01};  // U [m/s]
 
   template <class T>
   T velocity(const T& slope, double) const {
-    return 2.0 * speed * slope;
+    return 2.0 * T(speed) * slope;
   }
   double critical_slope() const { return std::numeric_limits<double>::infinity(); }
 };
+using Sanchez2007 = BasicSanchez2007<double>;
 
 }  // namespace vibroheap

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "roering1999.hpp"  // transport_laws/
 #include "vibroheap/config/study_file.hpp"
 #include "vibroheap/continuum/setup.hpp"
 #include "vibroheap/continuum/solver.hpp"
@@ -126,16 +127,10 @@ class RoeringVsNdt final : public Study {
     write_fit(ctx.out, "/fits/global_slope/roering1999", roering);
     write_fit(ctx.out, "/fits/global_slope/ndt_steady_flow", ndt_fit);
 
-    // One measure for both: the RMS relative misfit of the predicted global slope.
-    auto roering_slope = [&](double q) {  // invert q = K_d S/(1 − (S/S_c)²) on [0, S_c)
-      const double kd = roering.value[0] * 1e-6, sc = roering.value[1];
-      double lo = 0, hi = sc;
-      for (int it = 0; it < 200; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (kd * mid / (1 - mid * mid / (sc * sc)) < q ? lo : hi) = mid;
-      }
-      return 0.5 * (lo + hi);
-    };
+    // One measure for both: the RMS relative misfit of the predicted global slope (Roering's steady
+    // flow under its fitted q(S) law: one uniform slope, SteadyLawFlow).
+    const TransportOperator<Roering1999> roering_law(Roering1999{roering.value[0] * 1e-6, roering.value[1]}, 0.0);
+    auto roering_slope = [&](double q) { return SteadyLawFlow{roering_law, q, v, hb}.global_slope(R); };
     double rms_roering = 0, rms_ndt = 0;
     std::vector<double> curve_q, curve_roering, curve_ndt;
     for (std::size_t i = 0; i < flux.size(); ++i) {
@@ -165,6 +160,23 @@ class RoeringVsNdt final : public Study {
                 roering.stddev[0], roering.value[1], roering.stddev[1], rms_roering);
     std::printf("  %-18s c   = %8.5f ± %-8.2g            μ   = %6.4f ± %-8.2g        %.2e\n", "ndt (steady flow)",
                 ndt_fit.value[0], ndt_fit.stddev[0], ndt_fit.value[1], ndt_fit.stddev[1], rms_ndt);
+
+    // Both laws fitted to the same S(q) through the generic law fit (each law's own steady flow):
+    // one likelihood, so their AIC and BIC compare (run_fits prints them side by side and keeps the
+    // comparison as /fits/global_slope attributes).
+    char common[256];
+    std::snprintf(common, sizeof common, "data = \"steady_slope\"\nvibration_velocity = %.17g\nlength = %.17g\noutlet_height = %.17g\n",
+                  v * 1e3, R * 1e3, hb * 1e3);
+    std::vector<ParameterSet> same_likelihood;
+    for (const char* law : {"type = \"law\"\nfree = [\"diffusivity\", \"critical_slope\"]\nlaw = {type = \"roering1999\"}\n",
+                            "type = \"law\"\nfree = [\"efficiency\", \"friction\"]\nlaw = {type = \"ndt\"}\n"}) {
+      Diagnostics d;
+      same_likelihood.push_back(
+          resolve_plugin(parse_study_text(std::string(law) + common, "roering_vs_ndt").root, PluginKind::kFittingModel, "", registry_, d));
+      if (!d.empty()) throw ConfigError(d);
+    }
+    std::printf("\nboth laws fitted to the same S(q) (their steady flows), one likelihood:\n");
+    run_fits(same_likelihood, FitData{&data}, "global_slope", registry_, ctx.out, ctx.figures, &ctx.summary);
 
     ctx.figures.push_back(Figure{
         .name = "steady_profile",

@@ -8,9 +8,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include "linear_diffusion.hpp"
 #include "ndt.hpp"
 #include "roering1999.hpp"
+#include "sanchez2007.hpp"
 #include "sinusoidal.hpp"
+#include "vibroheap/core/error.hpp"
 #include "vibroheap/continuum/solver.hpp"
 #include "vibroheap/continuum/steady_profile.hpp"
 
@@ -63,6 +66,35 @@ double steady_state_error(int cells) {
   const double net = solver.rhs(t, h, dhdt, false);
   EXPECT_LT(std::abs(net), 1e-8 * q) << "inflow and outflow should balance at steady state";
   return worst;
+}
+
+// The steady flow of any law (SteadyLawFlow: the law inverted by TOMS 748, dh/dX = S(h) by Odeint)
+// is the closed form where there is one: NDT's (6.9) with and without an outlet layer, Roering's
+// constant slope (the root of K_d S/(1 − (S/S_c)²) = q), linear diffusion's q/K.
+TEST(SteadyProfile, AnyLawsSteadyFlowIsTheClosedForm) {
+  const double v = 0.047, R = 0.6;
+  const TransportOperator<Ndt> ndt(Ndt{0.068, 0.45}, 1e-3);
+  for (double h_b : {0.0, 0.5e-3})
+    for (double q : {1e-5, 1e-4, 1e-3}) {
+      const double closed = SteadyNdtFlow{q, 0.068, 0.45, v, h_b}.global_slope(R);
+      const SteadyLawFlow any{ndt, q, v, h_b};
+      EXPECT_NEAR(any.global_slope(R) / closed, 1.0, 1e-9) << "q = " << q << ", h_b = " << h_b;
+      const double closed_slope = SteadyNdtFlow{q, 0.068, 0.45, v, h_b}.slope(2e-3);
+      EXPECT_NEAR(any.slope(2e-3) / closed_slope, 1.0, 1e-13);
+    }
+  const TransportOperator<Roering1999> roering(Roering1999{1e-3, 0.38}, 1e-3);
+  for (double q : {1e-4, 1e-3, 1e-2}) {
+    const double a = q / (0.38 * 0.38), s = (-1e-3 + std::sqrt(1e-6 + 4 * a * q)) / (2 * a);  // (q/S_c²)S² + K S − q = 0
+    const SteadyLawFlow flow{roering, q, v, 0.5e-3};
+    EXPECT_NEAR(flow.global_slope(R) / s, 1.0, 1e-12) << q;
+  }
+  const TransportOperator<LinearDiffusion> linear(LinearDiffusion{2e-3}, 0.0);
+  const SteadyLawFlow diffusive{linear, 1e-3, v, 0.0};
+  EXPECT_NEAR(diffusive.global_slope(R), 0.5, 1e-12);
+  // A depth-weighted law without a critical slope cannot carry q in no depth at all.
+  const TransportOperator<Sanchez2007> sanchez(Sanchez2007{0.01}, 0.0);
+  EXPECT_THROW(SteadyLawFlow(sanchez, 1e-4, v, 0.0).global_slope(R), Error);
+  EXPECT_GT(SteadyLawFlow(sanchez, 1e-4, v, 1e-3).global_slope(R), 0.0);
 }
 
 TEST(SteadyProfile, TimeDependentSolverConvergesToXiAtSecondOrder) {

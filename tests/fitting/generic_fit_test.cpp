@@ -8,48 +8,79 @@
 
 #include <cmath>
 #include <filesystem>
+#include <random>
 #include <tuple>
 #include <vector>
 
 #include "vibroheap/app/plugins.hpp"
 #include "vibroheap/config/study_file.hpp"
+#include "vibroheap/continuum/steady_profile.hpp"
 #include "vibroheap/continuum/transport_law.hpp"
+#include "vibroheap/fitting/fitting_model.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/io/output_file.hpp"
 #include "vibroheap/study/study.hpp"
+#include "law_registration.hpp"  // transport_laws/: how a law plugin registers
+#include "ndt.hpp"
 
 namespace vibroheap {
 namespace {
 
 namespace fs = std::filesystem;
 
-// q = K S/(1 − (S/S_c)²) · (1 − e^{−h/h*}): Roering's flux in a mobile layer of finite depth.
-struct DepthLimitedRoering {
+// q = K S/(1 − (S/S_c)²) · (1 − e^{−h/h*}): Roering's flux in a mobile layer of finite depth, written
+// as docs/writing-plugins.md shows (a template on its parameters' scalar, with their names).
+template <class P = double>
+struct BasicDepthLimitedRoering {
   static constexpr bool kDepthWeighted = true;  // q depends on h, through depth_factor
-  double diffusivity, critical, depth_scale;
+  static constexpr std::array<std::string_view, 3> kParameters{"diffusivity", "critical_slope", "depth_scale"};
+  template <class Q>
+  using Rebind = BasicDepthLimitedRoering<Q>;
+  P diffusivity, critical, depth_scale;
   template <class T>
   T depth_factor(const T& h) const {
     using std::exp;
-    return 1.0 - exp(-h / depth_scale);
+    return 1.0 - exp(-h / T(depth_scale));
   }
   template <class T>
   T velocity(const T& slope, double) const {
-    const T s = slope / critical;
-    return diffusivity * slope / (1.0 - s * s);
+    const T s = slope / T(critical);
+    return T(diffusivity) * slope / (1.0 - s * s);
   }
   double critical_slope() const { return critical; }
 };
+using DepthLimitedRoering = BasicDepthLimitedRoering<double>;
 
-void register_test_law(Registry& registry) {
+// The same law written the older way, a plain struct without a parameter list: a fit can only build
+// it from each trial and difference it numerically.
+struct UnlistedDepthLimitedRoering {
+  static constexpr bool kDepthWeighted = true;
+  DepthLimitedRoering law;
+  template <class T>
+  T depth_factor(const T& h) const { return law.depth_factor(h); }
+  template <class T>
+  T velocity(const T& slope, double v) const { return law.velocity(slope, v); }
+  double critical_slope() const { return law.critical_slope(); }
+};
+
+Schema test_law_schema() {
   Schema s;
   s.real("diffusivity", "mm^2/s", "K").defaults(50.0).greater_than(0);
   s.real("critical_slope", "1", "S_c").defaults(0.6).greater_than(0);
   s.real("depth_scale", "mm", "h*").defaults(1.0).greater_than(0);
-  registry.add<TransportModel>(PluginInfo{.name = "depth_limited_roering", .summary = "test law", .doc = "test law",
-                                          .source_file = __FILE__, .parameters = std::move(s)},
+  add_singular_margin(s);
+  return s;
+}
+
+void register_test_law(Registry& registry) {
+  add_transport_law<DepthLimitedRoering>(registry, PluginInfo{.name = "depth_limited_roering", .summary = "test law", .doc = "test law",
+                                                              .source_file = __FILE__, .parameters = test_law_schema()});
+  registry.add<TransportModel>(PluginInfo{.name = "unlisted_depth_limited_roering", .summary = "test law", .doc = "test law",
+                                          .source_file = __FILE__, .parameters = test_law_schema()},
                                Factory<TransportModel>([](const ParameterSet& p, const PluginContext&) {
-                                 return std::make_unique<TransportOperator<DepthLimitedRoering>>(
-                                     DepthLimitedRoering{p.si("diffusivity"), p.real("critical_slope"), p.si("depth_scale")}, 1e-3);
+                                 const DepthLimitedRoering law{p.si("diffusivity"), p.real("critical_slope"), p.si("depth_scale")};
+                                 return std::make_unique<TransportOperator<UnlistedDepthLimitedRoering>>(UnlistedDepthLimitedRoering{law},
+                                                                                                          p.real("singular_margin"));
                                }));
 }
 
@@ -126,7 +157,121 @@ law = {type = "depth_limited_roering"}
   std::printf("curve: K = %.4g, S_c = %.4g; relaxation: K = %.6g, S_c = %.6g (truth 80, 0.45)\n", curve[0], curve[1], relaxation[0],
               relaxation[1]);
   // h* came from the study's law, not from defaults (1 mm) or a retyped value.
-  EXPECT_NE(in.string_attribute(g + "law_depth_limited_roering", "solver_summary").find("law depth_limited_roering"), std::string::npos);
+  const std::string summary = in.string_attribute(g + "law_depth_limited_roering", "solver_summary");
+  EXPECT_NE(summary.find("law depth_limited_roering"), std::string::npos);
+  EXPECT_NE(summary.find("derivatives: exact (Ceres Jets"), std::string::npos) << summary;
+}
+
+// A law without a parameter list is still fitted, by central differences of the law built from each
+// trial, to the same numbers as the same law with exact derivatives; the report says which.
+TEST_F(GenericFit, ALawWithoutAParameterListIsDifferencedToTheSameNumbers) {
+  Registry registry = make_registry();
+  register_test_law(registry);
+  const InputFile in = run(registry, R"(
+[[laws]]
+type = "depth_limited_roering"
+diffusivity = 80.0
+critical_slope = 0.45
+depth_scale = 3.0
+[[fits]]
+type = "law"
+free = ["diffusivity", "critical_slope"]
+data = "flux"
+law = {type = "depth_limited_roering"}
+[[fits]]
+type = "law"
+free = ["diffusivity", "critical_slope"]
+data = "flux"
+law = {type = "unlisted_depth_limited_roering", depth_scale = 3.0}
+)");
+  const std::string g = "/fits/h_depth_limited_roering/";
+  const auto exact = in.read_reals(g + "law_depth_limited_roering/value"), differenced = in.read_reals(g + "law_unlisted_depth_limited_roering/value");
+  const auto exact_sigma = in.read_reals(g + "law_depth_limited_roering/stddev");
+  const auto differenced_sigma = in.read_reals(g + "law_unlisted_depth_limited_roering/stddev");
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_NEAR(differenced[k] / exact[k], 1.0, 1e-6) << k;
+    EXPECT_NEAR(differenced_sigma[k] / exact_sigma[k], 1.0, 1e-4) << k;
+  }
+  EXPECT_NE(in.string_attribute(g + "law_unlisted_depth_limited_roering", "solver_summary").find("derivatives: central differences"),
+            std::string::npos);
+}
+
+// ndt_steady_flow (the closed form (6.9)) is the law fit of steady global slopes for NDT: the
+// generic steady flow of any law (SteadyLawFlow) gives its numbers; Roering's law is fitted to the
+// same S(q) with no code of its own.
+TEST(LawSteadySlope, NdtSteadyFlowIsTheLawFitOfSteadySlopes) {
+  const Registry registry = make_registry();
+  const TransportOperator<Ndt> ndt(Ndt{0.068, 0.45}, 1e-3);
+  DataTable table;
+  std::mt19937_64 rng(62);
+  std::normal_distribution<double> noise(0.0, 1e-3);
+  for (double q = 1e-4; q <= 1.0001e-3; q += 1e-4) {
+    table.columns["flux"].push_back(q);
+    table.columns["slope"].push_back(SteadyLawFlow{ndt, q, 0.047, 0.5e-3}.global_slope(0.6) + noise(rng));
+  }
+  auto make = [&](const std::string& text) {
+    Diagnostics d;
+    const ParameterSet m = resolve_plugin(parse_study_text(text, "t").root, PluginKind::kFittingModel, "", registry, d);
+    EXPECT_TRUE(d.empty());
+    return registry.create<FittingModel>(m, 1);
+  };
+  const std::string where = "vibration_velocity = 47.0\nlength = 600.0\noutlet_height = 0.5\n";
+  const FitResult closed = make("type = \"ndt_steady_flow\"\n" + where)->fit(FitData{&table});
+  const FitResult generic =
+      make("type = \"law\"\ndata = \"steady_slope\"\nfree = [\"efficiency\", \"friction\"]\nlaw = {type = \"ndt\"}\n" + where)->fit(FitData{&table});
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_NEAR(generic.value[k] / closed.value[k], 1.0, 1e-6) << k;
+    EXPECT_NEAR(generic.stddev[k] / closed.stddev[k], 1.0, 1e-3) << k;
+  }
+  EXPECT_NEAR(generic.value[0], 0.068, 3 * generic.stddev[0]);
+  const FitResult roering =
+      make("type = \"law\"\ndata = \"steady_slope\"\nfree = [\"diffusivity\", \"critical_slope\"]\nlaw = {type = \"roering1999\"}\n" + where)
+          ->fit(FitData{&table});
+  EXPECT_GT(fit_statistics(roering).aic, fit_statistics(generic).aic) << "NDT's own data prefer NDT";
+}
+
+// Every registered law lists its parameters by their schema names, and its exact parameter
+// derivatives (Jets through its formula) agree with central differences of its own fluxes.
+TEST(LawParameterDerivatives, EveryRegisteredLawsJetsAgreeWithDifferences) {
+  Registry registry = make_registry();
+  register_test_law(registry);
+  for (const PluginInfo* info : registry.list(PluginKind::kTransportLaw)) {
+    if (info->name == "unlisted_depth_limited_roering") continue;
+    Diagnostics d;
+    const ParameterSet p = resolve_plugin(parse_study_text("type = \"" + info->name + "\"\n", "t").root, PluginKind::kTransportLaw, "",
+                                          registry, d);
+    ASSERT_TRUE(d.empty()) << info->name;
+    const auto law = registry.create<TransportModel>(p, 1);
+    const auto names = law->parameter_names();
+    std::vector<std::string> schema;
+    for (const ParameterSpec& spec : info->parameters.specs())
+      if (spec.type == ParamType::kReal && spec.name != "singular_margin") schema.push_back(spec.name);
+    ASSERT_EQ(std::vector<std::string>(names.begin(), names.end()), schema) << info->name << ": kParameters are the schema's numbers, in order";
+    std::vector<double> values;
+    for (const auto& n : names) values.push_back(p.si(std::string(n)));
+    const std::vector<double> h{0.5e-3, 2e-3, 8e-3}, slope{0.05, 0.2, 0.3};
+    const double v = 0.05;
+    std::vector<double> q(3), dq(3 * names.size()), plain(3), own(3);
+    law->point_fluxes_at(values, h, slope, v, q, dq);
+    law->point_fluxes_at(values, h, slope, v, plain, {});
+    law->point_fluxes(h, slope, v, own);
+    for (std::size_t i = 0; i < 3; ++i) {
+      EXPECT_DOUBLE_EQ(q[i], own[i]) << info->name;
+      EXPECT_DOUBLE_EQ(plain[i], own[i]) << info->name;
+    }
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const double step = 1e-6 * std::abs(values[k]);
+      std::vector<double> up = values, down = values, q_up(3), q_down(3);
+      up[k] += step;
+      down[k] -= step;
+      law->point_fluxes_at(up, h, slope, v, q_up, {});
+      law->point_fluxes_at(down, h, slope, v, q_down, {});
+      for (std::size_t i = 0; i < 3; ++i) {
+        const double numeric = (q_up[i] - q_down[i]) / (2 * step);
+        EXPECT_NEAR(dq[i * names.size() + k], numeric, 1e-6 * std::abs(numeric) + 1e-300) << info->name << " ∂q/∂" << names[k] << " at " << i;
+      }
+    }
+  }
 }
 
 TEST_F(GenericFit, ATypedValueThatContradictsTheStudysLawIsRefused) {

@@ -1,6 +1,14 @@
 #include "vibroheap/continuum/steady_profile.hpp"
 
+#include <array>
+#include <boost/math/tools/toms748_solve.hpp>
+#include <boost/numeric/odeint.hpp>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "vibroheap/core/error.hpp"
 
 namespace vibroheap {
 
@@ -44,5 +52,41 @@ double SteadyNdtFlow::thesis_position(double h, double radius) const {
 }
 
 double SteadyNdtFlow::global_slope(double radius) const { return (height(radius) - outlet_height) / radius; }
+
+double SteadyLawFlow::slope(double h) const {
+  const double depth[1] = {std::max(h, 0.0)};
+  auto excess = [&](double s) {  // q(h, S) − q, increasing in S
+    const double slope_at[1] = {s};
+    double q[1];
+    law.point_fluxes(depth, slope_at, vibration_velocity, q);
+    return std::isfinite(q[0]) ? q[0] - flux : std::numeric_limits<double>::infinity();
+  };
+  const double s_c = law.critical_slope();
+  if (excess(0.0) >= 0) return 0.0;
+  double hi = std::isfinite(s_c) ? s_c * (1 - 1e-15) : 1.0;
+  if (std::isfinite(s_c)) {
+    if (!(excess(hi) > 0)) return s_c;  // no depth left to carry q below S_c (h = 0 of a depth-weighted law): S → S_c
+  } else {
+    for (int k = 0; !(excess(hi) > 0); ++k, hi *= 2)
+      if (k == 200)
+        throw Error(ErrorCategory::kPhysics, "steady flow: no slope carries q = " + std::to_string(flux) + " m^2/s at depth " +
+                                                 std::to_string(h) + " m under this law (it has no critical slope); give the outlet a depth");
+  }
+  std::uintmax_t iterations = 200;
+  const auto root = boost::math::tools::toms748_solve(excess, 0.0, hi, boost::math::tools::eps_tolerance<double>(50), iterations);
+  return 0.5 * (root.first + root.second);
+}
+
+double SteadyLawFlow::height(double distance) const {
+  namespace odeint = boost::numeric::odeint;
+  using State = std::array<double, 1>;
+  State h{outlet_height};
+  auto rhs = [this](const State& y, State& dydx, double) { dydx[0] = slope(y[0]); };
+  odeint::integrate_adaptive(odeint::make_controlled(1e-12, 1e-12, odeint::runge_kutta_dopri5<State>()), rhs, h, 0.0, distance,
+                             distance / 100);
+  return h[0];
+}
+
+double SteadyLawFlow::global_slope(double length) const { return (height(length) - outlet_height) / length; }
 
 }  // namespace vibroheap

@@ -12,6 +12,8 @@
 // which is what the time-dependent solver imposes on the edge face (mirrored ghost). Both are
 // planar: in axisymmetric geometry a central source gives q ∝ 1/r, not a constant.
 
+#include "vibroheap/continuum/transport_law.hpp"
+
 namespace vibroheap {
 
 struct SteadyNdtFlow {
@@ -29,6 +31,24 @@ struct SteadyNdtFlow {
   double thesis_position(double h, double radius) const;
   // S = (h(0) − h(R))/R for a system of size R (fig 6.4(b)).
   double global_slope(double radius) const;
+};
+
+// The same steady planar flow for any transport law: q is the same at every position, so the local
+// slope S(h) is where the law carries q at depth h, q(h, S) = q (Boost.Math's TOMS 748 on the law
+// itself, without the solver's continuation beyond S*), and the height grows from the outlet as
+// dh/dX = S(h) (Boost.Odeint's controlled Dormand–Prince 5(4), tolerance 1e-12). For NDT it is
+// SteadyNdtFlow's closed form (SteadyProfile.AnyLawsSteadyFlowIsTheClosedForm); for a law
+// that does not depend on h (Roering1999), S is one constant. Throws Error(kPhysics) where the law
+// cannot carry q: a depth-weighted law without a critical slope at h = 0, or no slope carrying q.
+struct SteadyLawFlow {
+  const TransportModel& law;
+  double flux = 1e-4;                 // q [m²/s] per unit width
+  double vibration_velocity = 0.047;  // v_vib [m/s]
+  double outlet_height = 0.0;         // h_b [m]
+
+  double slope(double h) const;                     // S(h)
+  double height(double distance_from_outlet) const; // h(X) [m]
+  double global_slope(double length) const;         // (h(0) − h_b)/L for a channel of length L
 };
 
 }  // namespace vibroheap

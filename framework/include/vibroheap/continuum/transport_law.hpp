@@ -23,11 +23,17 @@
 // finitely, as an avalanche would, instead of producing infinities; the faces that used the
 // continuation are counted so that a study can report how often the law was left.
 
+#include <ceres/jet.h>
+
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 
 #include "vibroheap/continuum/dual.hpp"
 #include "vibroheap/core/parameters.hpp"
@@ -61,7 +67,37 @@ class TransportModel {
   virtual void point_fluxes(std::span<const double> h, std::span<const double> slope, double v_vib, std::span<double> q) const {
     for (std::size_t i = 0; i < q.size(); ++i) q[i] = flux(h[i], slope[i], v_vib);
   }
+  // The law's parameters by schema name, in the order point_fluxes_at takes them; empty for a law
+  // written without a parameter list (a fit then differences it numerically).
+  virtual std::span<const std::string_view> parameter_names() const { return {}; }
+  // q_i = D(h_i)·V(S_i) of the same law at other parameter values (SI, in parameter_names' order),
+  // and, where dq_dparameters is not empty, ∂q_i/∂p_k in dq_dparameters[i·K + k], exact: Ceres Jets
+  // through the law's own formula. Returns that law's critical slope. Only for a law with a list.
+  virtual double point_fluxes_at(std::span<const double> parameters, std::span<const double> h, std::span<const double> slope,
+                                 double v_vib, std::span<double> q, std::span<double> dq_dparameters) const;
 };
+
+inline double TransportModel::point_fluxes_at(std::span<const double>, std::span<const double>, std::span<const double>, double,
+                                             std::span<double>, std::span<double>) const {
+  throw std::logic_error("point_fluxes_at: this transport law has no parameter list (parameter_names() is empty)");
+}
+
+// A law written on its parameters' scalar with their names (every shipped law).
+template <class Law>
+concept HasParameterList = requires {
+  Law::kParameters.size();
+  typename Law::template Rebind<double>;
+};
+
+// The law of the same family with parameter values `values` (in kParameters' order, of scalar P).
+template <class Law, class P, std::size_t... I>
+typename Law::template Rebind<P> rebind_law(const P* values, std::index_sequence<I...>) {
+  return typename Law::template Rebind<P>{values[I]...};
+}
+template <class Law, class P>
+typename Law::template Rebind<P> rebind_law(const P* values) {
+  return rebind_law<Law>(values, std::make_index_sequence<Law::kParameters.size()>{});
+}
 
 // A law with its own D(h) (template <class T> T depth_factor(const T& h) const).
 template <class Law>
@@ -130,16 +166,51 @@ class TransportOperator final : public TransportModel {
   double critical_slope() const override { return law_.critical_slope(); }
   bool depth_weighted() const override { return HasDepthFactor<Law> || Law::kDepthWeighted; }
   void point_fluxes(std::span<const double> h, std::span<const double> slope, double v_vib, std::span<double> q) const override {
-    for (std::size_t i = 0; i < q.size(); ++i) {  // the law inlined, in doubles
-      const double depth = std::max(h[i], 0.0);
-      double factor = Law::kDepthWeighted ? depth : 1.0;
-      if constexpr (HasDepthFactor<Law>) factor = law_.depth_factor(depth);
-      q[i] = factor * law_.velocity(slope[i], v_vib);
+    point_fluxes_of(law_, h, slope, v_vib, q);
+  }
+  std::span<const std::string_view> parameter_names() const override {
+    if constexpr (HasParameterList<Law>) return Law::kParameters;
+    return {};
+  }
+  double point_fluxes_at(std::span<const double> parameters, std::span<const double> h, std::span<const double> slope, double v_vib,
+                         std::span<double> q, std::span<double> dq_dparameters) const override {
+    if constexpr (HasParameterList<Law>) {
+      constexpr std::size_t K = Law::kParameters.size();
+      const auto plain = rebind_law<Law>(parameters.data());
+      if (dq_dparameters.empty()) {
+        point_fluxes_of(plain, h, slope, v_vib, q);
+        return plain.critical_slope();
+      }
+      using Jet = ceres::Jet<double, static_cast<int>(K)>;
+      std::array<Jet, K> p;
+      for (std::size_t k = 0; k < K; ++k) p[k] = Jet(parameters[k], static_cast<int>(k));
+      const auto law = rebind_law<Law>(p.data());
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        const Jet depth(std::max(h[i], 0.0));
+        Jet factor = Law::kDepthWeighted ? depth : Jet(1.0);
+        if constexpr (HasDepthFactor<Law>) factor = law.depth_factor(depth);
+        const Jet qi = factor * law.velocity(Jet(slope[i]), v_vib);
+        q[i] = qi.a;
+        for (std::size_t k = 0; k < K; ++k) dq_dparameters[i * K + k] = qi.v[k];
+      }
+      return plain.critical_slope();
+    } else {
+      return TransportModel::point_fluxes_at(parameters, h, slope, v_vib, q, dq_dparameters);
     }
   }
   const Law& law() const { return law_; }
 
  private:
+  template <class L>
+  static void point_fluxes_of(const L& law, std::span<const double> h, std::span<const double> slope, double v_vib, std::span<double> q) {
+    for (std::size_t i = 0; i < q.size(); ++i) {  // the law inlined, in doubles
+      const double depth = std::max(h[i], 0.0);
+      double factor = Law::kDepthWeighted ? depth : 1.0;
+      if constexpr (HasDepthFactor<Law>) factor = law.depth_factor(depth);
+      q[i] = factor * law.velocity(slope[i], v_vib);
+    }
+  }
+
   Law law_;
   double margin_;
 };
