@@ -9,9 +9,9 @@
 //   - profiles: the relaxation itself, the continuum solver run with the trial law from the first
 //     profile and compared with every later one (PDE-constrained, as relaxation_sequence).
 // Derivatives: for the curve, exact (Ceres Jets through the law's own formula, templated on its
-// parameters' scalar); through the solver, central differences of the run with each trial (the
-// solver is differentiated with respect to h by its Dual laws, not with respect to the parameters).
-// The report says which.
+// parameters' scalar); through the solver, its forward sensitivities (the same Jets on every face);
+// for a law without a parameter list, and for steady flows, central differences. The report says
+// which.
 
 #include <algorithm>
 #include <chrono>
@@ -37,6 +37,34 @@ std::unique_ptr<TransportModel> trial_law(const Registry& registry, ParameterSet
   }
 }
 
+// Where the free parameters sit in the law's own parameter list (TransportModel::parameter_names),
+// for its exact derivatives; empty `position` for a law without a list (or one that does not list
+// a free name): then the law is built from each trial and differenced.
+struct ParameterMap {
+  std::vector<double> parameters{};     // every parameter of the law (SI), in parameter_names() order
+  std::vector<std::size_t> position{};  // free k → its place in `parameters`
+  std::vector<double> si_factor{};      // free k: SI per schema unit
+
+  static ParameterMap of(const TransportModel& model, const ParameterSet& law, const std::vector<std::string>& free) {
+    ParameterMap map;
+    const auto names = model.parameter_names();
+    for (const auto& n : names) map.parameters.push_back(law.si(std::string(n)));
+    for (const auto& f : free) {
+      const auto at = std::find(names.begin(), names.end(), f);
+      if (at == names.end()) return {};
+      map.position.push_back(static_cast<std::size_t>(at - names.begin()));
+      map.si_factor.push_back(unit_si_factor(law.unit(f)).value_or(1.0));
+    }
+    return map;
+  }
+  bool exact() const { return !position.empty(); }
+  // Every parameter (SI) with the free ones at p (as written).
+  void trial(const double* p, std::vector<double>& out) const {
+    out = parameters;
+    for (std::size_t k = 0; k < position.size(); ++k) out[position[k]] = p[k] * si_factor[k];
+  }
+};
+
 // The curve form: y_i = q(h_i, S_i) or q(h_i, S_i)/h_i. A law with a parameter list (every shipped
 // law, and any written as docs/writing-plugins.md shows) is evaluated with its exact parameter
 // derivatives in one call (Jets through its formula, TransportModel::point_fluxes_at); any other is
@@ -46,9 +74,7 @@ struct CurveModel {
   const ParameterSet& law;
   const std::vector<std::string>& free;
   std::unique_ptr<TransportModel> model;  // the law as linked: its parameter list and fixed values
-  std::vector<double> parameters{};         // every parameter of the law (SI), in model->parameter_names() order
-  std::vector<std::size_t> position{};      // free k → its place in `parameters`
-  std::vector<double> si_factor{};          // free k: SI per schema unit
+  ParameterMap map{};
   std::vector<double> slope{}, height{}, y{}, inv_sigma{};
   bool mean_velocity = false, needs_height = false;
   double v_vib = 0, steepest = 0;
@@ -56,7 +82,7 @@ struct CurveModel {
   // (Ceres's default of one thread; fitting::solver_options).
   mutable std::vector<double> trial{}, dq{};
 
-  bool exact() const { return !position.empty(); }
+  bool exact() const { return map.exact(); }
 
   // The predictions for points [first, first + count), and where `jacobian` is given,
   // ∂prediction_i/∂p_k (free k, as written) in jacobian[(i − first)·n + k].
@@ -70,8 +96,7 @@ struct CurveModel {
                 double* jacobian = nullptr) const {
     double critical;
     if (exact()) {
-      trial = parameters;
-      for (std::size_t k = 0; k < free.size(); ++k) trial[position[k]] = p[k] * si_factor[k];
+      map.trial(p, trial);
       dq.resize(jacobian ? q.size() * trial.size() : 0);
       critical = model->point_fluxes_at(trial, h, s, v_vib, q, dq);  // one virtual call for the whole block
     } else {
@@ -87,7 +112,7 @@ struct CurveModel {
       q[i] *= scale;
       if (!std::isfinite(q[i])) return false;
       if (jacobian)
-        for (std::size_t k = 0; k < n; ++k) jacobian[i * n + k] = dq[i * all + position[k]] * si_factor[k] * scale;
+        for (std::size_t k = 0; k < n; ++k) jacobian[i * n + k] = dq[i * all + map.position[k]] * map.si_factor[k] * scale;
     }
     return true;
   }
@@ -154,6 +179,63 @@ class ExactCurveCost final : public ceres::CostFunction {
  private:
   const CurveModel& curve_;
   std::size_t first_, count_;
+};
+
+// The relaxation form's cost with the solver's forward sensitivities (ContinuumSolver::
+// advance_with_sensitivities) for the law's exact parameter derivatives: one solver run a Jacobian
+// instead of 1 + 2N.
+class ExactSequenceCost final : public ceres::CostFunction {
+ public:
+  ExactSequenceCost(const fitting::SequenceResiduals& sequence, ParameterMap map, std::size_t free)
+      : sequence_(sequence), map_(std::move(map)), free_(free) {
+    set_num_residuals(static_cast<int>((sequence.data.frames() - 1) * sequence.data.r.size()));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(free));
+  }
+  bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
+    if (!jacobians || !jacobians[0]) {
+      if (!sequence_.predict(p[0], residuals)) return false;
+    } else if (!predict_with_jacobian(p[0], residuals, jacobians[0])) {
+      return false;
+    }
+    const auto& data = sequence_.data;
+    std::size_t at = 0;
+    for (std::size_t k = 1; k < data.frames(); ++k)
+      for (std::size_t i = 0; i < data.r.size(); ++i, ++at) residuals[at] -= data.frame(k)[i];
+    return true;
+  }
+
+ private:
+  bool predict_with_jacobian(const double* p, double* out, double* jacobian) const {
+    const std::unique_ptr<TransportModel> law = sequence_.make_law(p);
+    if (!law) return false;
+    std::vector<double> parameters;
+    map_.trial(p, parameters);
+    const auto& data = sequence_.data;
+    const Sinusoidal plate = fitting::constant_shaking(sequence_.v_vib);
+    ContinuumSolver solver(sequence_.setup, *law, plate);
+    const std::size_t cells = solver.centres().size(), K = parameters.size();
+    std::vector<double> h(cells), sensitivity(K * cells, 0.0);  // the first profile does not depend on p
+    for (std::size_t i = 0; i < cells; ++i) h[i] = fitting::interpolate(data.r, data.frame(0), solver.centres()[i]);
+    double t = data.times.front();
+    try {
+      for (std::size_t k = 1; k < data.frames(); ++k) {
+        solver.advance_with_sensitivities(h, sensitivity, parameters, t, data.times[k]);
+        for (std::size_t i = 0; i < data.r.size(); ++i) {
+          *out++ = fitting::interpolate(solver.centres(), h, data.r[i]);
+          for (std::size_t j = 0; j < free_; ++j)
+            *jacobian++ = fitting::interpolate(solver.centres(), {sensitivity.data() + map_.position[j] * cells, cells}, data.r[i]) *
+                          map_.si_factor[j];
+        }
+      }
+    } catch (const Error&) {
+      return false;
+    }
+    return true;
+  }
+
+  const fitting::SequenceResiduals& sequence_;
+  ParameterMap map_;
+  std::size_t free_;
 };
 
 // The steady-flow form: the global slope S(q) = (h(0) − h_b)/L of the trial law's steady planar flow
@@ -236,6 +318,7 @@ class LawFit final : public FittingModel {
     std::unique_ptr<CurveModel> curve;
     std::unique_ptr<fitting::SequenceResiduals> sequence;
     std::unique_ptr<SteadySlopeModel> steady;
+    bool sequence_exact = false;
     if (options_.text("data") == "steady_slope") {
       steady = steady_problem(input.require_table(name), v, law);
       m = steady->slope.size();
@@ -258,11 +341,17 @@ class LawFit final : public FittingModel {
       sequence = std::make_unique<fitting::SequenceResiduals>(fitting::SequenceResiduals{
           data, setup, v, [this, &law](const double* p) { return trial_law(registry_, law, free_, p); }});
       m = (data.frames() - 1) * data.r.size();
-      auto* cost = new ceres::DynamicNumericDiffCostFunction<fitting::SequenceResiduals, ceres::CENTRAL>(sequence.get(),
-                                                                                                       ceres::DO_NOT_TAKE_OWNERSHIP, diff);
-      cost->AddParameterBlock(static_cast<int>(block.size()));
-      cost->SetNumResiduals(static_cast<int>(m));
-      problem.AddResidualBlock(cost, nullptr, block.data());
+      ParameterMap map = ParameterMap::of(*registry_.create<TransportModel>(law, 1), law, free_);
+      sequence_exact = map.exact();
+      if (sequence_exact) {
+        problem.AddResidualBlock(new ExactSequenceCost(*sequence, std::move(map), free_.size()), nullptr, block.data());
+      } else {
+        auto* cost = new ceres::DynamicNumericDiffCostFunction<fitting::SequenceResiduals, ceres::CENTRAL>(sequence.get(),
+                                                                                                         ceres::DO_NOT_TAKE_OWNERSHIP, diff);
+        cost->AddParameterBlock(static_cast<int>(block.size()));
+        cost->SetNumResiduals(static_cast<int>(m));
+        problem.AddResidualBlock(cost, nullptr, block.data());
+      }
       r.x_name = "sample";
       r.y_name = "height";
       r.x_unit = "1";
@@ -374,6 +463,7 @@ class LawFit final : public FittingModel {
                                                  "[fits.law] and leave it out of free, or fit data that constrain it (for a critical "
                                                  "slope: slopes closer to it)");
     const std::string derivatives = curve && curve->exact() ? "exact (Ceres Jets through the law's formula)"
+                                    : sequence_exact ? "the solver's forward sensitivities (Jets through the law's formula, its accepted steps held fixed)"
                                     : "central differences (relative step " + value_str(Value{diff.relative_step_size}) + ") of the " +
                                           (curve ? "law" : steady ? "steady flow" : "solver run") + " with each trial";
     r.summary = "law " + law.type() + ", free: " + options_.text("free") + "; derivatives: " + derivatives +
@@ -432,17 +522,7 @@ class LawFit final : public FittingModel {
     c->mean_velocity = mean_velocity;
     c->needs_height = needs_height;
     c->v_vib = v;
-    const auto names = probe->parameter_names();
-    for (const auto& n : names) c->parameters.push_back(law.si(std::string(n)));
-    for (const auto& f : free_) {
-      const auto at = std::find(names.begin(), names.end(), f);
-      if (at == names.end()) {  // a law without a list (or one that does not list f): differenced
-        c->position.clear();
-        break;
-      }
-      c->position.push_back(static_cast<std::size_t>(at - names.begin()));
-      c->si_factor.push_back(unit_si_factor(law.unit(f)).value_or(1.0));
-    }
+    c->map = ParameterMap::of(*probe, law, free_);
     const bool drop = options_.text("missing") == "drop";
     for (std::size_t i = 0; i < slope.size(); ++i) {
       const double h = needs_height ? (*height)[i] : 1e-3;  // a law without a depth dependence of its own: any h
@@ -499,8 +579,8 @@ VIBROHEAP_PLUGIN(fitting_model, law) {
                         "units from the law's schema. data = mean_velocity/flux: y = q(h, S)/h or q(h, S) at each analysed point;\n"
                         "data = profiles: the continuum solver from the first profile against every later one; data = steady_slope:\n"
                         "the global slope S(q) of the law's steady planar flow (SteadyLawFlow) against (flux, slope) pairs. Derivatives:\n"
-                        "exact (Ceres Jets through the law's formula) for the curve; central differences of the solver run or the\n"
-                        "steady flow otherwise.",
+                        "exact (Ceres Jets through the law's formula) for the curve, the solver's forward sensitivities for profiles;\n"
+                        "central differences for steady flows and for a law without a parameter list.",
                  .source_file = __FILE__,
                  .parameters = std::move(s)},
       Factory<FittingModel>([](const ParameterSet& p, const PluginContext& ctx) -> std::unique_ptr<FittingModel> {

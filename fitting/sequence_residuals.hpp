@@ -26,6 +26,9 @@ inline double interpolate(const std::vector<double>& r, std::span<const double> 
   return (1 - w) * h[j - 1] + w * h[j];
 }
 
+// The plate of a fit: constant shaking at v_vib (Γ_c = 0 in the fit's grid, so transport never stops).
+inline Sinusoidal constant_shaking(double v_vib) { return Sinusoidal(v_vib / (2 * kPi * 200.0), 200.0, 0.0, kLabGravity); }
+
 struct SequenceResiduals {
   const ProfileSequence& data;
   ContinuumSetup setup;
@@ -37,7 +40,7 @@ struct SequenceResiduals {
   bool predict(const double* p, double* out) const {
     const std::unique_ptr<TransportModel> law = make_law(p);
     if (!law) return false;
-    const Sinusoidal plate(v_vib / (2 * kPi * 200.0), 200.0, 0.0, kLabGravity);  // constant v_vib; Γ_c = 0 below
+    const Sinusoidal plate = constant_shaking(v_vib);
     ContinuumSolver solver(setup, *law, plate);
     std::vector<double> h(solver.centres().size());
     for (std::size_t i = 0; i < h.size(); ++i) h[i] = interpolate(data.r, data.frame(0), solver.centres()[i]);

@@ -5,7 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
 
 #include "linear_diffusion.hpp"
 #include "ndt.hpp"
@@ -116,6 +120,68 @@ TEST(TransportLaws, FluxesMatchTheirEquations) {
   EXPECT_NEAR(ndt.velocity(s_star * (1 + 1e-12), v), ndt.velocity(s_star, v), 1e-9 * ndt.velocity(s_star, v));
   EXPECT_TRUE(std::isfinite(ndt.flux(h, 0.9, v)));
   EXPECT_GT(ndt.flux(h, 0.9, v), ndt.flux(h, 0.45, v));
+}
+
+// The solver's forward sensitivities ∂h/∂p (advance_with_sensitivities, the fits' exact relaxation
+// Jacobian) against central differences of whole solver runs at tight tolerances: NDT on a heap and
+// on a cone steeper than μ (faces on the continuation, whose S* moves with μ), Roering on a planar
+// heap against a wall.
+template <class Law>
+void expect_sensitivities_match_differences(std::array<double, Law::kParameters.size()> p, ContinuumSetup setup,
+                                            double (*initial)(double), const char* name) {
+  constexpr std::size_t K = Law::kParameters.size();
+  const Sinusoidal plate(0.04e-3, 200.0, 0.0, 9.8);
+  setup.rtol = 1e-11;
+  setup.atol = 1e-13;
+  auto run = [&](const std::array<double, K>& q, std::vector<double>* sensitivity) {
+    const TransportOperator<Law> law(rebind_law<Law>(q.data()), 1e-3);
+    ContinuumSolver solver(setup, law, plate);
+    std::vector<double> h(solver.centres().size());
+    for (std::size_t i = 0; i < h.size(); ++i) h[i] = initial(solver.centres()[i]);
+    double t = 0;
+    if (sensitivity) {
+      sensitivity->assign(K * h.size(), 0.0);
+      solver.advance_with_sensitivities(h, *sensitivity, q, t, 0.3);
+    } else {
+      solver.advance(h, t, 0.3);
+    }
+    return h;
+  };
+  std::vector<double> sensitivity;
+  const std::vector<double> h = run(p, &sensitivity);
+  const std::size_t n = h.size();
+  for (std::size_t k = 0; k < K; ++k) {
+    const double step = 1e-5 * p[k];
+    auto up = p, down = p;
+    up[k] += step;
+    down[k] -= step;
+    const std::vector<double> h_up = run(up, nullptr), h_down = run(down, nullptr);
+    double scale = 0, worst = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double numeric = (h_up[i] - h_down[i]) / (2 * step);
+      scale = std::max(scale, std::abs(numeric));
+      worst = std::max(worst, std::abs(sensitivity[k * n + i] - numeric));
+    }
+    std::printf("%s ∂h/∂%s: largest difference %.2e of %.2e\n", name, std::string(Law::kParameters[k]).c_str(), worst, scale);
+    EXPECT_GT(scale, 0) << name << " ∂h/∂" << Law::kParameters[k];
+    EXPECT_LT(worst, 1e-6 * scale) << name << " ∂h/∂" << Law::kParameters[k] << ": largest difference " << worst << " of " << scale;
+  }
+}
+
+TEST(SolverSensitivities, MatchCentralDifferencesOfWholeRuns) {
+  ContinuumSetup heap;
+  heap.radius = 0.04;
+  heap.cells = 40;
+  heap.edge_height = 1e-3;
+  expect_sensitivities_match_differences<Ndt>({0.068, 0.45}, heap, [](double r) { return 1e-3 + 9e-3 * (1 - std::pow(r / 0.04, 1.6)); },
+                                              "ndt, heap");
+  expect_sensitivities_match_differences<Ndt>({0.068, 0.45}, heap, [](double r) { return std::max(1e-3, 15e-3 - 0.5 * r); },
+                                              "ndt, cone at S = 0.5 > μ");
+  ContinuumSetup box = heap;
+  box.geometry = Geometry::kPlanar;
+  box.edge = EdgeCondition::kWall;
+  expect_sensitivities_match_differences<Roering1999>({1e-4, 0.45}, box, [](double x) { return 2e-3 + 8e-3 * std::exp(-x / 0.01); },
+                                                      "roering1999, planar, wall");
 }
 
 }  // namespace

@@ -162,8 +162,9 @@ law = {type = "depth_limited_roering"}
   EXPECT_NE(summary.find("derivatives: exact (Ceres Jets"), std::string::npos) << summary;
 }
 
-// A law without a parameter list is still fitted, by central differences of the law built from each
-// trial, to the same numbers as the same law with exact derivatives; the report says which.
+// A law without a parameter list is still fitted, by central differences of the law (or of the solver
+// run) built from each trial, to the same numbers as the same law with exact derivatives; the report
+// says which.
 TEST_F(GenericFit, ALawWithoutAParameterListIsDifferencedToTheSameNumbers) {
   Registry registry = make_registry();
   register_test_law(registry);
@@ -183,17 +184,32 @@ type = "law"
 free = ["diffusivity", "critical_slope"]
 data = "flux"
 law = {type = "unlisted_depth_limited_roering", depth_scale = 3.0}
+[[fits]]
+type = "law"
+free = ["diffusivity", "critical_slope"]
+data = "profiles"
+law = {type = "depth_limited_roering", diffusivity = 60.0, critical_slope = 0.5}
+[[fits]]
+type = "law"
+free = ["diffusivity", "critical_slope"]
+data = "profiles"
+law = {type = "unlisted_depth_limited_roering", diffusivity = 60.0, critical_slope = 0.5, depth_scale = 3.0}
 )");
   const std::string g = "/fits/h_depth_limited_roering/";
-  const auto exact = in.read_reals(g + "law_depth_limited_roering/value"), differenced = in.read_reals(g + "law_unlisted_depth_limited_roering/value");
-  const auto exact_sigma = in.read_reals(g + "law_depth_limited_roering/stddev");
-  const auto differenced_sigma = in.read_reals(g + "law_unlisted_depth_limited_roering/stddev");
-  for (std::size_t k = 0; k < 2; ++k) {
-    EXPECT_NEAR(differenced[k] / exact[k], 1.0, 1e-6) << k;
-    EXPECT_NEAR(differenced_sigma[k] / exact_sigma[k], 1.0, 1e-4) << k;
+  // Curve (Jets against differences of the law), then relaxation (the solver's forward sensitivities
+  // against differences of solver runs): the same estimates and 1σ.
+  for (const auto& [exact_name, differenced_name, sigma_tolerance] :
+       {std::tuple{"law_depth_limited_roering", "law_unlisted_depth_limited_roering", 1e-4},
+        std::tuple{"law_depth_limited_roering_1", "law_unlisted_depth_limited_roering_1", 1e-3}}) {
+    const auto exact = in.read_reals(g + exact_name + "/value"), differenced = in.read_reals(g + differenced_name + "/value");
+    const auto exact_sigma = in.read_reals(g + exact_name + "/stddev"), differenced_sigma = in.read_reals(g + differenced_name + "/stddev");
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_NEAR(differenced[k] / exact[k], 1.0, 1e-6) << exact_name << " " << k;
+      EXPECT_NEAR(differenced_sigma[k] / exact_sigma[k], 1.0, sigma_tolerance) << exact_name << " " << k;
+    }
+    EXPECT_NE(in.string_attribute(g + differenced_name, "solver_summary").find("derivatives: central differences"), std::string::npos);
   }
-  EXPECT_NE(in.string_attribute(g + "law_unlisted_depth_limited_roering", "solver_summary").find("derivatives: central differences"),
-            std::string::npos);
+  EXPECT_NE(in.string_attribute(g + "law_depth_limited_roering_1", "solver_summary").find("forward sensitivities"), std::string::npos);
 }
 
 // ndt_steady_flow (the closed form (6.9)) is the law fit of steady global slopes for NDT: the

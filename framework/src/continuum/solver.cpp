@@ -106,12 +106,7 @@ double ContinuumSolver::rhs(double t, std::span<const double> h, std::span<doubl
     return 0.0;
   }
   const double v_vib = excitation_.vibration_velocity(t);
-  for (std::size_t f = 0; f + 1 < n; ++f) {
-    left_[f] = h[f];
-    right_[f] = h[f + 1];
-  }
-  left_[n - 1] = h[n - 1];
-  right_[n - 1] = 2 * setup_.edge_height - h[n - 1];  // mirrored ghost: the face value is h_R
+  face_states(h);
   std::span<double> dql = with_jacobian ? std::span<double>(dql_) : std::span<double>();
   std::span<double> dqr = with_jacobian ? std::span<double>(dqr_) : std::span<double>();
   const FaceStats fs = law_.fluxes(left_, right_, dr_, v_vib, q_, dql, dqr);
@@ -143,6 +138,92 @@ double ContinuumSolver::rhs(double t, std::span<const double> h, std::span<doubl
     diag_[n - 1] -= face_measure_[n - 1] * (dql_[n - 1] - dqr_[n - 1]) / cell_measure_[n - 1];
   }
   return setup_.influx - face_measure_[n - 1] * q_[n - 1];
+}
+
+void ContinuumSolver::face_states(std::span<const double> h) {
+  const std::size_t n = static_cast<std::size_t>(n_);
+  for (std::size_t f = 0; f + 1 < n; ++f) {
+    left_[f] = h[f];
+    right_[f] = h[f + 1];
+  }
+  left_[n - 1] = h[n - 1];
+  right_[n - 1] = 2 * setup_.edge_height - h[n - 1];  // mirrored ghost: the face value is h_R
+}
+
+void ContinuumSolver::parameter_rhs(double t, std::span<const double> h) {
+  const std::size_t n = static_cast<std::size_t>(n_), K = parameters_.size();
+  face_states(h);
+  law_.face_flux_parameter_derivatives(parameters_, left_, right_, dr_, excitation_.vibration_velocity(t), dqdp_);
+  if (setup_.edge == EdgeCondition::kWall) std::fill(dqdp_.end() - long(K), dqdp_.end(), 0.0);
+  // f_i = (a_{i−½} q_{i−½} − a_{i+½} q_{i+½})/w_i; the centre face's influx does not depend on p.
+  for (std::size_t k = 0; k < K; ++k)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double in = i > 0 ? face_measure_[i - 1] * dqdp_[(i - 1) * K + k] : 0.0;
+      dfdp_[k * n + i] = (in - face_measure_[i] * dqdp_[i * K + k]) / cell_measure_[i];
+    }
+}
+
+void ContinuumSolver::propagate_sensitivities(double t, double dt, std::span<const double> h0) {
+  const std::size_t n = static_cast<std::size_t>(n_), K = parameters_.size();
+  std::vector<double>& s = *sensitivity_;
+  const double c = kD * dt;
+  auto times_jacobian = [&](std::span<const double> x, std::size_t i) {  // (J x)_i, J tridiagonal from the last rhs()
+    return diag_[i] * x[i] + (i > 0 ? lower_[i] * x[i - 1] : 0.0) + (i + 1 < n ? upper_[i] * x[i + 1] : 0.0);
+  };
+  // Stage 1, z = h0 + c(f(h0) + f(z)): (I − cJ(z)) s_z = s0 + c(J(h0) s0 + f_p(h0)) + c f_p(z).
+  rhs(t, h0, s_scratch_, true);
+  parameter_rhs(t, h0);
+  for (std::size_t k = 0; k < K; ++k) {
+    const std::span<const double> s0(s.data() + k * n, n);
+    for (std::size_t i = 0; i < n; ++i) s_z_[k * n + i] = s0[i] + c * (times_jacobian(s0, i) + dfdp_[k * n + i]);
+  }
+  const double t_z = t + kGamma * dt;
+  rhs(t_z, z_, s_scratch_, true);
+  parameter_rhs(t_z, z_);
+  for (std::size_t i = 0; i < n; ++i) {
+    m_lower_[i] = -c * lower_[i];
+    m_diag_[i] = 1.0 - c * diag_[i];
+    m_upper_[i] = -c * upper_[i];
+  }
+  for (std::size_t k = 0; k < K; ++k) {
+    const std::span<double> sz(s_z_.data() + k * n, n);
+    for (std::size_t i = 0; i < n; ++i) sz[i] += c * dfdp_[k * n + i];
+    solve_tridiagonal(m_lower_, m_diag_, m_upper_, sz, work_);
+  }
+  // Stage 2, y = kA z − (kA − 1) h0 + c f(y): (I − cJ(y)) s_y = kA s_z − (kA − 1) s0 + c f_p(y).
+  rhs(t + dt, y_, s_scratch_, true);
+  parameter_rhs(t + dt, y_);
+  for (std::size_t i = 0; i < n; ++i) {
+    m_lower_[i] = -c * lower_[i];
+    m_diag_[i] = 1.0 - c * diag_[i];
+    m_upper_[i] = -c * upper_[i];
+  }
+  for (std::size_t k = 0; k < K; ++k) {
+    const std::span<double> sy(s.data() + k * n, n);
+    for (std::size_t i = 0; i < n; ++i) sy[i] = kA * s_z_[k * n + i] - (kA - 1) * sy[i] + c * dfdp_[k * n + i];
+    solve_tridiagonal(m_lower_, m_diag_, m_upper_, sy, work_);
+  }
+}
+
+void ContinuumSolver::advance_with_sensitivities(std::vector<double>& h, std::vector<double>& sensitivity,
+                                                 std::span<const double> parameters, double& t, double t_end) {
+  const std::size_t n = static_cast<std::size_t>(n_), K = parameters.size();
+  if (setup_.scheme != TimeScheme::kImplicit || sensitivity.size() != K * n)
+    throw Error(ErrorCategory::kRuntime, "continuum solver: sensitivities need the implicit scheme and " + std::to_string(K) + " columns of " +
+                                             std::to_string(n) + " cells");
+  sensitivity_ = &sensitivity;
+  parameters_ = parameters;
+  dqdp_.assign(n * K, 0.0);
+  dfdp_.assign(n * K, 0.0);
+  s_z_.assign(n * K, 0.0);
+  s_scratch_.assign(n, 0.0);
+  try {
+    advance(h, t, t_end);
+  } catch (...) {
+    sensitivity_ = nullptr;
+    throw;
+  }
+  sensitivity_ = nullptr;
 }
 
 void ContinuumSolver::store_face_rates(std::vector<double>& rates) const {
@@ -263,6 +344,7 @@ void ContinuumSolver::step_implicit(std::vector<double>& h, double& t, double t_
     net_boundary_volume_ += kA * c * (rate0 + rate_z) + c * rate_1;
     for (std::size_t i = 0; i < n; ++i)
       face_transfer_[i] += kA * c * (face_rate0_[i] + face_rate_z_[i]) + c * face_rate1_[i];
+    if (sensitivity_) propagate_sensitivities(t, dt, h);
     std::copy(y_.begin(), y_.end(), h.begin());
     t = landing ? t_end : t + dt;
     ++stats_.steps;

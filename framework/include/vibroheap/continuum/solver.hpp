@@ -78,6 +78,14 @@ class ContinuumSolver {
   // Advances (t, h) to t_end exactly. `on_step` (optional) sees every accepted step.
   using StepObserver = std::function<void(double t, std::span<const double> h)>;
   void advance(std::vector<double>& h, double& t, double t_end, const StepObserver& on_step = {});
+  // The same, carrying the forward sensitivities s_k = ∂h/∂p_k of the law's parameters along: the
+  // derivative of the implicit scheme's own steps with their accepted sizes held fixed (the
+  // discrete sensitivity of the computed solution, as CVODES's staggered direct method takes it),
+  // for a fit through the solver. `parameters` are the values the solver's law was built with (SI,
+  // in its parameter_names() order: K of them); `sensitivity` holds K columns of N cells, column k
+  // at [k·N, (k + 1)·N). Implicit scheme only.
+  void advance_with_sensitivities(std::vector<double>& h, std::vector<double>& sensitivity, std::span<const double> parameters,
+                                  double& t, double t_end);
 
   // dh/dt at (t, h), and optionally the tridiagonal Jacobian (lower, diag, upper; lower[0] and
   // upper[N−1] unused). Returns the boundary volume rate (in − out). Public for tests.
@@ -96,6 +104,11 @@ class ContinuumSolver {
   bool solve_stage(double t, double c, std::span<const double> b, std::span<double> y, std::span<double> f_out,
                    double& boundary_rate);
   void store_face_rates(std::vector<double>& rates) const;  // a_f q_f of the last rhs() call
+  void face_states(std::span<const double> h);  // left_/right_ of every face (the edge's mirrored ghost)
+  // ∂f/∂p at (t, h): K columns of N into dfdp_.
+  void parameter_rhs(double t, std::span<const double> h);
+  // One accepted TR-BDF2 step's sensitivities, from h0 (the step's start) through z_ to y_.
+  void propagate_sensitivities(double t, double dt, std::span<const double> h0);
   double error_norm(std::span<const double> e, std::span<const double> y0, std::span<const double> y1) const;
 
   ContinuumSetup setup_;
@@ -109,6 +122,11 @@ class ContinuumSolver {
   std::vector<double> m_lower_, m_diag_, m_upper_, delta_, work_, f_iter_;
   std::vector<double> f0_, fz_, f1_, z_, y_, b_, est_;
   std::vector<double> face_rate0_, face_rate_z_, face_rate1_, face_transfer_;  // a_f q_f per stage
+  // Forward sensitivities (advance_with_sensitivities): the columns, the law's parameters and
+  // scratch (∂q_f/∂p, ∂f/∂p, a stage's right-hand sides).
+  std::vector<double>* sensitivity_ = nullptr;
+  std::span<const double> parameters_;
+  std::vector<double> dqdp_, dfdp_, s_z_, s_scratch_;
   bool active_ = true;  // transport on during the current step
   double net_boundary_volume_ = 0;
   double dt_ = 0;

@@ -75,11 +75,23 @@ class TransportModel {
   // through the law's own formula. Returns that law's critical slope. Only for a law with a list.
   virtual double point_fluxes_at(std::span<const double> parameters, std::span<const double> h, std::span<const double> slope,
                                  double v_vib, std::span<double> q, std::span<double> dq_dparameters) const;
+  // ∂q_f/∂p_k of the face fluxes exactly as fluxes() computes them (the continuation above S*
+  // included) for the same law at `parameters` (SI, parameter_names' order), in
+  // dq_dparameters[f·K + k]: Jets through the law's formula; on a continued face, where S* moves
+  // with the law's critical slope, central differences of that face's flux. The continuum solver's
+  // forward sensitivities (a fit through the solver) use it. Only for a law with a list.
+  virtual void face_flux_parameter_derivatives(std::span<const double> parameters, std::span<const double> left,
+                                               std::span<const double> right, double spacing, double v_vib,
+                                               std::span<double> dq_dparameters) const;
 };
 
 inline double TransportModel::point_fluxes_at(std::span<const double>, std::span<const double>, std::span<const double>, double,
                                              std::span<double>, std::span<double>) const {
   throw std::logic_error("point_fluxes_at: this transport law has no parameter list (parameter_names() is empty)");
+}
+inline void TransportModel::face_flux_parameter_derivatives(std::span<const double>, std::span<const double>, std::span<const double>,
+                                                            double, double, std::span<double>) const {
+  throw std::logic_error("face_flux_parameter_derivatives: this transport law has no parameter list (parameter_names() is empty)");
 }
 
 // A law written on its parameters' scalar with their names (every shipped law).
@@ -196,6 +208,47 @@ class TransportOperator final : public TransportModel {
       return plain.critical_slope();
     } else {
       return TransportModel::point_fluxes_at(parameters, h, slope, v_vib, q, dq_dparameters);
+    }
+  }
+  void face_flux_parameter_derivatives(std::span<const double> parameters, std::span<const double> left, std::span<const double> right,
+                                       double spacing, double v_vib, std::span<double> dq_dparameters) const override {
+    if constexpr (HasParameterList<Law>) {
+      constexpr std::size_t K = Law::kParameters.size();
+      using Jet = ceres::Jet<double, static_cast<int>(K)>;
+      std::array<Jet, K> p;
+      for (std::size_t k = 0; k < K; ++k) p[k] = Jet(parameters[k], static_cast<int>(k));
+      const auto law = rebind_law<Law>(p.data());
+      const auto plain = rebind_law<Law>(parameters.data());
+      const double s_star = (1 - margin_) * plain.critical_slope();
+      for (std::size_t f = 0; f < left.size(); ++f) {
+        const double g = (right[f] - left[f]) / spacing, slope = std::abs(g);
+        const double sign = g > 0 ? 1.0 : (g < 0 ? -1.0 : 0.0);
+        double* out = dq_dparameters.data() + f * K;
+        if (slope > s_star) {  // continued: V(S*) + V'(S*)(S − S*), S* = (1 − δ)S_c(p)
+          for (std::size_t k = 0; k < K; ++k) {
+            const double step = 1e-7 * std::max(std::abs(parameters[k]), 1e-300);
+            std::array<double, K> up, down;
+            std::copy(parameters.begin(), parameters.end(), up.begin());
+            down = up;
+            up[k] += step;
+            down[k] -= step;
+            const TransportOperator above(rebind_law<Law>(up.data()), margin_), below(rebind_law<Law>(down.data()), margin_);
+            double q_up = 0, q_down = 0;
+            above.fluxes(left.subspan(f, 1), right.subspan(f, 1), spacing, v_vib, {&q_up, 1}, {}, {});
+            below.fluxes(left.subspan(f, 1), right.subspan(f, 1), spacing, v_vib, {&q_down, 1}, {}, {});
+            out[k] = (q_up - q_down) / (2 * step);
+          }
+          continue;
+        }
+        const double mean = 0.5 * (left[f] + right[f]);
+        const Jet depth(mean > 0 ? mean : 0.0);
+        Jet factor = Law::kDepthWeighted ? depth : Jet(1.0);
+        if constexpr (HasDepthFactor<Law>) factor = law.depth_factor(depth);
+        const Jet q = -(factor * law.velocity(Jet(slope), v_vib)) * sign;
+        for (std::size_t k = 0; k < K; ++k) out[k] = q.v[k];
+      }
+    } else {
+      TransportModel::face_flux_parameter_derivatives(parameters, left, right, spacing, v_vib, dq_dparameters);
     }
   }
   const Law& law() const { return law_; }
