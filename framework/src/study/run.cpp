@@ -220,13 +220,19 @@ std::vector<FitResult> run_fits(const std::vector<ParameterSet>& models, const F
     std::printf("fit of %s:\n%s", label.c_str(), r.table().c_str());
     const auto [xs, xu] = display(r.x_unit);
     const auto [ys, yu] = display(r.y_unit);
-    Figure fig{.name = "fit_" + label + "_" + name, .title = "Fit of " + m.type() + " to " + label,
+    Figure fig{.name = "fit_" + label + "_" + name, .title = "Fit of " + name + " to " + label,
                .panels = {Panel{.xlabel = r.x_name + (xu.empty() ? "" : " [" + xu + "]"),
                                 .ylabel = r.y_name + (yu.empty() ? "" : " [" + yu + "]"),
                                 .series = {{.x = group + "/x", .y = group + "/y", .label = "data", .x_scale = xs,
                                             .y_scale = ys, .style = "points"},
-                                           {.x = group + "/curve_x", .y = group + "/curve_y", .label = m.type() + " fit",
-                                            .x_scale = xs, .y_scale = ys, .color = "black"}}}}};
+                                           {.x = group + "/curve_x", .y = group + "/curve_y", .label = name + " fit",
+                                            .x_scale = xs, .y_scale = ys, .color = "black"}}},
+                          // The residuals, where a misfit that a good χ²_ν hides shows as a pattern in x.
+                          Panel{.xlabel = r.x_name + (xu.empty() ? "" : " [" + xu + "]"),
+                                .ylabel = "data − fit" + (yu.empty() ? "" : " [" + yu + "]"),
+                                .series = {{.x = group + "/x", .y = group + "/residuals", .label = "residuals", .x_scale = xs,
+                                            .y_scale = ys, .style = "points"}}}},
+               .share_x = true};
     figures.push_back(std::move(fig));
     results.push_back(r);
     names.push_back(name);
