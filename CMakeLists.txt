@@ -52,12 +52,16 @@ find_package(benchmark REQUIRED)
 set(VIBROHEAP_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with matplotlib and h5py")
 set(VIBROHEAP_PLOT_SCRIPT "${CMAKE_SOURCE_DIR}/scripts/plot_figures.py")
 
+# Every library is also linked into the Python extension (python/), a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 add_subdirectory(framework)
 add_subdirectory(contact_laws)
 add_subdirectory(transport_laws)
 add_subdirectory(fitting)
 add_subdirectory(studies)
 add_subdirectory(framework/app)
+add_subdirectory(python)
 
 include(CTest)
 if(BUILD_TESTING)

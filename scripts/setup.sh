@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev libboost-dev libhdf5-dev hdf5-tools libceres-dev libtoml11-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py python3-pandas
+  python3-dev pybind11-dev python3-pytest python3-nbclient python3-ipykernel
   lammps openmpi-bin zlib1g-dev
 )
 missing=()

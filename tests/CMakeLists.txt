@@ -59,3 +59,8 @@ foreach(study continuum_relaxation roering_vs_ndt random_walk itokawa_crater fit
                    ${CMAKE_SOURCE_DIR}/studies/${study}/README.md)
   set_tests_properties(ReadmeNumbers.${study} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# Issue 39: `import vibroheap` (python/) against the CLI's numbers, with pytest on Debian's python3.
+add_test(NAME Python.Api COMMAND ${VIBROHEAP_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+set_tests_properties(Python.Api PROPERTIES TIMEOUT 300
+                     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VIBROHEAP_SOURCE_DIR=${CMAKE_SOURCE_DIR};VIBROHEAP_BINARY=$<TARGET_FILE:vibroheap>")

@@ -142,6 +142,7 @@ void install_interrupt_handlers() {
   std::signal(SIGTERM, on_signal);
 }
 bool interrupt_requested() { return g_interrupt != 0; }
+void clear_interrupt() { g_interrupt = 0; }
 ErrorCategory interrupt_category() { return g_interrupt == SIGTERM ? ErrorCategory::kTerminated : ErrorCategory::kInterrupted; }
 void throw_if_interrupted(const std::string& what) {
   if (!g_interrupt) return;
@@ -168,6 +169,11 @@ void Progress::update(double done, std::uint64_t steps, std::uint64_t particles)
   const double eta = fraction > 0 ? elapsed * (1 - fraction) / fraction : 0;
   char buf[512];
   const std::string label = detail_.empty() ? label_ : label_ + " (" + detail_ + ")";
+  if (observer_) {
+    observer_({label, fraction, elapsed, eta, false});
+    printed_ = true;
+    return;
+  }
   int n = std::snprintf(buf, sizeof buf, "%s: %5.1f%%  elapsed %s  ETA %s", label.c_str(), 100 * fraction,
                         duration_str(elapsed).c_str(), duration_str(eta).c_str());
   if (steps > 0 && elapsed > 0 && n > 0)
@@ -180,8 +186,12 @@ void Progress::update(double done, std::uint64_t steps, std::uint64_t particles)
 }
 
 void Progress::finish() {
-  if (quiet_ || !printed_) return;
+  if (quiet_ || (!printed_ && (!observer_ || label_.empty()))) return;  // an observer hears every finish, a terminal only after a line
   const double elapsed = std::chrono::duration<double>(Clock::now() - started_).count();
+  if (observer_) {
+    observer_({label_, 1.0, elapsed, 0.0, true});
+    return;
+  }
   std::fprintf(stderr, isatty(STDERR_FILENO) ? "\r%s: done in %s\033[K\n" : "%s: done in %s\n", label_.c_str(),
                duration_str(elapsed).c_str());
 }

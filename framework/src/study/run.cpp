@@ -380,7 +380,7 @@ RunResult run_study(const StudyFile& file, const Registry& registry, const RunOp
   result.data_file = options.out_dir / "run.h5";
   {
     OutputFile out(result.data_file);
-    Progress progress(options.quiet);
+    Progress progress(options.quiet, options.progress);
     RunContext ctx = context_for(config, registry, file, out, progress, options);
     study->run(ctx);
     throw_if_interrupted();

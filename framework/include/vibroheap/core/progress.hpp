@@ -6,15 +6,29 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "vibroheap/core/error.hpp"
 
 namespace vibroheap {
 
+// One progress update as data, for a caller that shows progress its own way (Python's progress
+// bar or callback) instead of the stderr line.
+struct ProgressReport {
+  std::string label;
+  double fraction = 0;          // 0 … 1
+  double elapsed_seconds = 0;
+  double eta_seconds = 0;
+  bool finished = false;
+};
+using ProgressObserver = std::function<void(const ProgressReport&)>;
+
 class Progress {
  public:
-  explicit Progress(bool quiet) : quiet_(quiet) {}
+  // With an observer, updates go to it (at most two a second, and once at finish) and nothing is
+  // printed; `quiet` silences both.
+  explicit Progress(bool quiet, ProgressObserver observer = {}) : quiet_(quiet), observer_(std::move(observer)) {}
   void start(std::string label, double total);
   void update(double done, std::uint64_t steps = 0, std::uint64_t particles = 0);
   // Shown in parentheses after the label, e.g. the threads a DEM step uses and why; may change
@@ -25,6 +39,7 @@ class Progress {
  private:
   using Clock = std::chrono::steady_clock;
   bool quiet_;
+  ProgressObserver observer_;
   std::string label_, detail_;
   double total_ = 1;
   Clock::time_point started_, last_print_;
@@ -36,6 +51,9 @@ class Progress {
 // partial files) instead of dying where it stands.
 void install_interrupt_handlers();
 bool interrupt_requested();
+// Forgets a recorded SIGINT/SIGTERM once it has been handled: a Python session goes on after a
+// KeyboardInterrupt, where the command line would have exited.
+void clear_interrupt();
 // A second SIGINT/SIGTERM, or a read that never ends (a damaged HDF5 file can loop inside the
 // library), does not wait for the run to unwind: the partial files registered here are removed and
 // the process exits at once (128 + signal, or 5). Registration is async-signal-safe to read.

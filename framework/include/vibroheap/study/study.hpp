@@ -95,6 +95,7 @@ struct RunOptions {
   int threads = 0;         // --threads, handed to the engine (0: the study's `threads` key, else all cores)
   EngineOptions engine = {};
   bool directory_locked = false;  // the sweep that started this point holds out_dir's lock (run/resume --point)
+  ProgressObserver progress = {};  // progress as data (Python's callback or bar) instead of the stderr line
 };
 
 // Before a run writes into `out_dir`: an unfinished checkpointed run there is never discarded

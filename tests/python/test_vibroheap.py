@@ -1,0 +1,157 @@
+"""Requirement (issue 39): `import vibroheap` — the registry, studies, runs, results, analyses and
+fits from Python give the command line's numbers, arrays come without a copy, errors are classes by
+exit code, Ctrl-C stops a run as SIGINT does and leaves Python's own handler in place.
+
+Run by ctest (Python.Api) with PYTHONPATH=build/python; VIBROHEAP_SOURCE_DIR and VIBROHEAP_BINARY
+point at the checkout and the CLI."""
+
+import math
+import os
+import signal
+import subprocess
+import threading
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import vibroheap
+
+SOURCE = Path(os.environ.get("VIBROHEAP_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+BINARY = Path(os.environ.get("VIBROHEAP_BINARY", SOURCE / "build" / "vibroheap"))
+DEFAULT = SOURCE / "studies" / "continuum_relaxation" / "study.toml"
+SHORT = [0.0, 0.26, 0.5, 1.0]  # output times: the default study, shorter
+
+
+@pytest.fixture(scope="module")
+def default_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("default")
+    study = vibroheap.Study.load(DEFAULT).set("output_times", SHORT)
+    return study.run(out=out, plot=False, quiet=True, progress=None)
+
+
+def test_the_registry_lists_and_describes_plugins_as_describe_json_does():
+    laws = vibroheap.plugins("transport_law")
+    assert {"ndt", "roering1999", "ndt_shear_band"} <= set(laws)
+    ndt = vibroheap.describe("transport_law/ndt")
+    assert ndt == vibroheap.describe("transport_law", "ndt")
+    efficiency = next(p for p in ndt["parameters"] if p["name"] == "efficiency")
+    assert efficiency["default"] == 0.068 and efficiency["type"] == "real"
+    roering = next(p for p in vibroheap.describe("transport_law/roering1999")["parameters"] if p["name"] == "diffusivity")
+    assert roering["unit"] == "mm^2/s" and roering["si_factor"] == pytest.approx(1e-6)
+    with pytest.raises(vibroheap.StudyError, match="available: .*ndt"):
+        vibroheap.describe("transport_law/ndtt")
+    # The same descriptions as the CLI prints.
+    import json
+    cli = json.loads(subprocess.run([BINARY, "describe", "--json", "transport_law/ndt"], check=True, capture_output=True).stdout)
+    assert cli == ndt
+
+
+def test_a_study_from_a_dict_is_the_study_from_its_file():
+    with open(DEFAULT, "rb") as f:
+        as_dict = tomllib.load(f)
+    assert vibroheap.Study.from_dict(as_dict).validate() == vibroheap.Study.load(DEFAULT).validate()
+
+
+def test_set_takes_the_dotted_keys_of_set_and_refuses_as_it_does():
+    study = vibroheap.Study.load(DEFAULT).set("output_times", [0.0, 0.5]).set("excitation.amplitude", 0.05)
+    resolved = study.validate()
+    assert resolved["output_times"] == [0.0, 0.5]
+    assert resolved["excitation"]["amplitude"] == 0.05
+    with pytest.raises(vibroheap.StudyError) as error:
+        vibroheap.Study.load(DEFAULT).set("excitation.amplitud", 0.05).validate()
+    assert "amplitud" in str(error.value) and "did you mean 'amplitude'" in str(error.value)
+    assert error.value.exit_code == 2
+
+
+def test_validate_raises_one_error_listing_every_problem_with_its_location():
+    study = vibroheap.Study.from_dict({"type": "continuum_relaxation", "radius": -40.0, "cell_sise": 0.5}, name="mine.toml")
+    with pytest.raises(vibroheap.StudyError) as error:
+        study.validate()
+    text = str(error.value)
+    assert "mine.toml:2:10: radius = -40.0 violates radius > 0" in text
+    assert "mine.toml:3" in text and "cell_sise" in text and "did you mean 'cell_size'" in text
+
+
+def test_a_run_returns_its_file_and_arrays_keep_the_cpp_buffer(default_run):
+    t, r, h = default_run.profiles("h_ndt")
+    assert h.shape == (len(t), len(r)) and t[0] == 0.0 and t[-1] == pytest.approx(1.0)
+    assert math.isclose(h[0].max(), 10.0e-3, rel_tol=0.05)
+    # No copy: numpy's array views the vector the C++ reader filled, owned through its base.
+    assert not h.flags.owndata and type(h.base).__name__ == "PyCapsule"
+    assert "fits/h_ndt/ndt/efficiency" in default_run.summary().index
+    fit = default_run.fits()["h_ndt"]["ndt"]
+    c, sigma = fit["efficiency"]
+    assert 0.05 < c < 0.09 and sigma > 0
+    assert default_run.fit("h_ndt", "ndt").to_frame().loc["friction", "unit"] == "1"
+
+
+def test_analyze_on_arrays_is_vibroheap_analyze(default_run, tmp_path):
+    t, r, h = default_run.profiles("h_ndt")
+    ours = vibroheap.analyze(t, r, h, positions=[5.0, 15.0, 25.0, 35.0], slope_window=10.0, surface_velocity=False)
+    subprocess.run([BINARY, "analyze", default_run.path, "--group", "/profiles/h_ndt", "--out", tmp_path, "--no-plot", "--quiet",
+                    "--set", "positions=[5.0, 15.0, 25.0, 35.0]", "--set", "slope_window=10.0", "--set", "surface_velocity=false"],
+                   check=True)
+    cli = vibroheap.open(tmp_path).analysis("h")
+    for column in ("slope", "height", "flux", "mean_velocity", "position"):
+        np.testing.assert_array_equal(ours[column].to_numpy(), cli[column].to_numpy(), err_msg=column)
+    assert ours.attrs["units"]["flux"] == "m^2/s"
+    # The run's own analysis of the same profiles (its [analysis] table) is the same too.
+    np.testing.assert_array_equal(ours["flux"].to_numpy(), default_run.analysis("h_ndt")["flux"].to_numpy())
+
+
+def test_fit_of_a_table_is_the_runs_fit_to_the_last_digit(default_run):
+    v_vib = 0.04 * 2 * math.pi * 200  # mm/s: what the run's fit follows from its excitation
+    table = default_run.analysis("h_ndt")
+    ours = vibroheap.fit("ndt", table, fix_friction=False, missing="drop", vibration_velocity=v_vib)
+    theirs = default_run.fit("h_ndt", "ndt")
+    np.testing.assert_allclose(ours.value, theirs.value, rtol=1e-12)
+    np.testing.assert_allclose(ours.stddev, theirs.stddev, rtol=1e-9)
+    assert ours.statistics["aic"] == pytest.approx(theirs.statistics["aic"], rel=1e-9)
+    # The generic law fit of the same table with μ fixed is the ndt model with μ fixed.
+    fixed = vibroheap.fit("ndt", table, missing="drop", vibration_velocity=v_vib, friction=0.45)
+    generic = vibroheap.fit_law("ndt", table, free=["efficiency"], fix={"friction": 0.45}, missing="drop", vibration_velocity=v_vib)
+    assert generic["efficiency"][0] == pytest.approx(fixed["efficiency"][0], rel=1e-6)
+    assert generic.names == ["efficiency"]
+
+
+def test_errors_are_classes_by_exit_code(tmp_path):
+    with pytest.raises(vibroheap.FileError) as error:
+        vibroheap.open(tmp_path / "no_such_run.h5")
+    assert error.value.exit_code == 5
+    with pytest.raises(vibroheap.StudyError):
+        vibroheap.fit("ndt", {"slope": [0.1, 0.2]}, vibration_velocity=50.0)  # no mean_velocity column
+    with pytest.raises(vibroheap.StudyError):
+        vibroheap.analyze([0.0, 1.0], [0.0, 1e-3], [[1e-3, 1e-3]])  # h of the wrong shape
+
+
+def _long_study():
+    # The default heap on a fine grid for a long time: several seconds of work.
+    return vibroheap.Study.load(DEFAULT).set("cell_size", 0.1).set("output_times", [0.0, 50.0]).set("frame_interval", 0.01).set(
+        "rtol", 1e-9)
+
+
+def test_ctrl_c_stops_a_run_as_sigint_does_and_python_keeps_its_handler(tmp_path):
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt, match="interrupted by SIGINT"):  # vibroheap's, not Python's after the run
+        _long_study().run(out=tmp_path, plot=False, quiet=True, progress=None)
+    timer.join()
+    assert not list(tmp_path.glob("run.h5*")), "partial files are removed"
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    # The session goes on: the next run is not taken for interrupted.
+    vibroheap.Study.load(DEFAULT).set("output_times", [0.0, 0.1]).run(out=tmp_path / "next", plot=False, quiet=True, progress=None)
+
+
+def test_progress_reaches_a_callback_and_its_exception_stops_the_run(tmp_path):
+    reports = []
+    vibroheap.Study.load(DEFAULT).set("output_times", [0.0, 0.5]).run(out=tmp_path / "a", plot=False, progress=reports.append)
+    assert reports and reports[-1]["finished"] and reports[-1]["fraction"] == 1.0
+
+    def fail(report):
+        raise ValueError("stop here")
+
+    with pytest.raises(ValueError, match="stop here"):
+        _long_study().run(out=tmp_path / "b", plot=False, progress=fail)
+    assert not list((tmp_path / "b").glob("run.h5*"))
