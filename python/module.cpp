@@ -15,7 +15,10 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
+#include <optional>
+#include <span>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -26,6 +29,7 @@
 #include "vibroheap/analysis/data_table.hpp"
 #include "vibroheap/app/plugins.hpp"
 #include "vibroheap/config/study_file.hpp"
+#include "vibroheap/continuum/transport_law.hpp"
 #include "vibroheap/core/error.hpp"
 #include "vibroheap/core/progress.hpp"
 #include "vibroheap/core/version.hpp"
@@ -38,9 +42,11 @@ using namespace vibroheap;
 
 namespace {
 
-const Registry& registry() {
-  static const Registry r = make_registry();
-  return r;
+// Never destroyed: it holds the Python laws' functions, which must not be released after the
+// interpreter has finalised.
+Registry& registry() {
+  static Registry* const r = new Registry(make_registry());
+  return *r;
 }
 
 // A C++ vector handed to numpy without a copy: the array's base owns the vector.
@@ -83,10 +89,12 @@ class InterruptScope {
   struct sigaction saved_term_ {};
 };
 
-// A Python progress callback that raised: unwinds the run like an interruption, then re-raised.
-struct CallbackFailed : Error {
-  explicit CallbackFailed(py::error_already_set e)
-      : Error(ErrorCategory::kInterrupted, "the progress callback raised"), python(std::move(e)) {}
+// A Python function (a progress callback, a transport law) that raised: unwinds the run, which
+// removes its partial files, and is raised again as itself. Not a vibroheap::Error, so that no
+// solver or fit takes it for an infeasible trial step.
+struct CallbackFailed : std::exception {
+  explicit CallbackFailed(py::error_already_set e) : python(std::move(e)) {}
+  const char* what() const noexcept override { return python.what(); }
   py::error_already_set python;
 };
 
@@ -190,6 +198,237 @@ void translate(std::exception_ptr p) {
   }
 }
 
+// --- transport laws written in Python --------------------------------------------------------
+
+// A Python law's functions, released under the GIL whoever drops the last reference.
+struct PythonLawCode {
+  std::string name;
+  py::object velocity;          // V(S, v_vib, **p), vectorised over S
+  py::object slope_derivative;  // dV/dS(S, v_vib, **p), or None: central differences
+  py::object depth_factor;      // D(h, **p), or None: h (depth-weighted) or 1
+  bool depth_weighted = true;
+  ~PythonLawCode() {
+    py::gil_scoped_acquire gil;
+    for (py::object* o : {&velocity, &slope_derivative, &depth_factor}) o->release().dec_ref();
+  }
+};
+
+py::array_t<double> as_array(std::span<const double> v) { return py::array_t<double>(py::ssize_t(v.size()), v.data()); }
+
+// f(x, *args, **params) of a Python function into `out` (the same length as x), under the GIL.
+void call_python(const py::object& f, const std::string& law, const char* what, std::span<const double> x, py::tuple args,
+                 const py::dict& params, std::span<double> out) {
+  try {
+    py::tuple all(args.size() + 1);
+    all[0] = as_array(x);
+    for (std::size_t k = 0; k < args.size(); ++k) all[k + 1] = args[k];
+    const auto y = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(f(*all, **params));
+    if (!y || std::size_t(y.size()) != x.size())
+      throw Error(ErrorCategory::kRuntime, "transport law '" + law + "': its " + what + " returned " +
+                                               (y ? std::to_string(y.size()) + " values" : std::string("no array of numbers")) + " for " +
+                                               std::to_string(x.size()) + " inputs; return one number per input (numpy arithmetic does)");
+    std::copy(y.data(), y.data() + y.size(), out.begin());
+  } catch (py::error_already_set& e) {
+    throw CallbackFailed(std::move(e));
+  }
+}
+
+// The law with its parameters (SI, as keyword arguments): q = D(h)·V(S), continued linearly
+// above S* = (1 − δ)S_c as every built-in law is. Derivatives: the user's dV/dS, or central
+// differences (step 1e-6·max(S, 1e-3), one-sided below it) evaluated in the same call as V;
+// dD/dh likewise. No parameter list: fits through it difference the law numerically.
+class PythonLaw final : public TransportModel {
+ public:
+  PythonLaw(std::shared_ptr<const PythonLawCode> code, py::dict params, double critical, double margin)
+      : code_(std::move(code)), params_(std::move(params)), critical_(critical), margin_(margin) {}
+  ~PythonLaw() override {
+    py::gil_scoped_acquire gil;
+    params_.release().dec_ref();  // the dict goes under the GIL; the member is left empty
+  }
+
+  FaceStats fluxes(std::span<const double> left, std::span<const double> right, double spacing, double v_vib, std::span<double> q,
+                   std::span<double> dq_dleft, std::span<double> dq_dright) const override {
+    const std::size_t n = q.size();
+    FaceStats stats;
+    slope_.resize(n);
+    mean_.resize(n);
+    for (std::size_t f = 0; f < n; ++f) {
+      slope_[f] = std::abs(right[f] - left[f]) / spacing;
+      mean_[f] = std::max(0.5 * (left[f] + right[f]), 0.0);
+    }
+    const bool derivatives = !dq_dleft.empty();
+    v_.resize(n);
+    dv_.resize(n);
+    d_.resize(n);
+    dd_.resize(n);
+    {
+      py::gil_scoped_acquire gil;
+      // Slopes beyond S* take the continuation: the law is evaluated at min(S, S*).
+      clipped_.resize(n);
+      const double s_star = std::isfinite(critical_) ? (1 - margin_) * critical_ : INFINITY;
+      for (std::size_t f = 0; f < n; ++f) clipped_[f] = std::min(slope_[f], s_star);
+      velocities(clipped_, v_vib, v_, dv_, derivatives || std::isfinite(critical_));
+      depths(mean_, d_, dd_, derivatives);
+      for (std::size_t f = 0; f < n; ++f)
+        if (slope_[f] > s_star) {
+          v_[f] += dv_[f] * (slope_[f] - s_star);
+          ++stats.continued_faces;
+        }
+    }
+    for (std::size_t f = 0; f < n; ++f) {
+      const double g = right[f] - left[f], sign = g > 0 ? 1.0 : (g < 0 ? -1.0 : 0.0);
+      if (std::isfinite(critical_)) stats.max_slope_ratio = std::max(stats.max_slope_ratio, slope_[f] / critical_);
+      q[f] = -d_[f] * v_[f] * sign;
+      if (derivatives) {
+        const double diffusive = d_[f] * dv_[f] / spacing;
+        const double dd = mean_[f] > 0 ? 0.5 * dd_[f] : 0.0;  // ∂h_f/∂left = ∂h_f/∂right = 1/2
+        dq_dleft[f] = -dd * v_[f] * sign + diffusive;
+        dq_dright[f] = -dd * v_[f] * sign - diffusive;
+      }
+    }
+    return stats;
+  }
+  double flux(double h, double slope, double v_vib) const override { return depth_of(std::max(h, 0.0)) * velocity(slope, v_vib); }
+  // V(S) with the continuation above S*, as fluxes() takes it.
+  double velocity(double slope, double v_vib) const override {
+    py::gil_scoped_acquire gil;
+    std::vector<double> v(1), d(1);
+    const double s_star = std::isfinite(critical_) ? (1 - margin_) * critical_ : INFINITY;
+    const double at = std::min(slope, s_star);
+    velocities({&at, 1}, v_vib, v, d, slope > s_star);
+    return slope > s_star ? v[0] + d[0] * (slope - s_star) : v[0];
+  }
+  double critical_slope() const override { return critical_; }
+  bool depth_weighted() const override { return code_->depth_weighted || !code_->depth_factor.is_none(); }
+  void point_fluxes(std::span<const double> h, std::span<const double> slope, double v_vib, std::span<double> q) const override {
+    py::gil_scoped_acquire gil;
+    std::vector<double> v(q.size()), dv(q.size()), d(q.size()), dd(q.size()), depth(h.begin(), h.end());
+    for (double& x : depth) x = std::max(x, 0.0);
+    velocities(slope, v_vib, v, dv, false);
+    depths(depth, d, dd, false);
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] = d[i] * v[i];
+  }
+
+ private:
+  double depth_of(double h) const {
+    py::gil_scoped_acquire gil;
+    std::vector<double> d(1), dd(1);
+    depths({&h, 1}, d, dd, false);
+    return d[0];
+  }
+  // V and (where asked) dV/dS at slopes s; the caller holds the GIL.
+  void velocities(std::span<const double> s, double v_vib, std::span<double> v, std::span<double> dv, bool derivative) const {
+    const std::size_t n = s.size();
+    if (!derivative) {
+      call_python(code_->velocity, code_->name, "velocity", s, py::make_tuple(v_vib), params_, v);
+      return;
+    }
+    if (!code_->slope_derivative.is_none()) {
+      call_python(code_->velocity, code_->name, "velocity", s, py::make_tuple(v_vib), params_, v);
+      call_python(code_->slope_derivative, code_->name, "slope derivative", s, py::make_tuple(v_vib), params_, dv);
+      return;
+    }
+    // One call for S, S + ε and S − ε (or S itself where S < ε: a one-sided difference).
+    std::vector<double> x(3 * n), y(3 * n), eps(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      eps[i] = 1e-6 * std::max(s[i], 1e-3);
+      x[i] = s[i];
+      x[n + i] = s[i] + eps[i];
+      x[2 * n + i] = s[i] >= eps[i] ? s[i] - eps[i] : s[i];
+    }
+    call_python(code_->velocity, code_->name, "velocity", x, py::make_tuple(v_vib), params_, y);
+    for (std::size_t i = 0; i < n; ++i) {
+      v[i] = y[i];
+      dv[i] = (y[n + i] - y[2 * n + i]) / (x[n + i] - x[2 * n + i]);
+    }
+  }
+  void depths(std::span<const double> h, std::span<double> d, std::span<double> dd, bool derivative) const {
+    const std::size_t n = h.size();
+    if (code_->depth_factor.is_none()) {
+      for (std::size_t i = 0; i < n; ++i) {
+        d[i] = code_->depth_weighted ? h[i] : 1.0;
+        dd[i] = code_->depth_weighted ? 1.0 : 0.0;
+      }
+      return;
+    }
+    if (!derivative) {
+      call_python(code_->depth_factor, code_->name, "depth factor", h, py::tuple(), params_, d);
+      return;
+    }
+    std::vector<double> x(3 * n), y(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double eps = 1e-6 * std::max(h[i], 1e-6);
+      x[i] = h[i];
+      x[n + i] = h[i] + eps;
+      x[2 * n + i] = h[i] >= eps ? h[i] - eps : h[i];
+    }
+    call_python(code_->depth_factor, code_->name, "depth factor", x, py::tuple(), params_, y);
+    for (std::size_t i = 0; i < n; ++i) {
+      d[i] = y[i];
+      dd[i] = (y[n + i] - y[2 * n + i]) / (x[n + i] - x[2 * n + i]);
+    }
+  }
+
+  std::shared_ptr<const PythonLawCode> code_;
+  py::dict params_;
+  double critical_, margin_;
+  mutable std::vector<double> slope_, mean_, clipped_, v_, dv_, d_, dd_;  // one evaluation's scratch (the solver is one thread)
+};
+
+struct PythonParameter {
+  std::string name, unit, doc;
+  double default_value;
+  std::optional<double> greater_than, at_least, less_than;
+};
+
+void register_python_law(const std::string& name, const std::string& summary, const std::string& doc, const std::string& source,
+                         const std::vector<PythonParameter>& parameters, bool depth_weighted, py::object velocity,
+                         py::object slope_derivative, py::object depth_factor, py::object critical_slope) {
+  const PluginInfo* existing = registry().find(PluginKind::kTransportLaw, name);
+  if (existing && existing->source_file.rfind("python:", 0) != 0)
+    throw Error(ErrorCategory::kUsage, "transport law '" + name + "' is built in (" + existing->source_file +
+                                           "); give the Python law another name");
+  Schema s;
+  for (const PythonParameter& p : parameters) {
+    ParameterSpec& spec = s.real(p.name, p.unit.empty() ? "1" : p.unit, p.doc).defaults(p.default_value);
+    if (p.greater_than) spec.greater_than(*p.greater_than);
+    if (p.at_least) spec.at_least(*p.at_least);
+    if (p.less_than) spec.less_than(*p.less_than);
+  }
+  const bool singular = !critical_slope.is_none();
+  if (singular) add_singular_margin(s);
+  auto code = std::make_shared<PythonLawCode>();
+  code->name = name;
+  code->velocity = std::move(velocity);
+  code->slope_derivative = std::move(slope_derivative);
+  code->depth_factor = std::move(depth_factor);
+  code->depth_weighted = depth_weighted;
+  auto critical = std::make_shared<PythonLawCode>();  // holds the critical-slope function under the same GIL rule
+  critical->velocity = std::move(critical_slope);
+  std::vector<std::string> names;
+  for (const PythonParameter& p : parameters) names.push_back(p.name);
+  if (existing) registry().remove(PluginKind::kTransportLaw, name);
+  registry().add<TransportModel>(
+      PluginInfo{.name = name, .summary = summary, .doc = doc, .source_file = "python:" + source, .parameters = std::move(s)},
+      Factory<TransportModel>([code, critical, names, singular](const ParameterSet& p, const PluginContext&) -> std::unique_ptr<TransportModel> {
+        py::gil_scoped_acquire gil;
+        py::dict params;
+        for (const std::string& n : names) params[py::str(n)] = p.si(n);
+        double s_c = INFINITY;
+        if (singular) {
+          try {
+            s_c = py::cast<double>(critical->velocity(**params));
+          } catch (py::error_already_set& e) {
+            throw CallbackFailed(std::move(e));
+          }
+          if (!(s_c > 0))
+            throw Error(ErrorCategory::kPhysics, "transport law '" + code->name + "': its critical slope is " + std::to_string(s_c) +
+                                                     " for these parameters; it must be > 0");
+        }
+        return std::make_unique<PythonLaw>(code, std::move(params), s_c, singular ? p.real("singular_margin") : 0.0);
+      }));
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_vibroheap, m) {
@@ -198,6 +437,14 @@ PYBIND11_MODULE(_vibroheap, m) {
   py::register_exception_translator(translate);
 
   m.def("plugins_json", [] { return plugins_json(registry()).dump(); }, "every plugin's description, as `describe --json` prints it");
+
+  py::class_<PythonParameter>(m, "LawParameter")
+      .def(py::init<std::string, std::string, std::string, double, std::optional<double>, std::optional<double>, std::optional<double>>(),
+           py::arg("name"), py::arg("unit"), py::arg("doc"), py::arg("default"), py::arg("greater_than") = py::none(),
+           py::arg("at_least") = py::none(), py::arg("less_than") = py::none());
+  m.def("register_transport_law", &register_python_law, py::arg("name"), py::arg("summary"), py::arg("doc"), py::arg("source"),
+        py::arg("parameters"), py::arg("depth_weighted"), py::arg("velocity"), py::arg("slope_derivative"), py::arg("depth_factor"),
+        py::arg("critical_slope"));
 
   py::class_<StudyFile>(m, "StudyFile")
       .def_static("load", [](const std::filesystem::path& path) { return load_study_file(path); }, py::arg("path"))

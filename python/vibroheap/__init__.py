@@ -26,7 +26,7 @@ from .errors import Error, FileError, PhysicsError, RunError, StudyError
 
 __version__ = _core.version
 __all__ = ["Error", "StudyError", "PhysicsError", "RunError", "FileError", "plugins", "describe", "Study", "Run", "Fit",
-           "open", "analyze", "fit", "fit_law"]
+           "open", "analyze", "fit", "fit_law", "transport_law"]
 
 _DESCRIPTIONS = None
 
@@ -63,6 +63,56 @@ def describe(kind, name=None):
             return p
     names = plugins(kind)
     raise StudyError(f"unknown {kind} '{name}'; available: {', '.join(names)}")
+
+
+# --- transport laws written in Python -------------------------------------------------------
+
+
+def transport_law(name, parameters, *, depth_weighted=True, depth_factor=None, critical_slope=None, slope_derivative=None,
+                  summary=None, doc=None):
+    """Registers the decorated function as the transport law ``name``: the continuum solver and the
+    fits use it like a built-in law (``[[laws]] type = name``, ``fit_law(name, ...)``).
+
+        @vibroheap.transport_law("my_ndt", {"efficiency": {"default": 0.068, "doc": "c", "greater_than": 0},
+                                            "friction": {"default": 0.45, "doc": "μ", "greater_than": 0}},
+                                 critical_slope="friction")
+        def my_ndt(S, v_vib, efficiency, friction):      # V(S): numpy arrays in, numpy arrays out, SI
+            return efficiency * v_vib / friction**2 * S / (1 - (S / friction)**2)
+
+    The flux is q = D(h)·V(S): ``depth_weighted`` (D = h, the NDT family's v̄) or not (D = 1, q
+    itself), or ``depth_factor(h, **parameters)``. ``parameters``: name → ``{"default", "unit"
+    (a vibroheap unit, "1" if left out), "doc", "greater_than" | "at_least", "less_than"}``; the
+    function gets them in SI as keyword arguments. ``critical_slope``: where V diverges (a
+    parameter's name or a function of the parameters), above (1 − singular_margin) of which the law
+    is continued linearly as every built-in law is; None for a law that never diverges.
+    ``slope_derivative(S, v_vib, **parameters)``: dV/dS, if known; otherwise central differences
+    (step 1e-6·max(S, 10⁻³), one-sided at S below it), computed in the same call as V. Registering a
+    name again replaces the Python law (a notebook cell run twice); a built-in name is refused."""
+
+    def register(velocity):
+        specs = []
+        for pname, spec in parameters.items():
+            if not isinstance(spec, dict):
+                spec = {"default": spec}
+            if "default" not in spec:
+                raise StudyError(f"transport law '{name}': parameter '{pname}' needs a default")
+            specs.append(_core.LawParameter(pname, spec.get("unit", "1"), spec.get("doc", ""), float(spec["default"]),
+                                            spec.get("greater_than"), spec.get("at_least"), spec.get("less_than")))
+        critical = critical_slope
+        if isinstance(critical, str):
+            if critical not in parameters:
+                raise StudyError(f"transport law '{name}': critical_slope '{critical}' is none of its parameters "
+                                 f"({', '.join(parameters)})")
+            critical = (lambda key: lambda **p: p[key])(critical)
+        source = f"{getattr(velocity, '__module__', '?')}.{getattr(velocity, '__qualname__', name)}"
+        text = (velocity.__doc__ or "").strip()
+        _core.register_transport_law(name, summary or text.split("\n")[0] or f"transport law {name} (Python)", doc or text or name, source,
+                                     specs, depth_weighted, velocity, slope_derivative, depth_factor, critical)
+        global _DESCRIPTIONS
+        _DESCRIPTIONS = None  # describe() sees the new law
+        return velocity
+
+    return register
 
 
 # --- progress ---------------------------------------------------------------------------------

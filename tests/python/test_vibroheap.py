@@ -155,3 +155,71 @@ def test_progress_reaches_a_callback_and_its_exception_stops_the_run(tmp_path):
     with pytest.raises(ValueError, match="stop here"):
         _long_study().run(out=tmp_path / "b", plot=False, progress=fail)
     assert not list((tmp_path / "b").glob("run.h5*"))
+
+
+# --- transport laws written in Python ----------------------------------------------------------
+
+NDT_PARAMETERS = {"efficiency": {"default": 0.068, "doc": "c", "greater_than": 0},
+                  "friction": {"default": 0.45, "doc": "μ", "greater_than": 0}}
+
+
+def ndt_velocity(S, v_vib, efficiency, friction):
+    """NDT (3.8) written in Python: v̄ = (c v_vib/μ²) S/(1 − (S/μ)²)"""
+    return efficiency * v_vib / friction**2 * S / (1 - (S / friction)**2)
+
+
+def ndt_slope_derivative(S, v_vib, efficiency, friction):
+    x = (S / friction)**2
+    return efficiency * v_vib / friction**2 * (1 + x) / (1 - x)**2
+
+
+vibroheap.transport_law("python_ndt", NDT_PARAMETERS, critical_slope="friction")(ndt_velocity)
+vibroheap.transport_law("python_ndt_exact", NDT_PARAMETERS, critical_slope="friction", slope_derivative=ndt_slope_derivative)(ndt_velocity)
+
+FITS = [{"type": "law", "analyses": "LAW", "free": ["efficiency", "friction"], "data": "mean_velocity", "missing": "drop",
+         "law": {"type": "LAW"}},
+        {"type": "law", "analyses": "LAW", "free": ["efficiency", "friction"], "data": "profiles",
+         "law": {"type": "LAW", "efficiency": 0.06, "friction": 0.5}}]
+
+
+def _run_law(law, out, relaxation=True):
+    fits = [dict(f, analyses=law, law=dict(f["law"], type=law)) for f in (FITS if relaxation else FITS[:1])]
+    # The default heap on a 1 mm grid to 0.5 s: the relaxation fit through a Python law differences
+    # 1 + 2N solver runs an iteration, each calling Python at every evaluation of the law.
+    study = (vibroheap.Study.load(DEFAULT).set("cell_size", 1.0).set("output_times", [0.0, 0.5]).set("frame_interval", 0.05)
+             .set("laws", [{"type": law}]).set("fits", fits))
+    return study.run(out=out, plot=False, quiet=True, progress=None)
+
+
+def test_a_law_written_in_python_runs_and_fits_as_the_builtin_law(tmp_path):
+    builtin = _run_law("ndt", tmp_path / "builtin")
+    h_builtin = builtin.profiles("h").h
+    for law in ("python_ndt", "python_ndt_exact"):  # dV/dS by central differences, and given
+        relaxation = law == "python_ndt"  # differenced through the solver: 1 + 2N runs calling Python, once is enough
+        run = _run_law(law, tmp_path / law, relaxation)
+        h = run.profiles("h").h
+        assert np.max(np.abs(h - h_builtin)) <= 1e-10 * np.max(h_builtin), law
+        for form in ["law_" + law] + (["law_" + law + "_1"] if relaxation else []):  # the curve, then the relaxation
+            ours = run.fit(f"h_{law}", form)
+            theirs = builtin.fit("h_ndt", form.replace(law, "ndt"))
+            assert np.all(np.abs(ours.value - theirs.value) <= theirs.stddev / 100), (law, form, ours.value, theirs.value)
+    assert vibroheap.describe("transport_law/python_ndt")["summary"].startswith("NDT (3.8) written in Python")
+
+
+def test_a_python_law_that_raises_stops_the_run_with_its_exception(tmp_path):
+    @vibroheap.transport_law("python_broken", {"k": {"default": 1.0, "unit": "mm^2/s"}}, depth_weighted=False)
+    def broken(S, v_vib, k):
+        raise ZeroDivisionError("the law's own bug")
+
+    with pytest.raises(ZeroDivisionError, match="the law's own bug"):
+        vibroheap.Study.load(DEFAULT).set("laws", [{"type": "python_broken"}]).run(out=tmp_path, plot=False, quiet=True)
+    assert not list(tmp_path.glob("run.h5*"))
+
+    @vibroheap.transport_law("python_broken", {"k": {"default": 1.0, "unit": "mm^2/s"}}, depth_weighted=False)  # replaced
+    def scalar(S, v_vib, k):
+        return 1.0
+
+    with pytest.raises(vibroheap.RunError, match="returned 1 values for"):
+        vibroheap.Study.load(DEFAULT).set("laws", [{"type": "python_broken"}]).run(out=tmp_path, plot=False, quiet=True)
+    with pytest.raises(vibroheap.StudyError, match="built in"):
+        vibroheap.transport_law("ndt", NDT_PARAMETERS)(ndt_velocity)

@@ -74,6 +74,9 @@ class Registry {
   }
 
   const PluginInfo* find(PluginKind kind, const std::string& name) const;
+  // Takes a plugin out again (a transport law defined in Python and defined anew when its notebook
+  // cell runs again); false when there was none.
+  bool remove(PluginKind kind, const std::string& name) { return plugins_[kind].erase(name) > 0; }
   std::vector<const PluginInfo*> list(PluginKind kind) const;  // sorted by name
   std::vector<std::string> names(PluginKind kind) const;
 
