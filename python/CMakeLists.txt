@@ -6,6 +6,9 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 # NO_EXTRAS: no link-time optimisation (its serial LTRANS warning would fail a -Werror build).
 pybind11_add_module(_vibroheap NO_EXTRAS module.cpp)
 target_link_libraries(_vibroheap PRIVATE vibroheap_plugins)
+# A sweep's points run as `vibroheap` processes: this build's CLI unless $VIBROHEAP_BINARY says otherwise.
+target_compile_definitions(_vibroheap PRIVATE VIBROHEAP_CLI_PATH="$<TARGET_FILE:vibroheap>")
+add_dependencies(_vibroheap vibroheap)
 set(vibroheap_python_dir ${CMAKE_BINARY_DIR}/python/vibroheap)
 set_target_properties(_vibroheap PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${vibroheap_python_dir})
 

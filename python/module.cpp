@@ -33,6 +33,8 @@
 #include "vibroheap/core/error.hpp"
 #include "vibroheap/core/progress.hpp"
 #include "vibroheap/core/version.hpp"
+#include "vibroheap/ensemble/runner.hpp"
+#include "vibroheap/ensemble/sweep.hpp"
 #include "vibroheap/fitting/fitting_model.hpp"
 #include "vibroheap/io/output_file.hpp"
 #include "vibroheap/study/study.hpp"
@@ -375,6 +377,22 @@ class PythonLaw final : public TransportModel {
   mutable std::vector<double> slope_, mean_, clipped_, v_, dv_, d_, dd_;  // one evaluation's scratch (the solver is one thread)
 };
 
+// The Python laws a resolved study uses (plugins registered from Python), by key path.
+void python_plugins(const ParameterSet& p, std::vector<std::string>& out) {
+  if (const PluginInfo* info = registry().find(p.kind(), p.type()); info && info->source_file.rfind("python:", 0) == 0)
+    out.push_back((p.path().empty() ? "" : p.path() + " = ") + "\"" + p.type() + "\"");
+  for (const auto& [name, child] : p.children()) python_plugins(child, out);
+  for (const auto& [name, children] : p.lists())
+    for (const ParameterSet& child : children) python_plugins(child, out);
+}
+
+// The `vibroheap` executable that runs a sweep's points: $VIBROHEAP_BINARY, else the one built
+// beside this module.
+std::filesystem::path cli_executable() {
+  if (const char* env = std::getenv("VIBROHEAP_BINARY"); env && *env) return env;
+  return VIBROHEAP_CLI_PATH;
+}
+
 struct PythonParameter {
   std::string name, unit, doc;
   double default_value;
@@ -476,7 +494,47 @@ PYBIND11_MODULE(_vibroheap, m) {
             return result.data_file;
           },
           py::arg("out"), py::arg("threads") = 0, py::arg("quiet") = false, py::arg("plot") = true, py::arg("overwrite") = false,
-          py::arg("progress") = py::none());
+          py::arg("progress") = py::none())
+      .def(
+          "sweep",
+          [](StudyFile f, const std::filesystem::path& out, const std::vector<std::string>& sweeps, int jobs, int threads, bool quiet,
+             bool plot, bool overwrite) {
+            const EnsembleSpec spec = take_ensemble(f, sweeps);
+            if (!spec.sweeps())
+              throw Error(ErrorCategory::kUsage, "sweep: the study has no [sweep] table and no values were given\n  example: "
+                                                 "study.sweep(out, {\"seed\": [1, 2, 3]})");
+            std::vector<std::string> python;
+            python_plugins(resolve_study(f, registry()), python);
+            if (!python.empty())
+              throw Error(ErrorCategory::kUsage, "sweep: its points run as `vibroheap` processes, where the laws defined in Python (" +
+                                                     join(python) + ") do not exist; run the points in a loop of Study.run, or port the "
+                                                     "law to C++ (docs/writing-plugins.md)");
+            SweepOptions options;
+            options.out_dir = out;
+            options.study_path = f.path;
+            options.overrides = f.overrides;
+            options.sweeps = sweeps;
+            options.jobs = jobs;
+            options.threads = threads;
+            options.quiet = quiet;
+            options.plot = plot;
+            options.overwrite = overwrite;
+            options.executable = cli_executable();
+            const InterruptScope interrupts;
+            py::gil_scoped_release release;
+            return run_sweep(f, spec, options, registry());
+          },
+          py::arg("out"), py::arg("sweeps"), py::arg("jobs") = 0, py::arg("threads") = 0, py::arg("quiet") = false, py::arg("plot") = true,
+          py::arg("overwrite") = false, "runs the sweep (as `vibroheap run --sweep`); returns its exit code");
+
+  m.def(
+      "collect",
+      [](const std::filesystem::path& dir, bool quiet, bool plot) {
+        const InterruptScope interrupts;
+        py::gil_scoped_release release;
+        return collect_ensemble(dir, registry(), quiet, plot);
+      },
+      py::arg("dir"), py::arg("quiet") = false, py::arg("plot") = true, "`vibroheap collect DIR`: the files written");
 
   py::class_<InputFile>(m, "InputFile")
       .def(py::init<const std::filesystem::path&>(), py::arg("path"))

@@ -26,7 +26,7 @@ from .errors import Error, FileError, PhysicsError, RunError, StudyError
 
 __version__ = _core.version
 __all__ = ["Error", "StudyError", "PhysicsError", "RunError", "FileError", "plugins", "describe", "Study", "Run", "Fit",
-           "open", "analyze", "fit", "fit_law", "transport_law"]
+           "open", "analyze", "fit", "fit_law", "transport_law", "Ensemble", "collect"]
 
 _DESCRIPTIONS = None
 
@@ -227,8 +227,80 @@ class Study:
         path = self._core.run(_os.fspath(out), threads, quiet, plot, overwrite, _progress_callback(progress))
         return Run(path)
 
+    def sweep(self, out, values=None, jobs=0, threads=0, plot=True, quiet=False, overwrite=False):
+        """Runs the study over a sweep into directory ``out``, as ``vibroheap run --sweep``: the
+        study's own ``[sweep]`` table and/or ``values``, ``{key: [v1, v2, ...]}`` (dotted keys, one
+        axis each: ``{"seed": [1, 2, 3], "excitation.amplitude": [0.03, 0.04]}``). Each point is its
+        own ``vibroheap`` process in ``out/points/<name>/``, ``jobs`` at a time (0: one per core);
+        run again, it skips finished points and resumes interrupted DEM points. Returns the
+        collected ensemble; raises RunError if a point failed (the others are kept)."""
+        sweeps = [f"{k}={','.join(_toml.value(v) for v in vs)}" for k, vs in (values or {}).items()]
+        code = self._core.sweep(_os.fspath(out), sweeps, jobs, threads, quiet, plot, overwrite)
+        if code != 0:
+            raise RunError(f"sweep {out}: not every point finished (exit {code}); each point's log is out/points/<name>/log.txt, "
+                           "and running the same sweep again retries the unfinished points")
+        return Ensemble(out)
+
     def __repr__(self):
         return f"<vibroheap.Study {self.path!r}>"
+
+
+class Ensemble:
+    """A sweep's directory: the results table (one row per point), its points' run files, and the
+    ensemble fits."""
+
+    def __init__(self, path):
+        self.path = _Path(path)
+
+    def table(self):
+        """ensemble.csv as a DataFrame: a row per point, a column per swept key (``excitation.amplitude``),
+        result (``fits/h/ndt/efficiency``, its ``_sigma``) and status; units in ``.attrs["units"]``."""
+        import pandas as pd
+
+        csv = self.path / "ensemble.csv"
+        if not csv.exists():
+            raise FileError(f"{csv} does not exist: collect the sweep first (vibroheap.collect or `vibroheap collect`)")
+        units = {}
+        with csv.open() as f:
+            for line in f:
+                if not line.startswith("#"):
+                    break
+                if line.startswith("# units:"):
+                    for item in line[len("# units:"):].split(","):
+                        if "=" in item:
+                            k, v = item.strip().split("=", 1)
+                            units[k] = v
+        frame = pd.read_csv(csv, comment="#")
+        frame.attrs["units"] = units
+        return frame
+
+    @property
+    def points(self):
+        """The points' directories (``points/<index>-<key=value,...>``)."""
+        return sorted(p for p in (self.path / "points").iterdir() if p.is_dir()) if (self.path / "points").exists() else []
+
+    def run(self, point):
+        """A point's run file, by its directory name or index."""
+        if isinstance(point, int):
+            matches = [p for p in self.points if p.name.split("-", 1)[0].isdigit() and int(p.name.split("-", 1)[0]) == point]
+            if not matches:
+                raise StudyError(f"{self.path} has no point {point}")
+            point = matches[0].name
+        return open(self.path / "points" / point)
+
+    def fits(self):
+        """The ensemble fits of ensemble.h5 (``{label: {model: Fit}}``)."""
+        return Run(self.path / "ensemble.h5").fits()
+
+    def __repr__(self):
+        return f"<vibroheap.Ensemble {str(self.path)!r}>"
+
+
+def collect(path, plot=True, quiet=False):
+    """``vibroheap collect DIR``: the results table, ensemble fits and figures from the points that
+    finished; returns the Ensemble."""
+    _core.collect(_os.fspath(path), quiet, plot)
+    return Ensemble(path)
 
 
 # --- results ----------------------------------------------------------------------------------

@@ -223,3 +223,28 @@ def test_a_python_law_that_raises_stops_the_run_with_its_exception(tmp_path):
         vibroheap.Study.load(DEFAULT).set("laws", [{"type": "python_broken"}]).run(out=tmp_path, plot=False, quiet=True)
     with pytest.raises(vibroheap.StudyError, match="built in"):
         vibroheap.transport_law("ndt", NDT_PARAMETERS)(ndt_velocity)
+
+
+# --- sweeps ------------------------------------------------------------------------------------
+
+
+def test_a_sweep_from_python_runs_resumes_and_returns_the_ensemble_table(tmp_path):
+    study = vibroheap.Study.load(DEFAULT).set("output_times", [0.0, 0.5, 1.0])
+    amplitudes = [0.03, 0.04, 0.05]
+    ensemble = study.sweep(tmp_path, {"excitation.amplitude": amplitudes}, jobs=2, plot=False, quiet=True)
+    table = ensemble.table()
+    assert list(table["excitation.amplitude"]) == amplitudes and table.attrs["units"]["excitation.amplitude"] == "mm"
+    efficiency = table["fits/h_ndt/ndt/efficiency"].to_numpy()
+    assert np.all(np.isfinite(efficiency)) and np.all(table["fits/h_ndt/ndt/efficiency_sigma"] > 0)
+    # The points' run files are the ones the table came from (each fit its v_vib from its amplitude).
+    assert ensemble.run(1).fit("h_ndt", "ndt")["efficiency"][0] == pytest.approx(efficiency[1], rel=1e-6)
+    # Run again: every point is finished, none runs again.
+    stamps = [(p / "run.h5").stat().st_mtime_ns for p in ensemble.points]
+    study.sweep(tmp_path, {"excitation.amplitude": amplitudes}, jobs=2, plot=False, quiet=True)
+    assert stamps == [(p / "run.h5").stat().st_mtime_ns for p in ensemble.points]
+
+
+def test_a_sweep_of_a_python_law_is_refused_with_what_to_do_instead(tmp_path):
+    study = vibroheap.Study.load(DEFAULT).set("laws", [{"type": "python_ndt"}])
+    with pytest.raises(vibroheap.StudyError, match="laws defined in Python .*python_ndt.* do not exist"):
+        study.sweep(tmp_path, {"seed": [1, 2]}, plot=False, quiet=True)

@@ -262,7 +262,7 @@ struct Running {
   std::vector<std::string> command;
 };
 
-pid_t spawn(const std::vector<std::string>& command, const std::filesystem::path& log) {
+pid_t spawn(const std::vector<std::string>& command, const std::filesystem::path& log, const std::filesystem::path& executable) {
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw Error(ErrorCategory::kRuntime, std::string("cannot start a sweep point: fork: ") + std::strerror(errno));
@@ -281,8 +281,8 @@ pid_t spawn(const std::vector<std::string>& command, const std::filesystem::path
     for (const auto& a : command) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     // The running image, even if its file was replaced since (a rebuild during the sweep): every
-    // point runs the same code as the sweep that started it.
-    execv("/proc/self/exe", argv.data());
+    // point runs the same code as the sweep that started it. From Python, the CLI named.
+    execv(executable.empty() ? "/proc/self/exe" : executable.c_str(), argv.data());
     std::fprintf(stderr, "cannot run %s: %s\n", argv[0], std::strerror(errno));
     _exit(127);
   }
@@ -327,7 +327,7 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
   };
   auto point_dir = [&](const SweepPoint& p) { return options.out_dir / "points" / p.name; };
 
-  const std::string exe = own_executable().string();
+  const std::string exe = options.executable.empty() ? own_executable().string() : options.executable.string();
   std::vector<std::size_t> waiting;
   std::size_t done = 0, failed = 0, skipped = 0;
   std::vector<std::string> stale;
@@ -457,7 +457,7 @@ int run_sweep(const StudyFile& base, const EnsembleSpec& spec, const SweepOption
       }
       command.insert(command.end(), {"--threads", std::to_string(threads), "--quiet"});
       if (!options.plot) command.push_back("--no-plot");
-      running.push_back({spawn(command, dir / "log.txt"), p.index, Clock::now(), command});
+      running.push_back({spawn(command, dir / "log.txt", options.executable), p.index, Clock::now(), command});
       close(lock);  // the child holds the lock from here
     }
     waiting.insert(waiting.end(), busy.begin(), busy.end());

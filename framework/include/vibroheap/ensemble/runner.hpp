@@ -26,6 +26,8 @@ struct SweepOptions {
   int threads = 0;                      // most threads per point; 0: the cores divided by the jobs
   bool quiet = false, plot = true, overwrite = false;
   EngineOptions engine;                 // --engine, --np, --launcher: every point runs on it
+  std::filesystem::path executable;     // the `vibroheap` that runs the points (empty: this process's own image;
+                                        // Python's sweeps name the CLI)
 };
 
 // The fingerprint of a point's resolved parameters (ParameterSet::to_json) and engine: a point's
