@@ -64,3 +64,8 @@ endforeach()
 add_test(NAME Python.Api COMMAND ${VIBROHEAP_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
 set_tests_properties(Python.Api PROPERTIES TIMEOUT 300
                      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VIBROHEAP_SOURCE_DIR=${CMAKE_SOURCE_DIR};VIBROHEAP_BINARY=$<TARGET_FILE:vibroheap>")
+# The notebook tutorial, executed from top to bottom (Debian's nbclient and ipykernel); it is kept stripped.
+add_test(NAME Python.Tutorial COMMAND ${VIBROHEAP_PYTHON} ${CMAKE_SOURCE_DIR}/tests/python/run_notebook.py
+                                      ${CMAKE_SOURCE_DIR}/docs/examples/tutorial.ipynb)
+set_tests_properties(Python.Tutorial PROPERTIES TIMEOUT 600
+                     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VIBROHEAP_SOURCE_DIR=${CMAKE_SOURCE_DIR};VIBROHEAP_BINARY=$<TARGET_FILE:vibroheap>")
