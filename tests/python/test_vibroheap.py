@@ -248,3 +248,40 @@ def test_a_sweep_of_a_python_law_is_refused_with_what_to_do_instead(tmp_path):
     study = vibroheap.Study.load(DEFAULT).set("laws", [{"type": "python_ndt"}])
     with pytest.raises(vibroheap.StudyError, match="laws defined in Python .*python_ndt.* do not exist"):
         study.sweep(tmp_path, {"seed": [1, 2]}, plot=False, quiet=True)
+
+
+# --- a DEM run from Python ---------------------------------------------------------------------
+
+
+def _reduced_dem_heap():
+    # The reduced 2D heap of the CLI tests (tests/cli/cli_fixture.hpp), vibrated long enough to be
+    # interrupted after its first checkpoint.
+    study = vibroheap.Study.load(SOURCE / "studies/dem_heap_2d/study.toml")
+    for key, value in {"radius": 8.0, "settle_time": 40.0, "vibration_time": 0.6, "excitation.ramp_time": 0.05,
+                       "snapshot_interval": 0.02, "positions": [2.0, 4.0, 6.0], "analysis.slope_window": 3.0, "threads": 1,
+                       "fits.0.fix_friction": True, "fits.0.friction": 1.0, "checkpoint_steps": 2500}.items():
+        study.set(key, value)
+    return study
+
+
+def test_ctrl_c_during_a_dem_run_keeps_its_checkpoint_and_the_cli_resumes_it(tmp_path):
+    out = tmp_path / "dem"
+
+    def interrupt_after_the_first_checkpoint():
+        for _ in range(600):
+            if (out / "checkpoint.h5").exists():
+                break
+            threading.Event().wait(0.05)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    watcher = threading.Thread(target=interrupt_after_the_first_checkpoint)
+    watcher.start()
+    with pytest.raises(KeyboardInterrupt, match="(?s)checkpoint written to .*continue with: vibroheap resume"):
+        _reduced_dem_heap().run(out=out, plot=False, quiet=True, progress=None)
+    watcher.join()
+    assert (out / "checkpoint.h5").exists() and not (out / "run.h5").exists()
+    subprocess.run([BINARY, "resume", out, "--quiet", "--no-plot"], check=True, capture_output=True)
+    run = vibroheap.open(out)
+    positions = run.read("/particles/grains/position/value")
+    assert positions.ndim == 3 and not positions.flags.owndata
+    assert run.fits()["h"]["ndt"].fixed == [False, True]
