@@ -47,6 +47,8 @@ add_library(vibroheap_framework
   src/study/figure.cpp
   src/study/run.cpp
   src/study/shear_band.cpp
+  src/terrain/raster.cpp
+  src/terrain/solver.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/git_sha.cpp)
 add_dependencies(vibroheap_framework vibroheap_git_sha)

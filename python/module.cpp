@@ -146,15 +146,9 @@ py::dict fit_dict(const FitResult& r) {
   d["fixed"] = std::vector<bool>(r.fixed.begin(), r.fixed.end());
   d["covariance"] = to_numpy(r.covariance, {n, n});
   d["correlation"] = to_numpy(r.correlation, {n, n});
-  for (const char* key : {"x", "y", "fitted", "residuals", "curve_x", "curve_y"}) {
-    const std::vector<double>& v = key == std::string("x")           ? r.x
-                                   : key == std::string("y")         ? r.y
-                                   : key == std::string("fitted")    ? r.fitted
-                                   : key == std::string("residuals") ? r.residuals
-                                   : key == std::string("curve_x")   ? r.curve_x
-                                                                     : r.curve_y;
-    d[key] = to_numpy(v);
-  }
+  const std::pair<const char*, const std::vector<double>*> data[] = {
+      {"x", &r.x}, {"y", &r.y}, {"fitted", &r.fitted}, {"residuals", &r.residuals}, {"curve_x", &r.curve_x}, {"curve_y", &r.curve_y}};
+  for (const auto& [key, values] : data) d[key] = to_numpy(*values);
   d["x_name"] = r.x_name;
   d["y_name"] = r.y_name;
   d["x_unit"] = r.x_unit;
@@ -302,6 +296,28 @@ class PythonLaw final : public TransportModel {
   }
   double critical_slope() const override { return critical_; }
   bool depth_weighted() const override { return code_->depth_weighted || !code_->depth_factor.is_none(); }
+  FaceStats slope_factors(std::span<const double> slope, double v_vib, std::span<double> v, std::span<double> dv) const override {
+    FaceStats stats;
+    const double s_star = std::isfinite(critical_) ? (1 - margin_) * critical_ : INFINITY;
+    std::vector<double> at(slope.size());
+    for (std::size_t i = 0; i < slope.size(); ++i) at[i] = std::min(slope[i], s_star);
+    py::gil_scoped_acquire gil;
+    velocities(at, v_vib, v, dv, true);
+    for (std::size_t i = 0; i < slope.size(); ++i) {
+      if (std::isfinite(critical_)) stats.max_slope_ratio = std::max(stats.max_slope_ratio, slope[i] / critical_);
+      if (slope[i] > s_star) {
+        v[i] += dv[i] * (slope[i] - s_star);
+        ++stats.continued_faces;
+      }
+    }
+    return stats;
+  }
+  void depth_factors(std::span<const double> h, std::span<double> d, std::span<double> dd) const override {
+    std::vector<double> depth(h.begin(), h.end());
+    for (double& x : depth) x = std::max(x, 0.0);
+    py::gil_scoped_acquire gil;
+    depths(depth, d, dd, true);
+  }
   void point_fluxes(std::span<const double> h, std::span<const double> slope, double v_vib, std::span<double> q) const override {
     py::gil_scoped_acquire gil;
     std::vector<double> v(q.size()), dv(q.size()), d(q.size()), dd(q.size()), depth(h.begin(), h.end());

@@ -27,6 +27,9 @@ add_dependencies(unit_tests vibroheap)
 vibroheap_test(continuum_tests
   SOURCES continuum/analytic_test.cpp continuum/steady_and_singular_test.cpp continuum/jacobian_test.cpp
   LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)
+vibroheap_test(terrain_tests
+  SOURCES terrain/terrain_solver_test.cpp terrain/raster_test.cpp
+  LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)
 vibroheap_test(analysis_tests
   SOURCES analysis/estimators_test.cpp analysis/csv_test.cpp analysis/shear_band_test.cpp
   LIBS vibroheap_plugins vibroheap_transport_laws vibroheap_excitations)

@@ -67,6 +67,11 @@ class TransportModel {
   virtual void point_fluxes(std::span<const double> h, std::span<const double> slope, double v_vib, std::span<double> q) const {
     for (std::size_t i = 0; i < q.size(); ++i) q[i] = flux(h[i], slope[i], v_vib);
   }
+  // V(S) and dV/dS at many slopes S >= 0, continued linearly above S* exactly as fluxes() does
+  // (the continued ones counted), and D(h), dD/dh at many depths h >= 0: the law's two factors for
+  // a solver on another grid (the terrain solver's faces, terrain/solver.hpp). [m/s or m²/s; 1 or m]
+  virtual FaceStats slope_factors(std::span<const double> slope, double v_vib, std::span<double> v, std::span<double> dv) const = 0;
+  virtual void depth_factors(std::span<const double> h, std::span<double> d, std::span<double> dd) const = 0;
   // The law's parameters by schema name, in the order point_fluxes_at takes them; empty for a law
   // written without a parameter list (a fit then differences it numerically).
   virtual std::span<const std::string_view> parameter_names() const { return {}; }
@@ -179,6 +184,38 @@ class TransportOperator final : public TransportModel {
   bool depth_weighted() const override { return HasDepthFactor<Law> || Law::kDepthWeighted; }
   void point_fluxes(std::span<const double> h, std::span<const double> slope, double v_vib, std::span<double> q) const override {
     point_fluxes_of(law_, h, slope, v_vib, q);
+  }
+  FaceStats slope_factors(std::span<const double> slope, double v_vib, std::span<double> v, std::span<double> dv) const override {
+    FaceStats stats;
+    const double s_c = law_.critical_slope(), s_star = (1 - margin_) * s_c;
+    const bool singular = std::isfinite(s_c);
+    const Dual at_star = singular ? law_.velocity(Dual(s_star, 1.0), v_vib) : Dual();
+    for (std::size_t i = 0; i < slope.size(); ++i) {
+      Dual w;
+      if (singular && slope[i] > s_star) {
+        w = Dual(at_star.v + at_star.d * (slope[i] - s_star), at_star.d);
+        ++stats.continued_faces;
+      } else {
+        w = law_.velocity(Dual(slope[i], 1.0), v_vib);
+      }
+      if (singular) stats.max_slope_ratio = std::max(stats.max_slope_ratio, slope[i] / s_c);
+      v[i] = w.v;
+      dv[i] = w.d;
+    }
+    return stats;
+  }
+  void depth_factors(std::span<const double> h, std::span<double> d, std::span<double> dd) const override {
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      const double depth = std::max(h[i], 0.0);
+      if constexpr (HasDepthFactor<Law>) {
+        const Dual f = law_.depth_factor(Dual(depth, depth > 0 ? 1.0 : 0.0));
+        d[i] = f.v;
+        dd[i] = f.d;
+      } else {
+        d[i] = Law::kDepthWeighted ? depth : 1.0;
+        dd[i] = Law::kDepthWeighted && depth > 0 ? 1.0 : 0.0;
+      }
+    }
   }
   std::span<const std::string_view> parameter_names() const override {
     if constexpr (HasParameterList<Law>) return Law::kParameters;

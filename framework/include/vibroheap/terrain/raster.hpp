@@ -1,0 +1,36 @@
+#pragma once
+// Elevation grids in and out (issue 40, docs/terrain.md): ESRI ASCII grids (`.asc`, the format
+// landlab's read_esri_ascii and GIS tools exchange), read and written so that a grid read, written
+// and read again is the same grid to the bit.
+//
+// A Raster holds nx × ny cells, x fastest and row 0 the southernmost (the file's last row), with
+// the lower-left corner (x0, y0) and the spacing; cells without data are `valid` = 0 (the file's
+// NODATA_value). Georeference the file carries travels with it: the corner, the spacing, a `.prj`
+// projection file beside an ESRI grid (kept as text), and the unit of its numbers.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace vibroheap {
+
+struct Raster {
+  int nx = 0, ny = 0;                // columns, rows
+  double x0 = 0, y0 = 0;             // lower-left corner of the lower-left cell (its centre, if centre_registered)
+  double dx = 1, dy = 1;             // spacing (an ESRI grid: cellsize, or dx and dy)
+  std::vector<double> z;             // nx·ny values, x fastest, row 0 south
+  std::vector<std::uint8_t> valid;   // 1 where z is data
+  double nodata = -9999;             // the value written for cells without data
+  bool centre_registered = false;    // the header gave xllcenter/yllcenter: (x0, y0) is that cell's centre, as written
+  double corner_x() const { return centre_registered ? x0 - 0.5 * dx : x0; }
+  double corner_y() const { return centre_registered ? y0 - 0.5 * dy : y0; }
+  std::string projection;            // the .prj beside the file (WKT), "" if none
+  std::size_t cells() const { return z.size(); }
+};
+
+// Throws Error: kIo for a file that cannot be read or written, kUsage (file:line) for a malformed
+// header, a value that is no number, too few or too many values, or a grid larger than memory.
+Raster read_esri_ascii(const std::filesystem::path& path);
+void write_esri_ascii(const std::filesystem::path& path, const Raster& raster);
+
+}  // namespace vibroheap
