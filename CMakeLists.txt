@@ -52,6 +52,14 @@ find_package(benchmark REQUIRED)
 set(VIBROHEAP_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with matplotlib and h5py")
 set(VIBROHEAP_PLOT_SCRIPT "${CMAKE_SOURCE_DIR}/scripts/plot_figures.py")
 
+# Debian's Ceres is a static library built for generic x86-64: its copies of Eigen's out-of-line
+# templates allocate with plain malloc, and the linker may keep them for ours. With the host's
+# AVX-512 (-march=native) Eigen would free such blocks with its own 64-byte-aligned allocator
+# (AddressSanitizer caught exactly that in the terrain solver's first, incomplete-LU
+# preconditioner). Pinning Eigen's allocation alignment to malloc's 16 bytes makes every
+# translation unit allocate and free as Ceres's do.
+add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
+
 # Every library is also linked into the Python extension (python/), a shared object.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 

@@ -80,7 +80,8 @@ add_library(vibroheap_excitations ${excitation_sources})
 target_include_directories(vibroheap_excitations PUBLIC excitations)
 target_link_libraries(vibroheap_excitations PUBLIC vibroheap_framework)
 
-file(GLOB initial_profile_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/initial_profiles/*.cpp)
+file(GLOB initial_profile_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/initial_profiles/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/initial_terrains/*.cpp)  # the terrain solver's shapes live beside the profiles'
 add_library(vibroheap_initial_profiles ${initial_profile_sources})
 target_link_libraries(vibroheap_initial_profiles PUBLIC vibroheap_framework)
 

@@ -38,6 +38,30 @@ STYLES = {"line": dict(linestyle="-"), "dashed": dict(linestyle="--", linewidth=
           "points": dict(linestyle="none", marker="o", markersize=3)}
 
 
+def draw_field(fig, ax, h5, s):
+    """A terrain field z[ny, nx] (a frame of z[frame, ny, nx]) over x [nx], y [ny]."""
+    x = np.asarray(h5[s["x"]][()], dtype=float) * s["x_scale"]
+    y = np.asarray(h5[s["y"]][()], dtype=float) * s["y_scale"]
+    z = np.asarray(h5[s["z"]][()], dtype=float)
+    if s["row"] >= 0:
+        z = z[s["row"]]
+    z = z * s.get("z_scale", 1.0)
+    extent = (x[0] - 0.5 * (x[1] - x[0]), x[-1] + 0.5 * (x[1] - x[0]), y[0] - 0.5 * (y[1] - y[0]), y[-1] + 0.5 * (y[1] - y[0]))
+    if s["style"] == "hillshade":
+        # Lambertian relief, light from the north-west 45° up, not rescaled (a plane stays one grey).
+        filled = np.where(np.isfinite(z), z, np.nanmean(z))
+        dzdy, dzdx = np.gradient(filled, y[1] - y[0], x[1] - x[0])
+        azimuth, altitude = np.radians(315.0), np.radians(45.0)
+        relief = (np.sin(altitude) - np.cos(altitude) * (dzdx * np.sin(azimuth) + dzdy * np.cos(azimuth))) / np.sqrt(1 + dzdx**2 + dzdy**2)
+        ax.imshow(np.where(np.isfinite(z), relief, np.nan), cmap="gray", vmin=0, vmax=1, origin="lower", extent=extent, aspect="equal")
+        levels = ax.contour(x, y, z, levels=12, colors=s["color"] or "k", linewidths=0.5)
+        ax.clabel(levels, fontsize=6, fmt="%.3g")
+    else:
+        limit = np.nanmax(np.abs(z)) or 1.0
+        image = ax.imshow(z, cmap="RdBu_r", vmin=-limit, vmax=limit, origin="lower", extent=extent, aspect="equal")
+        fig.colorbar(image, ax=ax, label=s.get("z_label", ""), shrink=0.85)
+
+
 def draw(h5, fig_spec, out_dir):
     panels = fig_spec["panels"]
     crowded = max(sum(1 for s in p["series"] if s["label"]) for p in panels) > 6
@@ -47,6 +71,9 @@ def draw(h5, fig_spec, out_dir):
     shared = fig_spec.get("share_x", False)
     for k, (ax, panel) in enumerate(zip(axes[:, 0], panels)):
         for s in panel["series"]:
+            if s.get("z"):  # a field over the raster: shaded relief or colours
+                draw_field(fig, ax, h5, s)
+                continue
             x = np.asarray(h5[s["x"]][()], dtype=float)
             y = np.asarray(h5[s["y"]][()], dtype=float)
             if s["row"] >= 0:  # one row of a 2-D dataset: a profile in time, or a position's bins
@@ -80,8 +107,9 @@ def draw(h5, fig_spec, out_dir):
         if not shared or k == len(panels) - 1:  # a shared axis is labelled once, under the last panel
             ax.set_xlabel(panel["xlabel"])
         ax.set_ylabel(panel["ylabel"])
-        ax.grid(alpha=0.3)
-        if any(s["label"] for s in panel["series"]):
+        if not any(s.get("z") for s in panel["series"]):
+            ax.grid(alpha=0.3)
+        if any(s["label"] and not s.get("z") for s in panel["series"]):
             if crowded:  # many curves: keep the legend beside the axes, not on the data
                 ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), ncol=1 + len(panel["series"]) // 16)
             else:

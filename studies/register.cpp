@@ -12,6 +12,7 @@ void register_studies(Registry& registry) {
   VIBROHEAP_REGISTER(study, itokawa_crater);
   VIBROHEAP_REGISTER(study, random_walk);
   VIBROHEAP_REGISTER(study, roering_vs_ndt);
+  VIBROHEAP_REGISTER(study, terrain_relaxation);
   VIBROHEAP_REGISTER(study, synthetic_profiler);
 }
 

@@ -56,7 +56,8 @@ set_tests_properties(Fuzz.SeededMutationsOfEveryInputExitWithADocumentedCode PRO
 
 # Issue 17: every number a continuum-side study README quotes is its run's /summary at the printed
 # precision (tests/readme/check_readme_numbers.py runs the README's own commands).
-foreach(study continuum_relaxation roering_vs_ndt random_walk itokawa_crater fit_lab_data excitation_trace continuum_sweep)
+foreach(study continuum_relaxation roering_vs_ndt random_walk itokawa_crater fit_lab_data excitation_trace continuum_sweep
+              terrain_crater_on_slope)
   add_test(NAME ReadmeNumbers.${study}
            COMMAND ${VIBROHEAP_PYTHON} ${CMAKE_SOURCE_DIR}/tests/readme/check_readme_numbers.py $<TARGET_FILE:vibroheap>
                    ${CMAKE_SOURCE_DIR}/studies/${study}/README.md)

@@ -10,6 +10,7 @@ Registry make_registry() {
   register_contact_laws(registry);
   register_excitations(registry);
   register_initial_profiles(registry);
+  register_initial_terrains(registry);
   register_transport_laws(registry);
   register_analyses(registry);
   register_fitting_models(registry);

@@ -152,7 +152,7 @@ TEST_F(Cli, UnknownKindAndPluginInDescribe) {
   Result r = run("describe excitaton/sinusoidal");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "error: unknown plugin kind 'excitaton'; did you mean 'excitation'?\n"
-                   "  kinds: contact_law, excitation, initial_profile, transport_law, analysis, fitting_model, measurement, study\n");
+                   "  kinds: contact_law, excitation, initial_profile, initial_terrain, transport_law, analysis, fitting_model, measurement, study\n");
   r = run("describe excitation/seismic");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err.substr(0, r.err.find('\n')), "error: unknown excitation 'seismic'");

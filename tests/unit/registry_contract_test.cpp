@@ -17,6 +17,7 @@
 #include "vibroheap/analysis/analysis.hpp"
 #include "vibroheap/config/study_file.hpp"
 #include "vibroheap/continuum/initial_profile.hpp"
+#include "vibroheap/terrain/initial_terrain.hpp"
 #include "vibroheap/continuum/transport_law.hpp"
 #include "vibroheap/dem/contact_law.hpp"
 #include "vibroheap/dem/measurement.hpp"
@@ -235,8 +236,11 @@ TEST(RegistryContract, EveryPluginBuildsFromItsDefaults) {
   // with real() fails here, not in a user's run. Required keys get the values below.
   const auto profile = std::filesystem::temp_directory_path() / ("vibroheap_profile_" + std::to_string(::getpid()) + ".csv");
   std::ofstream(profile) << "r,h\n0,5\n20,2\n40,1\n";
+  const auto grid = std::filesystem::temp_directory_path() / ("vibroheap_grid_" + std::to_string(::getpid()) + ".asc");
+  std::ofstream(grid) << "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n4 5 6\n";
   const std::map<std::string, std::string> required{
       {"initial_profile/profile_file", "file = \"" + profile.string() + "\"\n"},
+      {"initial_terrain/grid_file", "file = \"" + grid.string() + "\"\n"},
       {"fitting_model/exponential_profile", "height = 10.0\n"},
       {"study/excitation_trace", "end_time = 0.01\n"},
       {"excitation/random_acoustic", "gamma_rms = 2.0\n"},
@@ -256,6 +260,7 @@ TEST(RegistryContract, EveryPluginBuildsFromItsDefaults) {
           case PluginKind::kContactLaw: registry.create<dem::ContactLaw>(p, 1); break;
           case PluginKind::kExcitation: registry.create<Excitation>(p, 1); break;
           case PluginKind::kInitialProfile: registry.create<InitialProfile>(p, 1); break;
+          case PluginKind::kInitialTerrain: registry.create<InitialTerrain>(p, 1)->make(); break;
           case PluginKind::kTransportLaw: registry.create<TransportModel>(p, 1); break;
           case PluginKind::kAnalysis: registry.create<Analysis>(p, 1); break;
           case PluginKind::kFittingModel: registry.create<FittingModel>(p, 1); break;

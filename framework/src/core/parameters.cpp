@@ -16,6 +16,7 @@ std::string kind_name(PluginKind kind) {
     case PluginKind::kContactLaw: return "contact_law";
     case PluginKind::kExcitation: return "excitation";
     case PluginKind::kInitialProfile: return "initial_profile";
+    case PluginKind::kInitialTerrain: return "initial_terrain";
     case PluginKind::kTransportLaw: return "transport_law";
     case PluginKind::kAnalysis: return "analysis";
     case PluginKind::kFittingModel: return "fitting_model";

@@ -19,6 +19,8 @@ const std::vector<Unit>& unit_table() {
       {"m^2/s", 1.0, "m^2/s", "square metre per second (flux per unit width, diffusivity)"},
       {"mm^2/s", 1e-6, "m^2/s", "square millimetre per second (flux per unit width, K_d)"},
       {"mm^3/s", 1e-9, "m^3/s", "cubic millimetre per second (volume flux)"},
+      {"rad", 1.0, "rad", "radian"},
+      {"deg", 3.14159265358979323846 / 180, "rad", "degree (slope angles)"},
       {"kg", 1.0, "kg", "kilogram"},
       {"mg", 1e-6, "kg", "milligram (grain masses)"},
       {"kg/m^3", 1.0, "kg/m^3", "kilogram per cubic metre (density)"},

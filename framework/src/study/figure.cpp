@@ -14,7 +14,8 @@ std::string figures_to_json(const std::vector<Figure>& figures) {
       Json series = Json::array();
       for (const Series& se : panel.series)
         series.push_back({{"x", se.x}, {"y", se.y}, {"label", se.label}, {"row", se.row}, {"x_scale", se.x_scale},
-                          {"y_scale", se.y_scale}, {"style", se.style}, {"color", se.color}, {"yerr", se.yerr}});
+                          {"y_scale", se.y_scale}, {"style", se.style}, {"color", se.color}, {"yerr", se.yerr}, {"z", se.z},
+                          {"z_scale", se.z_scale}, {"z_label", se.z_label}});
       panels.push_back({{"title", panel.title}, {"xlabel", panel.xlabel}, {"ylabel", panel.ylabel}, {"logx", panel.logx},
                         {"logy", panel.logy}, {"series", series}});
     }

@@ -69,10 +69,14 @@ struct TerrainSolver::Faces {
   };
 };
 
+// Jacobi-preconditioned BiCGSTAB. Eigen's IncompleteLUT was tried first: it orders by AMD, whose
+// Eigen instantiation Debian's static Ceres library also carries, and in the linked `vibroheap` the
+// two clashed (heap corruption freeing the preconditioner, found with AddressSanitizer), while the
+// same solver alone ran clean; the diagonal preconditioner has no such shared code.
 struct TerrainSolver::Linear {
   Eigen::SparseMatrix<double, Eigen::RowMajor> jacobian, newton;
   std::vector<long> diagonal;  // position of (c, c)
-  Eigen::BiCGSTAB<Eigen::SparseMatrix<double, Eigen::RowMajor>, Eigen::IncompleteLUT<double>> solver;
+  Eigen::BiCGSTAB<Eigen::SparseMatrix<double, Eigen::RowMajor>, Eigen::DiagonalPreconditioner<double>> solver;
 };
 
 TerrainSolver::TerrainSolver(TerrainSetup setup, const TransportModel& law, const Excitation& excitation, std::vector<double> bedrock,
@@ -141,13 +145,15 @@ TerrainSolver::TerrainSolver(TerrainSetup setup, const TransportModel& law, cons
       // A boundary face: the inner cell c and, for an open edge, the next one inward.
       const int ci = inside_p ? pi : mi, cj = inside_p ? pj : mj, c = index(ci, cj);
       const double sign = inside_p ? -1.0 : 1.0;  // −1: the ghost is on the + side (east/north); +1: on the − side
+      const int ii = x_axis ? ci - (inside_p ? 1 : -1) : ci, ij = x_axis ? cj : cj - (inside_p ? 1 : -1);  // the next inward
       if (edge == TerrainEdge::kFixed) {
-        // ghost = 2 z_fix − z_c: the face's elevation stays z_fix; gn = ±2(z_c − z_fix)/d
-        add.add(c, sign * 2.0 / spacing, 0, 1.0);
-        a0 = -sign * 2.0 * initial[std::size_t(c)] / spacing;
+        // The ghost keeps the initial surface continued one cell beyond the edge (2 z_c⁰ − z_inner⁰):
+        // a hillside above the edge goes on feeding it at its own slope. gn = ±(z_c − z_ghost)/d.
+        const double ghost = on(ii, ij) ? 2 * initial[std::size_t(c)] - initial[std::size_t(index(ii, ij))] : initial[std::size_t(c)];
+        add.add(c, sign / spacing, 0, 1.0);
+        a0 = -sign * ghost / spacing;
       } else {
         // open: ghost = 2 z_c − z_inner, so gn is the slope between the edge cell and the next inward
-        const int ii = x_axis ? ci - (inside_p ? 1 : -1) : ci, ij = x_axis ? cj : cj - (inside_p ? 1 : -1);
         if (on(ii, ij)) {
           add.add(c, -sign / spacing, 0, 1.0);
           add.add(index(ii, ij), sign / spacing, 0, 0);

@@ -17,12 +17,13 @@
 namespace vibroheap {
 
 enum class PluginKind {
-  kContactLaw, kExcitation, kInitialProfile, kTransportLaw, kAnalysis, kFittingModel, kMeasurement, kStudy
+  kContactLaw, kExcitation, kInitialProfile, kInitialTerrain, kTransportLaw, kAnalysis, kFittingModel, kMeasurement, kStudy
 };
-inline constexpr PluginKind kAllPluginKinds[] = {PluginKind::kContactLaw,    PluginKind::kExcitation,
-                                                 PluginKind::kInitialProfile, PluginKind::kTransportLaw,
-                                                 PluginKind::kAnalysis,       PluginKind::kFittingModel,
-                                                 PluginKind::kMeasurement,    PluginKind::kStudy};
+inline constexpr PluginKind kAllPluginKinds[] = {PluginKind::kContactLaw,     PluginKind::kExcitation,
+                                                 PluginKind::kInitialProfile, PluginKind::kInitialTerrain,
+                                                 PluginKind::kTransportLaw,   PluginKind::kAnalysis,
+                                                 PluginKind::kFittingModel,   PluginKind::kMeasurement,
+                                                 PluginKind::kStudy};
 std::string kind_name(PluginKind kind);  // "contact_law", ...
 std::optional<PluginKind> parse_kind(const std::string& name);
 

@@ -13,6 +13,7 @@ namespace vibroheap {
 void register_contact_laws(Registry& registry);
 void register_excitations(Registry& registry);
 void register_initial_profiles(Registry& registry);
+void register_initial_terrains(Registry& registry);
 void register_transport_laws(Registry& registry);
 void register_analyses(Registry& registry);
 void register_fitting_models(Registry& registry);

@@ -16,8 +16,12 @@ struct Series {
   double x_scale = 1.0;     // plotted x = x_scale * data (unit conversion for the axis label)
   double y_scale = 1.0;
   std::string style = "line";  // line | points | dashed | errorbar (y ± yerr) | band (shaded y ± yerr)
+                               // | hillshade (z over x, y: shaded relief with contours) | map (z over x, y: colours, a bar)
   std::string color = {};        // matplotlib colour; "" = cycle
   std::string yerr = {};         // dataset path of the 1σ for errorbar and band
+  std::string z = {};            // hillshade, map: a field [ny, nx] (or [frame, ny, nx] with `row`) over x [nx], y [ny]
+  double z_scale = 1.0;
+  std::string z_label = {};      // the colour bar's label
 };
 
 struct Panel {

@@ -10,12 +10,12 @@
 // so volume changes only through the boundaries, to round-off (every stage ends with an explicit
 // evaluation y = b + c·f(y), as in continuum/solver.hpp).
 //
-// Boundaries per edge: closed (no flux), fixed (the edge face at the edge cell's initial elevation,
-// through a mirrored ghost), open (a ghost continuing the surface's slope: material leaves at the
-// local slope). Cells outside `active` (nodata) take part in nothing: faces to them are closed.
+// Boundaries per edge: closed (no flux), fixed (a ghost cell beyond the edge held at the initial
+// surface continued one cell outward: a hillside above it goes on feeding the edge at its own
+// slope), open (a ghost continuing the current surface's slope: material leaves at the local slope). Cells outside `active` (nodata) take part in nothing: faces to them are closed.
 //
 // Time: TR-BDF2 with Newton on the exact sparse Jacobian (9-point stencil), each linear system by
-// Eigen's BiCGSTAB with an incomplete-LU preconditioner; steps adapt to rtol/atol (the
+// Eigen's BiCGSTAB with a diagonal (Jacobi) preconditioner; steps adapt to rtol/atol (the
 // Hosea–Shampine estimate) and land on output times. At S = 0 the direction ∇z/S is regularised as
 // S = √(|∇z|² + ε²), ε = 1e-12: q is exactly continuous there and V(S)/S → V'(0).
 #include <array>
@@ -56,7 +56,7 @@ class TerrainSolver {
   // `bedrock` and `active` (1 = a cell of the terrain, 0 = nodata) have nx·ny entries, x fastest
   // (cell (i, j) at j·nx + i); `amplitude` scales the excitation's v_vib and Γ per cell (1 for
   // uniform shaking, a decay with distance from a seismic source), empty for 1 everywhere. The
-  // fixed edges keep the elevations of `initial`.
+  // fixed edges' ghosts take their elevations from `initial`.
   TerrainSolver(TerrainSetup setup, const TransportModel& law, const Excitation& excitation, std::vector<double> bedrock,
                 std::vector<std::uint8_t> active, std::vector<double> amplitude, std::span<const double> initial);
   ~TerrainSolver();
