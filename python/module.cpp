@@ -552,6 +552,28 @@ PYBIND11_MODULE(_vibroheap, m) {
       },
       py::arg("dir"), py::arg("quiet") = false, py::arg("plot") = true, "`vibroheap collect DIR`: the files written");
 
+  m.def(
+      "resume",
+      [](const std::filesystem::path& dir, std::optional<double> until, int threads, bool quiet, bool plot, const py::object& progress) {
+        const StudyFile file = checkpointed_study(dir, until, registry());
+        RunOptions options;
+        options.out_dir = dir;
+        options.resume = true;
+        options.threads = threads;
+        options.quiet = quiet;
+        options.plot = plot;
+        options.progress = observer_for(progress);
+        RunResult result;
+        {
+          const InterruptScope interrupts;
+          py::gil_scoped_release release;
+          result = run_study(file, registry(), options);
+        }
+        return result.data_file;
+      },
+      py::arg("dir"), py::arg("until") = py::none(), py::arg("threads") = 0, py::arg("quiet") = false, py::arg("plot") = true,
+      py::arg("progress") = py::none(), "`vibroheap resume DIR [--until T]`");
+
   py::class_<InputFile>(m, "InputFile")
       .def(py::init<const std::filesystem::path&>(), py::arg("path"))
       .def("exists", &InputFile::exists)

@@ -478,27 +478,8 @@ int run_cli(int argc, char** argv) {
     if (*resume) {
       if (until_option->count() > 0 && !(std::isfinite(until) && until > 0))
         throw Error(ErrorCategory::kUsage, "--until " + exact_number_str(until) + ": expected a finite time > 0 in seconds");
-      const std::filesystem::path dir = resume_dir, checkpoint = dir / "checkpoint.h5";
-      if (!std::filesystem::exists(checkpoint))
-        throw Error(ErrorCategory::kIo, "no checkpoint in '" + resume_dir + "' (expected " + checkpoint.string() +
-                                            ")\n  only checkpointing studies (dem_heap) can be resumed; rerun others with `vibroheap run`");
-      const InputFile in(checkpoint);
-      const std::string text = in.string_attribute("/study/texts", "study_text");
-      if (text.empty()) throw Error(ErrorCategory::kIo, checkpoint.string() + " holds no study file text, so it cannot be resumed");
-      StudyFile file = parse_study_text(text, in.string_attribute("/study/texts", "study_path"));
-      take_ensemble(file, {});  // a sweep point: its values are among the overrides
-      std::istringstream lines(in.string_attribute("/study/texts", "overrides"));
-      for (std::string line; std::getline(lines, line);)
-        if (!line.empty()) apply_override(file, line);
-      if (until_option->count() > 0) {
-        const ParameterSet config = resolve_study(file, registry);
-        if (!config.values().count("vibration_time"))
-          throw Error(ErrorCategory::kUsage, "--until: a " + config.type() + " study has no vibration_time to lengthen");
-        if (until <= config.real("vibration_time"))
-          throw Error(ErrorCategory::kUsage, "--until " + exact_number_str(until) + ": the run already covers vibration_time = " +
-                                                 exact_number_str(config.real("vibration_time")) + " s; give a longer time");
-        apply_override(file, "vibration_time=" + exact_number_str(until));  // recorded: later checkpoints keep it
-      }
+      const std::filesystem::path dir = resume_dir;
+      const StudyFile file = checkpointed_study(dir, until_option->count() > 0 ? std::optional<double>(until) : std::nullopt, registry);
       RunOptions options = run_options(dir);
       options.resume = true;
       return report(run_study(file, registry, options));

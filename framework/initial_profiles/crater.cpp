@@ -10,12 +10,7 @@ class Crater final : public InitialProfile {
  public:
   Crater(double level, double diameter, double depth, double rim, double rim_width)
       : level_(level), radius_(diameter / 2), depth_(depth), rim_(rim), rim_width_(rim_width) {}
-  double height(double r, const ProfileFrame&) const override {
-    const double x = std::abs(r) / radius_;
-    const double bowl = x < 1 ? depth_ * (1 - x * x) : 0.0;
-    const double u = (std::abs(r) - radius_) / rim_width_;
-    return level_ - bowl + rim_ * std::exp(-u * u);
-  }
+  double height(double r, const ProfileFrame&) const override { return level_ + crater_relief(r, radius_, depth_, rim_, rim_width_); }
 
  private:
   double level_, radius_, depth_, rim_, rim_width_;

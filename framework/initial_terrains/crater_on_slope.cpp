@@ -3,18 +3,10 @@
 #include <cmath>
 
 #include "synthetic.hpp"
+#include "vibroheap/continuum/initial_profile.hpp"
 #include "vibroheap/core/registry.hpp"
 
 namespace vibroheap {
-namespace {
-
-// The crater of initial_profile/crater: a parabolic bowl of depth H and a Gaussian rim.
-double crater(double r, double radius, double depth, double rim, double rim_width) {
-  const double x = r / radius, u = (r - radius) / rim_width;
-  return -(x < 1 ? depth * (1 - x * x) : 0.0) + rim * std::exp(-u * u);
-}
-
-}  // namespace
 
 using terrain_shapes::synthetic;
 
@@ -46,7 +38,7 @@ VIBROHEAP_PLUGIN(initial_terrain, crater_on_slope) {
         const double layer = p.si("layer"), radius = p.si("diameter") / 2, depth = p.si("depth"), rim = p.si("rim_height"),
                      rim_width = p.si("rim_width");
         return synthetic(p, [=](double x, double y) {
-          return std::pair{tan_slope * (W - x), layer + crater(std::hypot(x - cx, y - cy), radius, depth, rim, rim_width)};
+          return std::pair{tan_slope * (W - x), layer + crater_relief(std::hypot(x - cx, y - cy), radius, depth, rim, rim_width)};
         });
       }));
 }

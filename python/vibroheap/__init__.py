@@ -26,7 +26,7 @@ from .errors import Error, FileError, PhysicsError, RunError, StudyError
 
 __version__ = _core.version
 __all__ = ["Error", "StudyError", "PhysicsError", "RunError", "FileError", "plugins", "describe", "Study", "Run", "Fit",
-           "open", "analyze", "fit", "fit_law", "transport_law", "Ensemble", "collect"]
+           "open", "run", "resume", "analyze", "fit", "fit_law", "transport_law", "Ensemble", "collect"]
 
 _DESCRIPTIONS = None
 
@@ -443,6 +443,19 @@ class Run:
 
     def __repr__(self):
         return f"<vibroheap.Run {str(self.path)!r}>"
+
+
+def run(study, out, **options):
+    """``vibroheap run STUDY --out OUT``: a study file's path (or a Study) run into ``out``; the
+    options are Study.run's. Returns the run file, opened."""
+    return (study if isinstance(study, Study) else Study.load(study)).run(out, **options)
+
+
+def resume(out, until=None, threads=0, progress="auto", plot=True, quiet=False):
+    """``vibroheap resume OUT [--until T]``: continues the checkpointed (DEM) run in ``out`` from
+    its checkpoint.h5, with the study and --set assignments it started with; ``until`` lengthens
+    its vibration to T seconds. Returns the run file, opened."""
+    return Run(_core.resume(_os.fspath(out), until, threads, quiet, plot, _progress_callback(progress)))
 
 
 def open(path):  # noqa: A001 - vibroheap.open, like tarfile.open

@@ -116,6 +116,14 @@ def test_fit_of_a_table_is_the_runs_fit_to_the_last_digit(default_run):
     assert generic.names == ["efficiency"]
 
 
+def test_run_is_the_cli_run_and_its_fit_the_clis_numbers(tmp_path):
+    run = vibroheap.run(DEFAULT, out=tmp_path / "py", plot=False, quiet=True, progress=None)
+    subprocess.run([BINARY, "run", DEFAULT, "--out", tmp_path / "cli", "--no-plot", "--quiet"], check=True, capture_output=True)
+    cli = vibroheap.open(tmp_path / "cli")
+    np.testing.assert_array_equal(run.fit("h_ndt", "ndt").value, cli.fit("h_ndt", "ndt").value)
+    np.testing.assert_array_equal(run.fit("h_ndt", "ndt").stddev, cli.fit("h_ndt", "ndt").stddev)
+
+
 def test_errors_are_classes_by_exit_code(tmp_path):
     with pytest.raises(vibroheap.FileError) as error:
         vibroheap.open(tmp_path / "no_such_run.h5")
@@ -124,6 +132,17 @@ def test_errors_are_classes_by_exit_code(tmp_path):
         vibroheap.fit("ndt", {"slope": [0.1, 0.2]}, vibration_velocity=50.0)  # no mean_velocity column
     with pytest.raises(vibroheap.StudyError):
         vibroheap.analyze([0.0, 1.0], [0.0, 1e-3], [[1e-3, 1e-3]])  # h of the wrong shape
+    # 3: slopes at or beyond a fixed μ (a valid table, a physically unsound fit).
+    steep = {"slope": [0.1, 0.3, 0.5], "mean_velocity": [1e-3, 4e-3, 9e-3]}
+    with pytest.raises(vibroheap.PhysicsError) as physics:
+        vibroheap.fit("ndt", steep, vibration_velocity=50.0, friction=0.45)
+    assert physics.value.exit_code == 3 and isinstance(physics.value, vibroheap.StudyError)
+    # 4: a fit that is no result (one iteration allowed, far from the minimum: not converged).
+    S = np.linspace(0.05, 0.4, 12)
+    ndt = {"slope": S, "mean_velocity": 0.068 * 0.05 / 0.45**2 * S / (1 - (S / 0.45)**2)}
+    with pytest.raises(vibroheap.RunError, match="did not converge") as failed:
+        vibroheap.fit_law("ndt", ndt, free=["efficiency", "friction"], start={"friction": 0.9}, max_iterations=1, vibration_velocity=50.0)
+    assert failed.value.exit_code == 4 and isinstance(failed.value, vibroheap.Error)
 
 
 def _long_study():
@@ -264,22 +283,35 @@ def _reduced_dem_heap():
     return study
 
 
-def test_ctrl_c_during_a_dem_run_keeps_its_checkpoint_and_the_cli_resumes_it(tmp_path):
-    out = tmp_path / "dem"
-
-    def interrupt_after_the_first_checkpoint():
+def _interrupt_after_the_first_checkpoint(out):
+    def interrupt():
         for _ in range(600):
             if (out / "checkpoint.h5").exists():
                 break
             threading.Event().wait(0.05)
         os.kill(os.getpid(), signal.SIGINT)
 
-    watcher = threading.Thread(target=interrupt_after_the_first_checkpoint)
+    watcher = threading.Thread(target=interrupt)
     watcher.start()
     with pytest.raises(KeyboardInterrupt, match="(?s)checkpoint written to .*continue with: vibroheap resume"):
         _reduced_dem_heap().run(out=out, plot=False, quiet=True, progress=None)
     watcher.join()
     assert (out / "checkpoint.h5").exists() and not (out / "run.h5").exists()
+
+
+def test_ctrl_c_during_a_dem_run_leaves_a_checkpoint_that_python_resumes(tmp_path):
+    out = tmp_path / "dem"
+    _interrupt_after_the_first_checkpoint(out)
+    run = vibroheap.resume(out, plot=False, quiet=True, progress=None)
+    assert run.path == out / "run.h5" and run.fits()["h"]["ndt"].fixed == [False, True]
+    with pytest.raises(vibroheap.FileError, match="no checkpoint"):
+        vibroheap.resume(tmp_path / "nothing_here", plot=False, quiet=True)
+
+
+def test_ctrl_c_during_a_dem_run_keeps_its_checkpoint_and_the_cli_resumes_it(tmp_path):
+    out = tmp_path / "dem"
+
+    _interrupt_after_the_first_checkpoint(out)
     subprocess.run([BINARY, "resume", out, "--quiet", "--no-plot"], check=True, capture_output=True)
     run = vibroheap.open(out)
     positions = run.read("/particles/grains/position/value")

@@ -18,6 +18,7 @@
 #include "vibroheap/core/json.hpp"
 #include "vibroheap/core/registry.hpp"
 #include "vibroheap/core/version.hpp"
+#include "vibroheap/ensemble/sweep.hpp"
 #include "vibroheap/study/study.hpp"
 #include "vibroheap/io/paths.hpp"
 #include "vibroheap/study/shear_band.hpp"
@@ -366,6 +367,31 @@ void export_study(const StudyFile& file, const Registry& registry, RunOptions op
   options.engine.export_only = true;
   RunContext ctx = context_for(config, registry, file, unused, progress, options);
   study->run(ctx);
+}
+
+StudyFile checkpointed_study(const std::filesystem::path& dir, std::optional<double> until, const Registry& registry) {
+  const std::filesystem::path checkpoint = dir / "checkpoint.h5";
+  if (!std::filesystem::exists(checkpoint))
+    throw Error(ErrorCategory::kIo, "no checkpoint in '" + dir.string() + "' (expected " + checkpoint.string() +
+                                        ")\n  only checkpointing studies (dem_heap) can be resumed; rerun others with `vibroheap run`");
+  const InputFile in(checkpoint);
+  const std::string text = in.string_attribute("/study/texts", "study_text");
+  if (text.empty()) throw Error(ErrorCategory::kIo, checkpoint.string() + " holds no study file text, so it cannot be resumed");
+  StudyFile file = parse_study_text(text, in.string_attribute("/study/texts", "study_path"));
+  take_ensemble(file, {});  // a sweep point: its values are among the overrides
+  std::istringstream lines(in.string_attribute("/study/texts", "overrides"));
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty()) apply_override(file, line);
+  if (until) {
+    const ParameterSet config = resolve_study(file, registry);
+    if (!config.values().count("vibration_time"))
+      throw Error(ErrorCategory::kUsage, "--until: a " + config.type() + " study has no vibration_time to lengthen");
+    if (*until <= config.real("vibration_time"))
+      throw Error(ErrorCategory::kUsage, "--until " + exact_number_str(*until) + ": the run already covers vibration_time = " +
+                                             exact_number_str(config.real("vibration_time")) + " s; give a longer time");
+    apply_override(file, "vibration_time=" + exact_number_str(*until));  // recorded: later checkpoints keep it
+  }
+  return file;
 }
 
 RunResult run_study(const StudyFile& file, const Registry& registry, const RunOptions& options) {

@@ -2,6 +2,7 @@
 // Studies: a study file's root plugin. One config file, one command, one HDF5 file, figures.
 
 #include <map>
+#include <optional>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -111,6 +112,11 @@ struct RunResult {
 // Resolves and checks the whole study, then runs it: writes `<out_dir>/run.h5` (atomically, with
 // /parameters provenance) and draws its figures into `<out_dir>/figures/`.
 RunResult run_study(const StudyFile& file, const Registry& registry, const RunOptions& options);
+// `vibroheap resume DIR [--until T]`: the study a checkpointed run in `dir` was started with (its
+// text and --set assignments, kept in DIR/checkpoint.h5), lengthened to vibration_time = T when
+// `until` is given; run it with RunOptions::resume. Error kIo without a checkpoint, kUsage for a T
+// the run already covers.
+StudyFile checkpointed_study(const std::filesystem::path& dir, std::optional<double> until, const Registry& registry);
 // `vibroheap export lammps`: builds the study and writes its LAMMPS deck and data file into
 // options.out_dir (nothing is run); refuses a study or plugin that LAMMPS cannot express.
 void export_study(const StudyFile& file, const Registry& registry, RunOptions options);
