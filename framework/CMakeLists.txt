@@ -49,6 +49,7 @@ add_library(vibroheap_framework
   src/study/shear_band.cpp
   src/terrain/raster.cpp
   src/terrain/solver.cpp
+  src/terrain/xdmf.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/git_sha.cpp)
 add_dependencies(vibroheap_framework vibroheap_git_sha)

@@ -11,6 +11,7 @@
 #include "vibroheap/study/study.hpp"
 #include "vibroheap/terrain/initial_terrain.hpp"
 #include "vibroheap/terrain/solver.hpp"
+#include "vibroheap/terrain/xdmf.hpp"
 
 namespace vibroheap {
 namespace {
@@ -62,6 +63,7 @@ class TerrainRelaxation final : public Study {
     const int row = p_.has("transect_y") ? std::clamp(int(std::lround((p_.si("transect_y") - grid.corner_y()) / grid.dy - 0.5)), 0, ny - 1)
                                          : ny / 2;
     ctx.progress.start("terrain_relaxation", times.back() * double(laws_.size()));
+    std::vector<TerrainXdmfSeries> xdmf;
     for (std::size_t k = 0; k < laws_.size(); ++k) {
       LawRun& law = laws_[k];
       TerrainSolver solver(setup, *law.model, *excitation_, terrain_.bedrock, grid.valid, amplitude, grid.z);
@@ -135,8 +137,11 @@ class TerrainRelaxation final : public Study {
                   rise_x * 1e3, rise_y * 1e3, -fall * 1e3, fall_x * 1e3, fall_y * 1e3, boundary.back() * 1e9,
                   worst_budget / volume0, st.max_slope_ratio, st.continued_faces ? " (singular continuation used)" : "");
       figures(ctx, law.label, times, y[std::size_t(row)]);
+      xdmf.push_back({g, times, nx, ny});
     }
     ctx.progress.finish();
+    // ParaView opens run.xdmf: every law's surfaces in time, read from run.h5.
+    ctx.companion_files.emplace_back("run.xdmf", terrain_xdmf(ctx.out.final_path().filename().string(), xdmf));
   }
 
  private:

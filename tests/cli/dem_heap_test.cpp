@@ -108,6 +108,18 @@ TEST_F(DemHeap, XdmfReferencesExistingDatasetsWithTheirShapes) {
   EXPECT_EQ(python("xdmf_check.py", "'" + (dir_ / "out/run.xdmf").string() + "'"), 0);
 }
 
+// Issue 40: a terrain run's run.xdmf (each law's surfaces in time, as 2D rectilinear grids)
+// references datasets of run.h5 that exist with the shapes it states.
+TEST_F(Cli, TerrainXdmfReferencesExistingDatasetsWithTheirShapes) {
+  const Result r = run("run '" VIBROHEAP_SOURCE_DIR "/studies/terrain_crater_on_slope/study.toml' --out terrain --no-plot --quiet "
+                       "--set terrain.width=30 --set terrain.length=20 --set terrain.diameter=10 --set terrain.depth=1 "
+                       "--set output_times=[0.0,0.05,0.1] --set 'laws=[{type = \"ndt\", friction = 0.7}, {type = \"roering1999\", "
+                       "critical_slope = 0.7}]'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(dir_ / "terrain/run.xdmf"));
+  EXPECT_EQ(python("xdmf_check.py", "'" + (dir_ / "terrain/run.xdmf").string() + "'"), 0);
+}
+
 // ParaView 5.11 (Debian `paraview`, not installed by setup.sh: 440 MB) reads the snapshots.
 TEST_F(DemHeap, ParaViewOpensTheXdmf) {
   if (!fs::exists("/usr/bin/pvbatch")) GTEST_SKIP() << "ParaView is not installed (apt-get install paraview)";

@@ -15,9 +15,24 @@ files = {}
 for grid in root.iter('Grid'):
     if grid.get('GridType') == 'Uniform':
         frames += 1
-        n = int(grid.find('Topology').get('NumberOfElements'))
+        topology = grid.find('Topology')
+        if topology.get('NumberOfElements') is None and topology.get('Dimensions') is None:
+            problems.append(f"{grid.get('Name')}: a Topology without NumberOfElements or Dimensions")
         if grid.find('Time') is None:
             problems.append(f"{grid.get('Name')}: no Time")
+inside_slabs = {id(item) for slab in root.iter('DataItem') if slab.get('ItemType') == 'HyperSlab' for item in slab}
+for item in root.iter('DataItem'):  # plain references (coordinates, fields of one frame)
+    if item.get('Format') != 'HDF' or id(item) in inside_slabs:
+        continue
+    h5, dataset = item.text.strip().split(':', 1)
+    h5 = os.path.join(os.path.dirname(path), h5)
+    f = files.setdefault(h5, h5py.File(h5, 'r'))
+    checked += 1
+    dims = [int(v) for v in item.get('Dimensions').split()]
+    if dataset not in f:
+        problems.append(f'{dataset}: missing from {h5}')
+    elif list(f[dataset].shape) != dims:
+        problems.append(f'{dataset}: XDMF says {dims}, the file has {list(f[dataset].shape)}')
 for slab in root.iter('DataItem'):
     if slab.get('ItemType') != 'HyperSlab':
         continue
@@ -43,5 +58,5 @@ for slab in root.iter('DataItem'):
     selected = [c for c in count if c != 1] or [1]
     if declared != selected and not (declared == [count[1]] and count[1] == 1):
         problems.append(f'{dataset}: DataItem declares {declared}, the hyperslab selects {count}')
-print('\n'.join(problems) if problems else f'ok: {frames} frames, {checked} hyperslabs')
+print('\n'.join(problems) if problems else f'ok: {frames} frames, {checked} references')
 sys.exit(1 if problems or frames == 0 else 0)
