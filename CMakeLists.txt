@@ -45,6 +45,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Math (distributions of the fit statistics)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)  # terrain grids (docs/terrain.md)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 

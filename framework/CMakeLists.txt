@@ -47,6 +47,7 @@ add_library(vibroheap_framework
   src/study/figure.cpp
   src/study/run.cpp
   src/study/shear_band.cpp
+  src/terrain/netcdf.cpp
   src/terrain/raster.cpp
   src/terrain/solver.cpp
   src/terrain/xdmf.cpp
@@ -62,6 +63,8 @@ target_include_directories(vibroheap_framework PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(vibroheap_framework PRIVATE ${HDF5_C_LIBRARIES} toml11::toml11 ZLIB::ZLIB Boost::headers)
 # Public: transport_law.hpp differentiates the laws by their parameters with Ceres's header-only Jets (on Eigen).
 target_link_libraries(vibroheap_framework PUBLIC Eigen3::Eigen)
+# netCDF grids (terrain/raster.hpp), Debian's libnetcdf-dev through pkg-config.
+target_link_libraries(vibroheap_framework PRIVATE PkgConfig::NETCDF)
 target_link_libraries(vibroheap_framework PUBLIC OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 # The DEM's kicks and drift are loops over each thread's range of grains that the compiler
 # vectorises, with a scalar remainder; where it fuses a multiply and an add differs between the

@@ -11,7 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py python3-pandas
   python3-dev pybind11-dev python3-pytest python3-nbclient python3-ipykernel
-  lammps openmpi-bin zlib1g-dev
+  lammps openmpi-bin zlib1g-dev libnetcdf-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -72,6 +72,57 @@ TEST_F(RasterFiles, AnEsriGridReadWrittenAndReadAgainIsTheSameToTheBit) {
   }
 }
 
+TEST_F(RasterFiles, ANetcdfGridReadWrittenAndReadAgainIsTheSameToTheBit) {
+  Raster r;
+  r.nx = 9;
+  r.ny = 6;
+  r.dx = r.dy = 0.5;
+  r.x0 = 300000.25;
+  r.y0 = 4500000.75;
+  r.unit = "m";
+  r.projection = "PROJCS[\"WGS 84 / UTM zone 54N\"]";
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(0, 100);
+  for (int k = 0; k < r.nx * r.ny; ++k) {
+    r.z.push_back(u(rng) / 7.0);
+    r.valid.push_back(k % 7 != 3);
+  }
+  write_netcdf(dir_ / "a.nc", r);
+  const Raster first = read_netcdf(dir_ / "a.nc");
+  EXPECT_EQ(first.nx, r.nx);
+  EXPECT_EQ(first.ny, r.ny);
+  EXPECT_EQ(first.dx, r.dx);
+  EXPECT_EQ(first.corner_x(), r.x0);
+  EXPECT_EQ(first.corner_y(), r.y0);
+  EXPECT_EQ(first.projection, r.projection);
+  ASSERT_EQ(first.valid, r.valid);
+  for (std::size_t c = 0; c < r.z.size(); ++c) {
+    if (r.valid[c]) {
+      EXPECT_EQ(first.z[c], r.z[c]) << c;
+    }
+  }
+  write_netcdf(dir_ / "b.nc", first);
+  const Raster second = read_netcdf(dir_ / "b.nc");
+  EXPECT_EQ(second.x_centres, first.x_centres);
+  EXPECT_EQ(second.y_centres, first.y_centres);
+  EXPECT_EQ(second.x0, first.x0);
+  EXPECT_EQ(second.dy, first.dy);
+  EXPECT_EQ(second.valid, first.valid);
+  for (std::size_t c = 0; c < r.z.size(); ++c) {
+    if (first.valid[c]) {
+      EXPECT_EQ(second.z[c], first.z[c]) << c;
+    }
+  }
+  // An ESRI grid written as netCDF and back keeps its values.
+  write_text("g.asc", "ncols 2\nnrows 3\nxllcorner 10\nyllcorner 20\ncellsize 5\nNODATA_value -1\n1 2\n3 -1\n5 6\n");
+  write_netcdf(dir_ / "g.nc", read_esri_ascii(dir_ / "g.asc"));
+  const Raster g = read_netcdf(dir_ / "g.nc");
+  EXPECT_EQ(g.z[0], 5.0);
+  EXPECT_EQ(g.valid[3], 0);
+  EXPECT_EQ(g.corner_x(), 10.0);
+  EXPECT_THROW(read_netcdf(dir_ / "g.nc", "no_such_variable"), Error);
+}
+
 TEST_F(RasterFiles, RowZeroIsTheSouthernmostRowOfTheFile) {
   write_text("g.asc", "ncols 2\nnrows 3\nxllcorner 10\nyllcorner 20\ncellsize 5\nNODATA_value -1\n1 2\n3 -1\n5 6\n");
   const Raster r = read_esri_ascii(dir_ / "g.asc");

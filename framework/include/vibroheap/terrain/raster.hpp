@@ -24,7 +24,10 @@ struct Raster {
   bool centre_registered = false;    // the header gave xllcenter/yllcenter: (x0, y0) is that cell's centre, as written
   double corner_x() const { return centre_registered ? x0 - 0.5 * dx : x0; }
   double corner_y() const { return centre_registered ? y0 - 0.5 * dy : y0; }
-  std::string projection;            // the .prj beside the file (WKT), "" if none
+  std::string projection;            // the .prj beside the file (WKT), a netCDF grid's crs_wkt; "" if none
+  std::string unit = "m";            // the unit of z as the file says it (netCDF `units`)
+  // A netCDF grid's own coordinate variables (cell centres), kept so that writing them back is exact.
+  std::vector<double> x_centres, y_centres;
   std::size_t cells() const { return z.size(); }
 };
 
@@ -32,5 +35,12 @@ struct Raster {
 // header, a value that is no number, too few or too many values, or a grid larger than memory.
 Raster read_esri_ascii(const std::filesystem::path& path);
 void write_esri_ascii(const std::filesystem::path& path, const Raster& raster);
+
+// netCDF grids with CF conventions, as landlab writes them: coordinate variables x(x) and y(y) of
+// the cell centres (uniform spacing; y increasing or decreasing, row 0 is always the south), a
+// 2D elevation variable (y, x) — `variable`, or the only 2D one, or `topographic__elevation` —
+// its `units` and `_FillValue` (nodata), and a grid_mapping's `crs_wkt` as the projection.
+Raster read_netcdf(const std::filesystem::path& path, const std::string& variable = "");
+void write_netcdf(const std::filesystem::path& path, const Raster& raster, const std::string& variable = "topographic__elevation");
 
 }  // namespace vibroheap
