@@ -29,7 +29,7 @@ vibroheap_test(continuum_tests
   LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)
 vibroheap_test(terrain_tests
   SOURCES terrain/terrain_solver_test.cpp terrain/raster_test.cpp
-  LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations)
+  LIBS vibroheap_framework vibroheap_transport_laws vibroheap_excitations Boost::headers)
 vibroheap_test(analysis_tests
   SOURCES analysis/estimators_test.cpp analysis/csv_test.cpp analysis/shear_band_test.cpp
   LIBS vibroheap_plugins vibroheap_transport_laws vibroheap_excitations)

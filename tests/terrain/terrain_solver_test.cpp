@@ -5,6 +5,8 @@
 // slope relax without NaN, the continuation counted; fixed and open edges let material out.
 #include <gtest/gtest.h>
 
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -151,6 +153,47 @@ TEST(TerrainSolver, AnAxisymmetricHeapOnTheRasterIsTheAxisymmetricSolversHeap) {
     }
   std::printf("heap on the raster vs the axisymmetric solver at 0.5 s: max |Δh|/h(0) = %.3g (h(0) %.4g mm)\n", worst, h[0] * 1e3);
   EXPECT_LT(worst, 5e-3);
+}
+
+// Roering et al.'s (1999) steady hillslope: uniform uplift U against a base level held at the
+// fixed edge, a crest at the closed one. At steady state q(x) = U x, so the slope solves
+// K S/(1 − (S/S_c)²) = U x and z(x) = ∫ₓ S; the raster's steady ridge converges to it at second
+// order (the finite volumes integrate S by the midpoint rule).
+TEST(TerrainSolver, RoeringsSteadyRidgeConvergesAtSecondOrder) {
+  const double K = 1e-4, Sc = 0.6, L = 0.05, U = 1e-4 * 0.48 / (1 - 0.64) / L;  // S reaches 0.8 S_c at the base
+  const TransportOperator<Roering1999> roering(Roering1999{K, Sc}, 1e-3);
+  auto slope = [&](double x) {  // the root of (U x/S_c²) S² + K S − U x = 0
+    if (x <= 0) return 0.0;
+    const double a = U * x / (Sc * Sc);
+    return 2 * U * x / (K + std::sqrt(K * K + 4 * a * U * x));
+  };
+  std::vector<double> errors;
+  for (int nx : {25, 50, 100}) {
+    Grid g(nx, 1, L / nx, L / nx);
+    g.setup.edges = {TerrainEdge::kClosed, TerrainEdge::kFixed, TerrainEdge::kClosed, TerrainEdge::kClosed};
+    g.setup.rtol = 1e-9;
+    g.setup.atol = 1e-13;
+    const auto bedrock = g.field([](double, double) { return -1.0; });
+    std::vector<double> z(g.cells(), 0.0);
+    TerrainSolver solver(g.setup, roering, kPlate, bedrock, std::vector<std::uint8_t>(g.cells(), 1), {}, z);
+    solver.set_uplift(std::vector<double>(g.cells(), U));
+    double t = 0;
+    solver.advance(z, t, 2000.0);  // many times L²/K: steady
+    // The base level: the fixed edge's ghost, at x = L + dx/2, stays at z = 0.
+    const double base = L + 0.5 * g.setup.dx;
+    double worst = 0, crest = 0;
+    for (int i = 0; i < nx; ++i) {
+      const double x = g.x[std::size_t(i)];
+      const double exact = boost::math::quadrature::gauss_kronrod<double, 61>::integrate(slope, x, base, 15, 1e-14);
+      crest = std::max(crest, exact);
+      worst = std::max(worst, std::abs(z[std::size_t(i)] - exact));
+    }
+    errors.push_back(worst / crest);
+    std::printf("Roering's steady ridge, %d cells: max |z − z_exact|/z(0) = %.3g\n", nx, worst / crest);
+  }
+  EXPECT_LT(errors.back(), 1e-3);
+  EXPECT_NEAR(errors[0] / errors[1], 4.0, 0.8) << "second order";
+  EXPECT_NEAR(errors[1] / errors[2], 4.0, 0.8) << "second order";
 }
 
 TEST(TerrainSolver, SlopesBeyondTheCriticalSlopeRelaxWithoutNaNAndAreCounted) {

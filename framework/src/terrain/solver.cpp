@@ -37,7 +37,7 @@ std::string num(double x) {
 struct TerrainSolver::Faces {
   std::vector<int> lo, hi;      // the cells on the −x/−y and +x/+y side; −1 outside the grid
   std::vector<double> inv_d;    // 1/dx or 1/dy: q/d is the face's share of a cell's dz/dt
-  std::vector<double> a0, w0, amplitude;
+  std::vector<double> a0, w0, amplitude, uplift;  // uplift: the face's bedrock rise rate (its cells' mean)
   std::vector<int> count;       // stencil entries per face
   std::vector<int> cell;        // [face·kStencil + k]
   std::vector<double> a, b, w;  // [face·kStencil + k]
@@ -210,6 +210,17 @@ TerrainSolver::TerrainSolver(TerrainSetup setup, const TransportModel& law, cons
 
 TerrainSolver::~TerrainSolver() = default;
 
+void TerrainSolver::set_uplift(std::vector<double> rate) {
+  if (rate.size() != bedrock_.size()) throw Error(ErrorCategory::kRuntime, "terrain solver: an uplift rate per cell expected");
+  uplift_ = std::move(rate);
+  Faces& F = *faces_;
+  F.uplift.assign(F.size(), 0.0);
+  for (std::size_t f = 0; f < F.size(); ++f) {
+    const int lo = F.lo[f], hi = F.hi[f];
+    F.uplift[f] = lo >= 0 && hi >= 0 ? 0.5 * (uplift_[std::size_t(lo)] + uplift_[std::size_t(hi)]) : uplift_[std::size_t(lo >= 0 ? lo : hi)];
+  }
+}
+
 double TerrainSolver::volume(std::span<const double> z) const {
   double v = 0;
   for (std::size_t c = 0; c < z.size(); ++c)
@@ -231,7 +242,7 @@ double TerrainSolver::rhs(double t, std::span<const double> z, std::span<double>
   // (one call per face where the shaking varies across the grid).
 #pragma omp parallel for schedule(static)
   for (std::size_t f = 0; f < nf; ++f) {
-    double gn = F.a0[f], gt = 0, h = F.w0[f];
+    double gn = F.a0[f], gt = 0, h = F.w0[f] - (F.uplift.empty() ? 0.0 : F.uplift[f] * t);  // the bedrock has risen by U·t
     for (int k = 0; k < F.count[f]; ++k) {
       const std::size_t e = f * kStencil + std::size_t(k);
       const double zk = z[std::size_t(F.cell[e])];
@@ -288,6 +299,9 @@ double TerrainSolver::rhs(double t, std::span<const double> z, std::span<double>
     if (F.lo[f] < 0 || F.hi[f] < 0)
       boundary_rate += (F.lo[f] < 0 ? 1.0 : -1.0) * F.q[f] * setup_.dx * setup_.dy * F.inv_d[f];
   }
+  if (!uplift_.empty())
+    for (std::size_t c = 0; c < dzdt.size(); ++c)
+      if (active_[c]) dzdt[c] += uplift_[c];
   if (jacobian) {
     Linear& L = *linear_;
     double* values = L.jacobian.valuePtr();

@@ -64,6 +64,10 @@ class TerrainSolver {
   TerrainSolver& operator=(const TerrainSolver&) = delete;
 
   const TerrainSetup& setup() const { return setup_; }
+  // Rock uplift relative to the base level the fixed edges hold [m/s per cell]: bedrock and
+  // surface rise together (dz/dt = −∇·q + U, the layer unchanged by it), the hillslope steady
+  // state of Roering et al. (1999) when the edges are fixed. volume() then grows by Σ U·dx·dy.
+  void set_uplift(std::vector<double> rate);
   // Σ (z − b)·dx·dy over the active cells. [m³]
   double volume(std::span<const double> z) const;
   // Volume in minus volume out through the fixed and open edges so far. [m³]
@@ -87,7 +91,7 @@ class TerrainSolver {
   TerrainSetup setup_;
   const TransportModel& law_;
   const Excitation& excitation_;
-  std::vector<double> bedrock_, amplitude_;
+  std::vector<double> bedrock_, amplitude_, uplift_;
   std::vector<std::uint8_t> active_;
   std::unique_ptr<Faces> faces_;
   std::unique_ptr<Linear> linear_;
