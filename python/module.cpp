@@ -118,6 +118,18 @@ ProgressObserver observer_for(const py::object& callback) {
   };
 }
 
+// run_study as `run` and `resume` call it: vibroheap's signal handlers and no GIL while it works.
+std::filesystem::path run_from_python(const StudyFile& file, RunOptions options, const py::object& progress) {
+  options.progress = observer_for(progress);
+  RunResult result;
+  {
+    const InterruptScope interrupts;
+    py::gil_scoped_release release;
+    result = run_study(file, registry(), options);
+  }
+  return result.data_file;
+}
+
 ParameterSet resolve_text(const std::string& toml, PluginKind kind, const std::string& what) {
   Diagnostics d;
   const ParameterSet p = resolve_plugin(parse_study_text(toml, what).root, kind, "", registry(), d);
@@ -500,14 +512,7 @@ PYBIND11_MODULE(_vibroheap, m) {
             options.quiet = quiet;
             options.plot = plot;
             options.overwrite = overwrite;
-            options.progress = observer_for(progress);
-            RunResult result;
-            {
-              const InterruptScope interrupts;
-              py::gil_scoped_release release;
-              result = run_study(f, registry(), options);
-            }
-            return result.data_file;
+            return run_from_python(f, options, progress);
           },
           py::arg("out"), py::arg("threads") = 0, py::arg("quiet") = false, py::arg("plot") = true, py::arg("overwrite") = false,
           py::arg("progress") = py::none())
@@ -555,21 +560,13 @@ PYBIND11_MODULE(_vibroheap, m) {
   m.def(
       "resume",
       [](const std::filesystem::path& dir, std::optional<double> until, int threads, bool quiet, bool plot, const py::object& progress) {
-        const StudyFile file = checkpointed_study(dir, until, registry());
         RunOptions options;
         options.out_dir = dir;
         options.resume = true;
         options.threads = threads;
         options.quiet = quiet;
         options.plot = plot;
-        options.progress = observer_for(progress);
-        RunResult result;
-        {
-          const InterruptScope interrupts;
-          py::gil_scoped_release release;
-          result = run_study(file, registry(), options);
-        }
-        return result.data_file;
+        return run_from_python(checkpointed_study(dir, until, registry()), options, progress);
       },
       py::arg("dir"), py::arg("until") = py::none(), py::arg("threads") = 0, py::arg("quiet") = false, py::arg("plot") = true,
       py::arg("progress") = py::none(), "`vibroheap resume DIR [--until T]`");
@@ -619,6 +616,7 @@ PYBIND11_MODULE(_vibroheap, m) {
                              ("vibroheap_python_" + std::to_string(::getpid()) + "_" + std::to_string(count++) + ".h5");
         DataTable table;
         {
+          const InterruptScope interrupts;  // the analysis checks for Ctrl-C at every time bin
           py::gil_scoped_release release;
           OutputFile out(scratch);
           std::vector<Figure> figures;

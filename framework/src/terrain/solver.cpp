@@ -91,6 +91,7 @@ TerrainSolver::TerrainSolver(TerrainSetup setup, const TransportModel& law, cons
     throw Error(ErrorCategory::kUsage, "the terrain grid " + problem + "\n  use coarser cells or a smaller area");
   if (bedrock_.size() != n || active_.size() != n || initial.size() != n || (!amplitude_.empty() && amplitude_.size() != n))
     throw Error(ErrorCategory::kRuntime, "terrain solver: fields of " + std::to_string(n) + " cells expected");
+  uniform_shaking_ = std::all_of(amplitude_.begin(), amplitude_.end(), [](double a) { return a == 1.0; });
   if (amplitude_.empty()) amplitude_.assign(n, 1.0);
   auto index = [nx](int i, int j) { return j * nx + i; };
   auto on = [&](int i, int j) { return i >= 0 && i < nx && j >= 0 && j < ny && active_[std::size_t(index(i, j))]; };
@@ -255,9 +256,8 @@ double TerrainSolver::rhs(double t, std::span<const double> z, std::span<double>
     F.slope[f] = std::sqrt(gn * gn + gt * gt + kEpsilon * kEpsilon);
     F.depth[f] = std::max(h, 0.0);
   }
-  const bool uniform = std::all_of(F.amplitude.begin(), F.amplitude.end(), [](double a) { return a == 1.0; });
   FaceStats stats;
-  if (uniform) {
+  if (uniform_shaking_) {
     stats = law_.slope_factors(F.slope, v_vib, F.v, F.dv);
   } else {
     for (std::size_t f = 0; f < nf; ++f) {
@@ -369,8 +369,8 @@ void TerrainSolver::advance(std::vector<double>& z, double& t, double t_end) {
   while (t < t_end) {
     double dt = std::min({dt_, t_end - t, setup_.max_step});
     bool landing = dt == t_end - t;
-    moving_ = transporting(t);
-    if (!moving_) {  // nothing moves this step
+    const bool moving = transporting(t);
+    if (!moving) {  // nothing moves this step
       t = landing ? t_end : t + dt;
       ++stats_.steps;
       continue;

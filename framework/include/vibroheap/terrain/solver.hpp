@@ -98,7 +98,7 @@ class TerrainSolver {
   std::vector<double> f0_, fz_, f1_, z_, y_, b_, est_, f_iter_, delta_;
   double net_boundary_volume_ = 0, dt_ = 0;
   FaceStats last_face_stats_;  // of the last rhs()
-  bool moving_ = true;
+  bool uniform_shaking_ = true;  // every cell's amplitude 1: the law's factors in one call per evaluation
   TerrainStats stats_;
 };
 
